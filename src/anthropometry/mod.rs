@@ -1,0 +1,358 @@
+//! Occupant segment and joint tables (20 segments, 19 spherical joints) read from `assets/occupants/`.
+//!
+//! Frames: each segment's frame is parallel to the body frame of the standing posture (x forward,
+//! y left, z up); the seated posture rotates segments about their joints (`sim::positioning`).
+
+use glam::DVec3;
+
+use crate::scene::SizePreset;
+
+/// The 20 segment names, root first, in the order of the asset tables.
+pub const SEGMENT_NAMES: [&str; 20] = [
+    "pelvis",
+    "abdomen",
+    "thorax",
+    "lower_neck",
+    "upper_neck",
+    "head",
+    "L_clavicle",
+    "L_upper_arm",
+    "L_forearm",
+    "L_hand",
+    "L_thigh",
+    "L_shank",
+    "L_foot",
+    "R_clavicle",
+    "R_upper_arm",
+    "R_forearm",
+    "R_hand",
+    "R_thigh",
+    "R_shank",
+    "R_foot",
+];
+
+/// Index of a segment by name.
+pub fn segment_index(name: &str) -> Option<usize> {
+    SEGMENT_NAMES.iter().position(|s| *s == name)
+}
+
+/// One rigid segment of the occupant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SegmentDesc {
+    /// Name (one of [`SEGMENT_NAMES`]).
+    pub name: String,
+    /// Parent segment index (None for the pelvis).
+    pub parent: Option<usize>,
+    /// Name of the joint to the parent.
+    pub joint: String,
+    /// Mass.
+    pub mass_kg: f64,
+    /// Superellipsoid semi-axes in the segment frame.
+    pub semi_axes_m: DVec3,
+    /// Superellipsoid degree.
+    pub exponent: f64,
+    /// Principal inertia about the centre of mass, segment axes.
+    pub inertia_kg_m2: DVec3,
+    /// Joint centre relative to the parent's centre of mass (parent frame).
+    pub joint_in_parent_m: DVec3,
+    /// Joint centre relative to this segment's centre of mass.
+    pub joint_in_child_m: DVec3,
+    /// Where the numbers come from.
+    pub source: String,
+}
+
+/// Passive resistance of one rotational axis of a joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxisResistance {
+    /// Free range lower bound, rad (relative to the seated posture).
+    pub free_min_rad: f64,
+    /// Free range upper bound, rad.
+    pub free_max_rad: f64,
+    /// Stiffness for positive rotation.
+    pub stiffness_pos_nm_per_rad: f64,
+    /// Stiffness for negative rotation.
+    pub stiffness_neg_nm_per_rad: f64,
+    /// Extra stiffness beyond the free range.
+    pub stop_stiffness_nm_per_rad: f64,
+    /// Viscous damping.
+    pub damping_nms_per_rad: f64,
+}
+
+impl AxisResistance {
+    /// Resisting torque about this axis for a rotation `theta_rad` (sign opposite to the rotation).
+    pub fn torque_nm(&self, theta_rad: f64) -> f64 {
+        let k = if theta_rad >= 0.0 { self.stiffness_pos_nm_per_rad } else { self.stiffness_neg_nm_per_rad };
+        let mut tau = -k * theta_rad;
+        if theta_rad > self.free_max_rad {
+            tau -= self.stop_stiffness_nm_per_rad * (theta_rad - self.free_max_rad);
+        } else if theta_rad < self.free_min_rad {
+            tau -= self.stop_stiffness_nm_per_rad * (theta_rad - self.free_min_rad);
+        }
+        tau
+    }
+}
+
+/// The resistance of a joint about the x, y, z axes of the parent frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointResistance {
+    /// Joint name.
+    pub joint: String,
+    /// Per axis x, y, z.
+    pub axes: [AxisResistance; 3],
+    /// Source.
+    pub source: String,
+}
+
+/// A complete occupant model of one size.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OccupantModel {
+    /// Segments in [`SEGMENT_NAMES`] order.
+    pub segments: Vec<SegmentDesc>,
+    /// Joint resistance per segment index (index 0, the pelvis, has none: entry unused).
+    pub joints: Vec<JointResistance>,
+    /// Stature.
+    pub stature_m: f64,
+}
+
+/// Errors in an asset table (a bug in the shipped data, or a user-edited asset).
+#[derive(Debug, thiserror::Error)]
+#[error("assets/occupants/{file}: line {line}: {message}")]
+pub struct AssetError {
+    /// File name.
+    pub file: String,
+    /// 1-based line.
+    pub line: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+const T50M: &str = include_str!("../../assets/occupants/occupant20_50M.csv");
+const T05F: &str = include_str!("../../assets/occupants/occupant20_05F.csv");
+const T95M: &str = include_str!("../../assets/occupants/occupant20_95M.csv");
+const JOINTS: &str = include_str!("../../assets/occupants/joints_50M.csv");
+
+/// Stature and total mass of each preset (see the asset headers).
+pub fn preset_stature_mass(size: SizePreset) -> (f64, f64) {
+    match size {
+        SizePreset::Female05 => (1.5011, 49.002),
+        SizePreset::Male50 => (1.7526, 78.154),
+        SizePreset::Male95 => (1.880, 101.2),
+    }
+}
+
+/// Splits one CSV line, honouring double quotes.
+pub fn split_csv_line(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    for ch in line.chars() {
+        match ch {
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(ch),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// Data lines of a CSV text: (1-based line number, fields), skipping comments and the header.
+fn records(text: &str) -> impl Iterator<Item = (usize, Vec<String>)> + '_ {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim_start().starts_with('#') && !l.trim().is_empty())
+        .skip(1)
+        .map(|(i, l)| (i + 1, split_csv_line(l)))
+}
+
+fn num(file: &str, line: usize, fields: &[String], col: usize) -> Result<f64, AssetError> {
+    let s = fields.get(col).map(String::as_str).unwrap_or("");
+    if s.is_empty() {
+        return Ok(0.0);
+    }
+    s.trim().parse::<f64>().map_err(|_| AssetError {
+        file: file.to_owned(),
+        line,
+        message: format!("column {} is {s:?}, not a number", col + 1),
+    })
+}
+
+fn parse_segments(file: &str, text: &str) -> Result<Vec<SegmentDesc>, AssetError> {
+    let mut segs = Vec::new();
+    for (line, f) in records(text) {
+        let e = |message: String| AssetError { file: file.to_owned(), line, message };
+        if f.len() < 18 {
+            return Err(e(format!("{} columns, expected 18", f.len())));
+        }
+        let n = |c| num(file, line, &f, c);
+        let parent = if f[1].is_empty() {
+            None
+        } else {
+            Some(segment_index(&f[1]).ok_or_else(|| e(format!("unknown parent {:?}", f[1])))?)
+        };
+        segs.push(SegmentDesc {
+            name: f[0].clone(),
+            parent,
+            joint: f[2].clone(),
+            mass_kg: n(3)?,
+            semi_axes_m: DVec3::new(n(4)?, n(5)?, n(6)?),
+            exponent: n(7)?,
+            inertia_kg_m2: DVec3::new(n(8)?, n(9)?, n(10)?),
+            joint_in_parent_m: DVec3::new(n(11)?, n(12)?, n(13)?),
+            joint_in_child_m: DVec3::new(n(14)?, n(15)?, n(16)?),
+            source: f[17].clone(),
+        });
+    }
+    let names: Vec<&str> = segs.iter().map(|s| s.name.as_str()).collect();
+    if names != SEGMENT_NAMES {
+        return Err(AssetError {
+            file: file.to_owned(),
+            line: 0,
+            message: format!("segments {names:?}, expected {SEGMENT_NAMES:?} in that order"),
+        });
+    }
+    Ok(segs)
+}
+
+fn parse_joints(segs: &[SegmentDesc]) -> Result<Vec<JointResistance>, AssetError> {
+    let file = "joints_50M.csv";
+    let mut joints: Vec<JointResistance> = segs
+        .iter()
+        .map(|s| JointResistance {
+            joint: s.joint.clone(),
+            axes: [AxisResistance {
+                free_min_rad: -1.0,
+                free_max_rad: 1.0,
+                stiffness_pos_nm_per_rad: 0.0,
+                stiffness_neg_nm_per_rad: 0.0,
+                stop_stiffness_nm_per_rad: 0.0,
+                damping_nms_per_rad: 0.0,
+            }; 3],
+            source: String::new(),
+        })
+        .collect();
+    let mut seen = vec![[false; 3]; segs.len()];
+    for (line, f) in records(JOINTS) {
+        let e = |message: String| AssetError { file: file.to_owned(), line, message };
+        let idx = segs
+            .iter()
+            .position(|s| s.parent.is_some() && s.joint == f[0])
+            .ok_or_else(|| e(format!("unknown joint {:?}", f[0])))?;
+        let axis = match f.get(1).map(String::as_str) {
+            Some("x") => 0,
+            Some("y") => 1,
+            Some("z") => 2,
+            other => return Err(e(format!("axis {other:?}, expected x, y or z"))),
+        };
+        let n = |c| num(file, line, &f, c);
+        let (lo, hi) = (n(2)?.to_radians(), n(3)?.to_radians());
+        if lo > 0.0 || hi < 0.0 {
+            return Err(e(format!("free range [{lo}, {hi}] rad must contain 0")));
+        }
+        joints[idx].axes[axis] = AxisResistance {
+            free_min_rad: lo,
+            free_max_rad: hi,
+            stiffness_pos_nm_per_rad: n(4)?,
+            stiffness_neg_nm_per_rad: n(5)?,
+            stop_stiffness_nm_per_rad: n(6)?,
+            damping_nms_per_rad: n(7)?,
+        };
+        joints[idx].source = f.get(8).cloned().unwrap_or_default();
+        seen[idx][axis] = true;
+    }
+    for (i, s) in segs.iter().enumerate().skip(1) {
+        if seen[i] != [true; 3] {
+            return Err(AssetError {
+                file: file.to_owned(),
+                line: 0,
+                message: format!("joint {} lacks an axis (x, y, z all required)", s.joint),
+            });
+        }
+    }
+    Ok(joints)
+}
+
+impl OccupantModel {
+    /// Loads a preset, optionally scaled to a stature and a total mass.
+    ///
+    /// Scaling: lengths × s = H/H₀, masses × r = M/M₀, inertias × r s², joint stiffness × r s
+    /// (a gravity moment m g L scales so).
+    pub fn load(size: SizePreset, stature_m: Option<f64>, mass_kg: Option<f64>) -> Result<Self, AssetError> {
+        let (file, text) = match size {
+            SizePreset::Female05 => ("occupant20_05F.csv", T05F),
+            SizePreset::Male50 => ("occupant20_50M.csv", T50M),
+            SizePreset::Male95 => ("occupant20_95M.csv", T95M),
+        };
+        let mut segments = parse_segments(file, text)?;
+        let mut joints = parse_joints(&segments)?;
+        let (h0, m0) = preset_stature_mass(size);
+        let (h50, m50) = preset_stature_mass(SizePreset::Male50);
+        let h = stature_m.unwrap_or(h0);
+        let m = mass_kg.unwrap_or(m0);
+        let s = h / h0;
+        let r = m / m0;
+        for seg in &mut segments {
+            seg.mass_kg *= r;
+            seg.semi_axes_m *= s;
+            seg.inertia_kg_m2 *= r * s * s;
+            seg.joint_in_parent_m *= s;
+            seg.joint_in_child_m *= s;
+        }
+        let k_scale = (m / m50) * (h / h50);
+        for j in &mut joints {
+            for a in &mut j.axes {
+                a.stiffness_pos_nm_per_rad *= k_scale;
+                a.stiffness_neg_nm_per_rad *= k_scale;
+                a.stop_stiffness_nm_per_rad *= k_scale;
+                a.damping_nms_per_rad *= k_scale;
+            }
+        }
+        Ok(Self { segments, joints, stature_m: h })
+    }
+
+    /// Total mass.
+    pub fn total_mass_kg(&self) -> f64 {
+        self.segments.iter().map(|s| s.mass_kg).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_load_with_their_total_masses() {
+        for (size, m) in [
+            (SizePreset::Female05, 49.0),
+            (SizePreset::Male50, 78.15),
+            (SizePreset::Male95, 101.2),
+        ] {
+            let model = OccupantModel::load(size, None, None).expect("shipped asset loads");
+            assert_eq!(model.segments.len(), 20);
+            assert!((model.total_mass_kg() - m).abs() < 0.05, "{size:?}: {}", model.total_mass_kg());
+            assert!(model.segments.iter().all(|s| !s.source.is_empty()));
+        }
+    }
+
+    #[test]
+    fn scaling_to_mass_and_stature() {
+        let m = OccupantModel::load(SizePreset::Male50, Some(1.9), Some(90.0)).expect("loads");
+        assert!((m.total_mass_kg() - 90.0).abs() < 1e-6);
+        assert!((m.stature_m - 1.9).abs() < 1e-12);
+    }
+
+    #[test]
+    fn stop_torque_adds_beyond_range() {
+        let a = AxisResistance {
+            free_min_rad: -0.5,
+            free_max_rad: 0.5,
+            stiffness_pos_nm_per_rad: 10.0,
+            stiffness_neg_nm_per_rad: 20.0,
+            stop_stiffness_nm_per_rad: 100.0,
+            damping_nms_per_rad: 0.0,
+        };
+        assert!((a.torque_nm(0.2) + 2.0).abs() < 1e-12);
+        assert!((a.torque_nm(-0.2) - 4.0).abs() < 1e-12);
+        assert!((a.torque_nm(0.6) + 6.0 + 10.0).abs() < 1e-9);
+    }
+}

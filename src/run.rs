@@ -1,0 +1,215 @@
+//! Headless run: settle, simulate the crash, write `channels.csv` and `report.json`.
+//!
+//! The CSV is streamed and flushed as the run goes, so a run that diverges keeps every sample
+//! written before the error; the report then records the error.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::scene::Scene;
+use crate::sim::{SimError, World};
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Bad input or divergence.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Output could not be written.
+    #[error("{path}: cannot write: {source}")]
+    Io {
+        /// Path.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+}
+
+impl RunError {
+    /// Whether the error is the user's input (exit code 2) rather than a run failure.
+    pub fn is_input_error(&self) -> bool {
+        matches!(self, Self::Sim(SimError::Scene(_) | SimError::BeltPoint { .. }))
+    }
+}
+
+/// Peak of one channel.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Peak {
+    /// Channel name.
+    pub channel: String,
+    /// Unit.
+    pub unit: String,
+    /// Largest value.
+    pub max: f64,
+    /// Time of the largest value.
+    pub t_max_s: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Time of the smallest value.
+    pub t_min_s: f64,
+}
+
+/// The run report (`report.json`).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Report {
+    /// Scene name.
+    pub scene: String,
+    /// Settling time.
+    pub settling_duration_s: f64,
+    /// Kinetic energy at t = 0.
+    pub settled_kinetic_energy_j: f64,
+    /// Deepest penetration at t = 0: plate, body, depth (m).
+    pub settled_max_penetration: Option<(String, String, f64)>,
+    /// Pulse velocity change (m/s) and peak (g).
+    pub pulse_delta_v_m_per_s: f64,
+    /// Pulse peak.
+    pub pulse_peak_g: f64,
+    /// Crash-phase steps taken.
+    pub steps: usize,
+    /// Time step.
+    pub dt_s: f64,
+    /// Key peaks (headline numbers, g and kN where named so).
+    pub headline: Vec<(String, f64)>,
+    /// Peaks of every channel.
+    pub peaks: Vec<Peak>,
+    /// Error that ended the run early, if any.
+    pub error: Option<String>,
+}
+
+/// Runs a scene and returns the world's channel peaks; writes into `out_dir` when given.
+pub fn run_scene(
+    scene: &Scene,
+    scene_path: &Path,
+    out_dir: Option<&Path>,
+    mut progress: impl FnMut(&str, f64),
+) -> Result<Report, RunError> {
+    let mut world = World::new(scene, scene_path)?;
+    let io = |path: &Path| {
+        let path = path.to_owned();
+        move |source| RunError::Io { path: path.clone(), source }
+    };
+    let settle = world.settle(|f| progress("settling", f))?;
+    let mut csv = match out_dir {
+        Some(dir) => {
+            std::fs::create_dir_all(dir).map_err(io(dir))?;
+            let p = dir.join("channels.csv");
+            Some((BufWriter::new(File::create(&p).map_err(io(&p))?), p))
+        }
+        None => None,
+    };
+    if let Some((w, p)) = &mut csv {
+        let mut header = String::from("time [s]");
+        for c in world.channels() {
+            header.push_str(&format!(",{} [{}]", c.name, c.unit));
+        }
+        writeln!(w, "{header}").map_err(io(p))?;
+    }
+    let n = world.channels().len();
+    let mut peaks: Vec<(f64, f64, f64, f64)> = vec![(f64::NEG_INFINITY, 0.0, f64::INFINITY, 0.0); n];
+    let steps = (world.duration_s() / world.dt_s()).round() as usize;
+    let mut error = None;
+    let mut line = String::new();
+    let mut done = 0;
+    for k in 0..steps {
+        let t = world.time_s();
+        if let Err(e) = world.step() {
+            error = Some(e);
+            break;
+        }
+        done += 1;
+        for (i, &v) in world.sample().iter().enumerate() {
+            let p = &mut peaks[i];
+            if v > p.0 {
+                *p = (v, t, p.2, p.3);
+            }
+            if v < p.2 {
+                *p = (p.0, p.1, v, t);
+            }
+        }
+        if let Some((w, path)) = &mut csv {
+            line.clear();
+            line.push_str(&format!("{t:.6}"));
+            for v in world.sample() {
+                line.push(',');
+                line.push_str(&format!("{v:.6e}"));
+            }
+            writeln!(w, "{line}").map_err(io(path))?;
+        }
+        if k % 100 == 0 {
+            progress("crash", k as f64 / steps as f64);
+        }
+    }
+    if let Some((w, p)) = &mut csv {
+        w.flush().map_err(io(p))?;
+    }
+    let (dv, peak_g) = world.pulse().delta_v_and_peak(world.duration_s());
+    let peaks: Vec<Peak> = world
+        .channels()
+        .iter()
+        .zip(&peaks)
+        .map(|(c, p)| Peak {
+            channel: c.name.clone(),
+            unit: c.unit.to_owned(),
+            max: p.0,
+            t_max_s: p.1,
+            min: p.2,
+            t_min_s: p.3,
+        })
+        .collect();
+    let report = Report {
+        scene: scene.name.clone(),
+        settling_duration_s: settle.duration_s,
+        settled_kinetic_energy_j: settle.kinetic_energy_j,
+        settled_max_penetration: settle.max_penetration,
+        pulse_delta_v_m_per_s: dv,
+        pulse_peak_g: peak_g,
+        steps: done,
+        dt_s: world.dt_s(),
+        headline: headline(&peaks),
+        peaks,
+        error: error.as_ref().map(ToString::to_string),
+    };
+    if let Some(dir) = out_dir {
+        let p = dir.join("report.json");
+        let text = serde_json::to_string_pretty(&report).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+        std::fs::write(&p, text).map_err(io(&p))?;
+    }
+    match error {
+        Some(e) => Err(e.into()),
+        None => Ok(report),
+    }
+}
+
+/// Headline peaks: accelerations in g, forces in kN.
+fn headline(peaks: &[Peak]) -> Vec<(String, f64)> {
+    let g = crate::sim::pulse::G0;
+    let mut out = Vec::new();
+    let find = |name: &str| peaks.iter().find(|p| p.channel == name);
+    for (label, ch, scale, use_min) in [
+        ("head resultant acceleration [g]", "head.acc.vehicle.res", 1.0 / g, false),
+        ("chest (thorax) resultant acceleration [g]", "thorax.acc.vehicle.res", 1.0 / g, false),
+        ("pelvis resultant acceleration [g]", "pelvis.acc.vehicle.res", 1.0 / g, false),
+        ("upper neck tension (OC, -Fz min) [kN]", "joint.atlanto_occipital_OC.force.local.z", -1e-3, true),
+        ("head forward excursion [mm]", "head.disp.vehicle.x", 1e3, false),
+    ] {
+        if let Some(p) = find(ch) {
+            out.push((label.to_owned(), if use_min { p.min * scale } else { p.max * scale }));
+        }
+    }
+    for p in peaks.iter().filter(|p| p.channel.starts_with("belt.") && p.channel.ends_with(".tension")) {
+        out.push((format!("{} peak [kN]", p.channel), p.max * 1e-3));
+    }
+    out
+}
+
+/// Formats the headline peaks as a table for the terminal.
+pub fn headline_table(report: &Report) -> String {
+    let mut s = format!("{:<52} {:>10}\n", "quantity", "peak");
+    for (k, v) in &report.headline {
+        s.push_str(&format!("{k:<52} {v:>10.2}\n"));
+    }
+    s
+}

@@ -1,0 +1,560 @@
+//! The scene: everything a user can edit, as plain serde data read from RON, with validation.
+//!
+//! Units are in field names (`_mm`, `_deg`, `_n_per_m`, `_ms`, …). Positions are in the vehicle
+//! frame: x forward, y left, z up, origin at the floor below the seat bight unless a scene says
+//! otherwise.
+
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+pub use validate::validate;
+
+/// One scene file: occupants on a seat in an interior, belted, under a pulse.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// A short name, used in reports.
+    pub name: String,
+    /// Occupants (each needs a seat; at most one per seat in this version).
+    #[serde(default)]
+    pub occupants: Vec<OccupantDesc>,
+    /// The seat the first occupant sits on.
+    #[serde(default)]
+    pub seat: Option<SeatDesc>,
+    /// Vehicle-fixed interior parts.
+    #[serde(default)]
+    pub interior: InteriorDesc,
+    /// Extra vehicle-fixed plates (slopes, walls) for simple physics checks.
+    #[serde(default)]
+    pub plates: Vec<PlateDesc>,
+    /// Plain rigid bodies (a superellipsoid with mass and inertia).
+    #[serde(default)]
+    pub rigid_bodies: Vec<RigidBodyDesc>,
+    /// Belts; each is attached to one occupant.
+    #[serde(default)]
+    pub belts: Vec<BeltDesc>,
+    /// Linear springs from a vehicle anchor to a rigid body (for analytic checks).
+    #[serde(default)]
+    pub tethers: Vec<TetherDesc>,
+    /// The crash pulse.
+    pub pulse: PulseDesc,
+    /// Time step, duration, settling.
+    #[serde(default)]
+    pub simulation: SimulationDesc,
+}
+
+/// Anthropometric size presets shipped in `assets/occupants/`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SizePreset {
+    /// Hybrid III 5th-percentile female.
+    Female05,
+    /// Hybrid III 50th-percentile male.
+    Male50,
+    /// Hybrid III 95th-percentile male.
+    Male95,
+}
+
+impl SizePreset {
+    /// The asset file stem of the preset.
+    pub fn asset_stem(self) -> &'static str {
+        match self {
+            Self::Female05 => "occupant20_05F",
+            Self::Male50 => "occupant20_50M",
+            Self::Male95 => "occupant20_95M",
+        }
+    }
+}
+
+/// One occupant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OccupantDesc {
+    /// A name used in channel names when there are several occupants.
+    #[serde(default = "default_occupant_name")]
+    pub name: String,
+    /// Size preset.
+    pub size: SizePreset,
+    /// Optional stature to scale lengths to (geometric scaling, s = H / H_preset).
+    #[serde(default)]
+    pub stature_mm: Option<f64>,
+    /// Optional total mass to scale masses to.
+    #[serde(default)]
+    pub mass_kg: Option<f64>,
+    /// Lateral position of the occupant's mid-sagittal plane.
+    #[serde(default)]
+    pub y_mm: f64,
+    /// Seated posture (segment angles in the side view).
+    #[serde(default)]
+    pub posture: PostureDesc,
+}
+
+fn default_occupant_name() -> String {
+    "occupant".to_owned()
+}
+
+/// Segment angles of the seated posture, in the side view.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PostureDesc {
+    /// Thigh angle above horizontal (None: along the cushion).
+    #[serde(default)]
+    pub thigh_angle_deg: Option<f64>,
+    /// Shank angle forward of vertical (None: solved so the heels reach the floor).
+    #[serde(default)]
+    pub shank_angle_deg: Option<f64>,
+    /// Upper arm angle forward of the torso line.
+    pub upper_arm_angle_deg: f64,
+    /// Forearm angle below horizontal (None: solved so the hands rest on the thighs).
+    #[serde(default)]
+    pub forearm_angle_deg: Option<f64>,
+    /// Head pitch (positive: chin down); 0 is upright.
+    pub head_pitch_deg: f64,
+}
+
+impl Default for PostureDesc {
+    fn default() -> Self {
+        Self {
+            thigh_angle_deg: None,
+            shank_angle_deg: None,
+            upper_arm_angle_deg: 25.0,
+            forearm_angle_deg: None,
+            head_pitch_deg: 0.0,
+        }
+    }
+}
+
+/// Normal force law of a contact, as a function of penetration δ and its rate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum ContactLaw {
+    /// F = k δ + c δ̇, never pulling.
+    Linear {
+        /// Stiffness.
+        stiffness_n_per_m: f64,
+        /// Damping.
+        damping_n_s_per_m: f64,
+    },
+    /// Loading curve as a table; unloading elastic from the largest penetration reached.
+    Table {
+        /// Loading curve points (penetration mm, force N), increasing penetration, starting at (0, 0).
+        loading_mm_n: Vec<(f64, f64)>,
+        /// Unloading stiffness from the peak (≥ the loading curve's steepest secant).
+        unloading_stiffness_n_per_m: f64,
+        /// Damping.
+        damping_n_s_per_m: f64,
+    },
+    /// The polytropic foam law of seed 002 (VeDyAC): F = P0 A (V0/(V0-ΔV))^γ (1 + tanh(v_n / v_n0)).
+    Polytropic {
+        /// Initial pressure.
+        p0_pa: f64,
+        /// Initial volume of the foam body.
+        v0_m3: f64,
+        /// Polytropic exponent (1.4 for air).
+        gamma: f64,
+        /// Reference penetration velocity of the viscous term.
+        vn0_m_per_s: f64,
+    },
+}
+
+/// Regularised Coulomb friction: F_t = −μ F_n tanh(|v_t| / v0) v̂_t.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionDesc {
+    /// Coefficient of friction.
+    pub mu: f64,
+    /// Regularisation velocity.
+    pub v0_m_per_s: f64,
+}
+
+impl Default for FrictionDesc {
+    fn default() -> Self {
+        Self { mu: 0.3, v0_m_per_s: 0.01 }
+    }
+}
+
+/// The seat: cushion, backrest and headrest planes in the side view.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeatDesc {
+    /// Seat bight (where cushion and backrest surfaces meet) in the vehicle frame: (x, z).
+    pub bight_mm: (f64, f64),
+    /// Cushion angle, front edge up from horizontal.
+    pub cushion_angle_deg: f64,
+    /// Cushion length from the bight forward.
+    pub cushion_length_mm: f64,
+    /// Seat width.
+    pub width_mm: f64,
+    /// Backrest angle rearward from vertical.
+    pub backrest_angle_deg: f64,
+    /// Backrest height along its surface from the bight.
+    pub backrest_height_mm: f64,
+    /// Cushion contact law.
+    pub cushion_law: ContactLaw,
+    /// Backrest contact law.
+    pub backrest_law: ContactLaw,
+    /// Friction of cushion and backrest.
+    #[serde(default)]
+    pub friction: FrictionDesc,
+    /// Foam thickness: penetrations deeper than this are not contacts (bottoming is the floor's job).
+    pub foam_thickness_mm: f64,
+    /// Headrest, optional.
+    #[serde(default)]
+    pub headrest: Option<HeadrestDesc>,
+}
+
+/// The headrest, placed relative to the seated head after positioning.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeadrestDesc {
+    /// Horizontal gap from the back of the positioned head to the headrest front face.
+    pub backset_mm: f64,
+    /// Height of the headrest top above the top of the positioned head (negative: below).
+    pub height_mm: f64,
+    /// Face tilt forward from vertical.
+    pub tilt_deg: f64,
+    /// Face height.
+    pub face_height_mm: f64,
+    /// Face width.
+    pub width_mm: f64,
+    /// Contact law.
+    pub law: ContactLaw,
+    /// Friction.
+    #[serde(default)]
+    pub friction: FrictionDesc,
+    /// Pad thickness.
+    pub thickness_mm: f64,
+}
+
+/// Vehicle-fixed interior parts; each optional.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InteriorDesc {
+    /// Floor / toe pan.
+    #[serde(default)]
+    pub floor: Option<PlateDesc>,
+    /// Foot stop.
+    #[serde(default)]
+    pub foot_stop: Option<PlateDesc>,
+    /// Knee bolster.
+    #[serde(default)]
+    pub knee_bolster: Option<PlateDesc>,
+    /// Dashboard / instrument panel.
+    #[serde(default)]
+    pub dashboard: Option<PlateDesc>,
+    /// Seatback of the seat in front (school bus, rear rows).
+    #[serde(default)]
+    pub front_seatback: Option<PlateDesc>,
+}
+
+/// A rectangular contact plate fixed to the vehicle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlateDesc {
+    /// Name used in channels (defaults to the interior slot's name).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Centre of the contact face.
+    pub center_mm: (f64, f64, f64),
+    /// Outward normal of the face (normalised on load; must not be parallel to y).
+    pub normal: (f64, f64, f64),
+    /// Half extent in the face along the direction normal × y.
+    pub half_length_mm: f64,
+    /// Half extent in the face along y (projected).
+    pub half_width_mm: f64,
+    /// Penetrations deeper than this are not contacts.
+    pub thickness_mm: f64,
+    /// Contact law.
+    pub law: ContactLaw,
+    /// Friction.
+    #[serde(default)]
+    pub friction: FrictionDesc,
+    /// Segments or bodies this plate contacts (empty: all).
+    #[serde(default)]
+    pub bodies: Vec<String>,
+}
+
+/// A plain rigid body shaped as a superellipsoid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidBodyDesc {
+    /// Name, used in channels.
+    pub name: String,
+    /// Mass.
+    pub mass_kg: f64,
+    /// Principal inertia about the centre of mass (None: uniform solid).
+    #[serde(default)]
+    pub inertia_kg_m2: Option<(f64, f64, f64)>,
+    /// Semi-axes.
+    pub semi_axes_mm: (f64, f64, f64),
+    /// Superellipsoid degree n ≥ 2.
+    #[serde(default = "default_exponent")]
+    pub exponent: f64,
+    /// Initial centre position.
+    pub position_mm: (f64, f64, f64),
+    /// Initial orientation as rotation angles about x, y, z (applied z·y·x).
+    #[serde(default)]
+    pub rotation_deg: (f64, f64, f64),
+    /// Initial velocity relative to the vehicle.
+    #[serde(default)]
+    pub velocity_m_per_s: (f64, f64, f64),
+}
+
+fn default_exponent() -> f64 {
+    2.0
+}
+
+/// A linear spring from a vehicle anchor to a point of a rigid body.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TetherDesc {
+    /// Name, used in channels.
+    pub name: String,
+    /// Body name.
+    pub body: String,
+    /// Vehicle-fixed anchor.
+    pub anchor_mm: (f64, f64, f64),
+    /// Stiffness (tension only).
+    pub stiffness_n_per_m: f64,
+    /// Damping.
+    #[serde(default)]
+    pub damping_n_s_per_m: f64,
+    /// Unstretched length (None: the initial distance).
+    #[serde(default)]
+    pub rest_length_mm: Option<f64>,
+}
+
+/// A point of a belt path.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum BeltPointDesc {
+    /// Fixed to the vehicle.
+    Vehicle((f64, f64, f64)),
+    /// On the front surface of an occupant segment at local (y, z) from its centre (standing frame).
+    Body {
+        /// Segment name.
+        segment: String,
+        /// Local lateral offset.
+        y_mm: f64,
+        /// Local vertical offset.
+        z_mm: f64,
+    },
+}
+
+/// A webbing part between two anchors through body points.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BeltPartDesc {
+    /// Name used in channels (e.g. "shoulder", "lap").
+    pub name: String,
+    /// The path, first and last points fixed to the vehicle.
+    pub path: Vec<BeltPointDesc>,
+}
+
+/// A belt with linear webbing, fitted after settling.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BeltDesc {
+    /// Name, used in channels.
+    pub name: String,
+    /// Index of the occupant.
+    #[serde(default)]
+    pub occupant: usize,
+    /// Webbing parts.
+    pub parts: Vec<BeltPartDesc>,
+    /// Webbing stiffness as force per unit strain (N per 100 % elongation).
+    pub stiffness_n_per_strain: f64,
+    /// Webbing damping as force per unit strain rate.
+    #[serde(default)]
+    pub damping_n_s_per_strain: f64,
+    /// Slack added to every part's fitted length.
+    #[serde(default)]
+    pub slack_mm: f64,
+}
+
+/// Crash pulse: vehicle deceleration along `direction` (unit vector of travel, normalised on load).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PulseDesc {
+    /// Direction of travel whose deceleration this is (frontal: (1, 0, 0); rear impact: (-1, 0, 0)).
+    #[serde(default = "default_direction")]
+    pub direction: (f64, f64, f64),
+    /// Shape.
+    pub shape: PulseShape,
+}
+
+fn default_direction() -> (f64, f64, f64) {
+    (1.0, 0.0, 0.0)
+}
+
+/// Pulse shapes; decelerations positive.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum PulseShape {
+    /// No pulse.
+    None,
+    /// a = A sin(π t / T), Δv = 2AT/π.
+    HalfSine {
+        /// Velocity change.
+        delta_v_kmh: f64,
+        /// Duration.
+        duration_ms: f64,
+    },
+    /// Constant deceleration.
+    Constant {
+        /// Deceleration.
+        decel_g: f64,
+        /// Duration.
+        duration_ms: f64,
+    },
+    /// Linear rise to a peak then fall to zero.
+    Triangle {
+        /// Peak.
+        peak_g: f64,
+        /// Time of the peak.
+        peak_ms: f64,
+        /// End.
+        duration_ms: f64,
+    },
+    /// Ramp up, plateau, ramp down.
+    Trapezoid {
+        /// Plateau.
+        plateau_g: f64,
+        /// Rise time.
+        rise_ms: f64,
+        /// Plateau duration.
+        plateau_ms: f64,
+        /// Fall time.
+        fall_ms: f64,
+    },
+    /// Piecewise-linear table of (time ms, deceleration g).
+    Table(Vec<(f64, f64)>),
+    /// CSV file of time_s,decel_g (relative to the scene file; `#` lines are comments).
+    Csv(PathBuf),
+}
+
+/// Simulation settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationDesc {
+    /// Crash-phase time step.
+    pub dt_ms: f64,
+    /// Crash-phase duration.
+    pub duration_ms: f64,
+    /// Gravity along −z.
+    pub gravity_m_per_s2: f64,
+    /// Settling phase.
+    pub settling: SettlingDesc,
+}
+
+impl Default for SimulationDesc {
+    fn default() -> Self {
+        Self {
+            dt_ms: 0.1,
+            duration_ms: 150.0,
+            gravity_m_per_s2: 9.81,
+            settling: SettlingDesc::default(),
+        }
+    }
+}
+
+/// Settling under gravity alone before t = 0.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SettlingDesc {
+    /// Whether to settle at all.
+    pub enabled: bool,
+    /// Settling time step.
+    pub dt_ms: f64,
+    /// Kinetic energy (relative to the vehicle) under which the occupant counts as settled.
+    pub kinetic_energy_threshold_j: f64,
+    /// Settling runs at least this long.
+    pub min_duration_ms: f64,
+    /// And at most this long (error if not settled by then).
+    pub max_duration_ms: f64,
+}
+
+impl Default for SettlingDesc {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            dt_ms: 0.2,
+            kinetic_energy_threshold_j: 0.01,
+            min_duration_ms: 200.0,
+            max_duration_ms: 2000.0,
+        }
+    }
+}
+
+/// A scene error: file, position where known, field path, what is allowed.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// File.
+        file: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// RON syntax or schema error.
+    #[error("{file}:{line}:{column}: {message}")]
+    Parse {
+        /// File.
+        file: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What serde/ron said.
+        message: String,
+    },
+    /// A value out of its allowed range, or an inconsistent reference.
+    #[error("{file}: field `{field}` = {value}: {allowed}")]
+    Invalid {
+        /// File.
+        file: PathBuf,
+        /// Field path, e.g. `seat.backrest_angle_deg`.
+        field: String,
+        /// The value found.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+}
+
+impl Scene {
+    /// Reads, parses and validates a scene file.
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            file: path.to_owned(),
+            source,
+        })?;
+        Self::from_ron_str(&text, path)
+    }
+
+    /// Parses and validates RON text; `path` names the file in errors and anchors relative paths.
+    pub fn from_ron_str(text: &str, path: &Path) -> Result<Self, SceneError> {
+        let mut scene: Self = ron::Options::default()
+            .from_str(text)
+            .map_err(|e| SceneError::Parse {
+                file: path.to_owned(),
+                line: e.span.start.line,
+                column: e.span.start.col,
+                message: e.code.to_string(),
+            })?;
+        if let PulseShape::Csv(p) = &scene.pulse.shape {
+            if p.is_relative() {
+                let base = path.parent().unwrap_or_else(|| Path::new("."));
+                scene.pulse.shape = PulseShape::Csv(base.join(p));
+            }
+        }
+        validate(&scene, path)?;
+        Ok(scene)
+    }
+
+    /// Serialises the scene to pretty RON.
+    pub fn to_ron_string(&self) -> String {
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+            .unwrap_or_else(|e| format!("// serialisation failed: {e}"))
+    }
+}

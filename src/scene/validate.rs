@@ -1,0 +1,355 @@
+//! Range and consistency checks of a parsed scene; every error names the field path and the allowed range.
+
+use std::path::Path;
+
+use super::{
+    BeltPointDesc, ContactLaw, FrictionDesc, PlateDesc, PulseShape, Scene, SceneError,
+};
+use crate::anthropometry::SEGMENT_NAMES;
+
+struct Checker<'a> {
+    file: &'a Path,
+}
+
+impl Checker<'_> {
+    fn err(&self, field: &str, value: impl std::fmt::Display, allowed: &str) -> SceneError {
+        SceneError::Invalid {
+            file: self.file.to_owned(),
+            field: field.to_owned(),
+            value: value.to_string(),
+            allowed: allowed.to_owned(),
+        }
+    }
+
+    /// `lo <= v <= hi`, finite.
+    fn range(&self, field: &str, v: f64, lo: f64, hi: f64) -> Result<(), SceneError> {
+        if v.is_finite() && v >= lo && v <= hi {
+            Ok(())
+        } else {
+            Err(self.err(field, v, &format!("allowed range [{lo}, {hi}]")))
+        }
+    }
+
+    /// `lo < v <= hi`, finite.
+    fn positive(&self, field: &str, v: f64, hi: f64) -> Result<(), SceneError> {
+        if v.is_finite() && v > 0.0 && v <= hi {
+            Ok(())
+        } else {
+            Err(self.err(field, v, &format!("allowed range (0, {hi}]")))
+        }
+    }
+
+    fn point(&self, field: &str, p: (f64, f64, f64)) -> Result<(), SceneError> {
+        let lim = 10_000.0;
+        self.range(&format!("{field}.0"), p.0, -lim, lim)?;
+        self.range(&format!("{field}.1"), p.1, -lim, lim)?;
+        self.range(&format!("{field}.2"), p.2, -lim, lim)
+    }
+
+    fn law(&self, field: &str, law: &ContactLaw) -> Result<(), SceneError> {
+        match law {
+            ContactLaw::Linear { stiffness_n_per_m, damping_n_s_per_m } => {
+                self.positive(&format!("{field}.stiffness_n_per_m"), *stiffness_n_per_m, 1e8)?;
+                self.range(&format!("{field}.damping_n_s_per_m"), *damping_n_s_per_m, 0.0, 1e5)
+            }
+            ContactLaw::Table { loading_mm_n, unloading_stiffness_n_per_m, damping_n_s_per_m } => {
+                if loading_mm_n.len() < 2 {
+                    return Err(self.err(
+                        &format!("{field}.loading_mm_n"),
+                        format!("{} points", loading_mm_n.len()),
+                        "at least 2 points (penetration mm, force N)",
+                    ));
+                }
+                let mut prev = (-1.0, -1.0);
+                for (i, &(d, f)) in loading_mm_n.iter().enumerate() {
+                    let name = format!("{field}.loading_mm_n[{i}]");
+                    self.range(&format!("{name}.0"), d, 0.0, 1000.0)?;
+                    self.range(&format!("{name}.1"), f, 0.0, 1e7)?;
+                    if d <= prev.0 || f < prev.1 {
+                        return Err(self.err(
+                            &name,
+                            format!("({d}, {f})"),
+                            "penetration strictly increasing and force non-decreasing",
+                        ));
+                    }
+                    prev = (d, f);
+                }
+                if loading_mm_n[0] != (0.0, 0.0) {
+                    return Err(self.err(
+                        &format!("{field}.loading_mm_n[0]"),
+                        format!("{:?}", loading_mm_n[0]),
+                        "the curve starts at (0.0, 0.0)",
+                    ));
+                }
+                self.positive(
+                    &format!("{field}.unloading_stiffness_n_per_m"),
+                    *unloading_stiffness_n_per_m,
+                    1e8,
+                )?;
+                self.range(&format!("{field}.damping_n_s_per_m"), *damping_n_s_per_m, 0.0, 1e5)
+            }
+            ContactLaw::Polytropic { p0_pa, v0_m3, gamma, vn0_m_per_s } => {
+                self.positive(&format!("{field}.p0_pa"), *p0_pa, 1e7)?;
+                self.positive(&format!("{field}.v0_m3"), *v0_m3, 10.0)?;
+                self.range(&format!("{field}.gamma"), *gamma, 1.0, 3.0)?;
+                self.positive(&format!("{field}.vn0_m_per_s"), *vn0_m_per_s, 100.0)
+            }
+        }
+    }
+
+    fn friction(&self, field: &str, f: &FrictionDesc) -> Result<(), SceneError> {
+        self.range(&format!("{field}.mu"), f.mu, 0.0, 2.0)?;
+        self.positive(&format!("{field}.v0_m_per_s"), f.v0_m_per_s, 10.0)
+    }
+
+    fn plate(&self, field: &str, p: &PlateDesc, body_names: &[String]) -> Result<(), SceneError> {
+        self.point(&format!("{field}.center_mm"), p.center_mm)?;
+        let (nx, ny, nz) = p.normal;
+        let len = (nx * nx + ny * ny + nz * nz).sqrt();
+        if !len.is_finite() || len < 1e-6 || (nx * nx + nz * nz).sqrt() / len < 1e-3 {
+            return Err(self.err(
+                &format!("{field}.normal"),
+                format!("{:?}", p.normal),
+                "a non-zero vector not parallel to the y axis",
+            ));
+        }
+        self.positive(&format!("{field}.half_length_mm"), p.half_length_mm, 10_000.0)?;
+        self.positive(&format!("{field}.half_width_mm"), p.half_width_mm, 10_000.0)?;
+        self.positive(&format!("{field}.thickness_mm"), p.thickness_mm, 10_000.0)?;
+        self.law(&format!("{field}.law"), &p.law)?;
+        self.friction(&format!("{field}.friction"), &p.friction)?;
+        for (i, b) in p.bodies.iter().enumerate() {
+            if !body_names.contains(b) {
+                return Err(self.err(
+                    &format!("{field}.bodies[{i}]"),
+                    format!("{b:?}"),
+                    &format!("one of {body_names:?}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Checks every field of `scene` against its allowed range.
+pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
+    let c = Checker { file };
+    let mut body_names: Vec<String> = SEGMENT_NAMES.iter().map(|s| (*s).to_owned()).collect();
+    for rb in &scene.rigid_bodies {
+        body_names.push(rb.name.clone());
+    }
+
+    if scene.occupants.len() > 1 {
+        return Err(c.err(
+            "occupants",
+            format!("{} occupants", scene.occupants.len()),
+            "0 or 1 occupant in this version (one seat)",
+        ));
+    }
+    for (i, o) in scene.occupants.iter().enumerate() {
+        let f = format!("occupants[{i}]");
+        if let Some(h) = o.stature_mm {
+            c.range(&format!("{f}.stature_mm"), h, 1000.0, 2200.0)?;
+        }
+        if let Some(m) = o.mass_kg {
+            c.range(&format!("{f}.mass_kg"), m, 20.0, 200.0)?;
+        }
+        c.range(&format!("{f}.y_mm"), o.y_mm, -2000.0, 2000.0)?;
+        let p = &o.posture;
+        if let Some(a) = p.thigh_angle_deg {
+            c.range(&format!("{f}.posture.thigh_angle_deg"), a, -30.0, 45.0)?;
+        }
+        if let Some(a) = p.shank_angle_deg {
+            c.range(&format!("{f}.posture.shank_angle_deg"), a, -30.0, 80.0)?;
+        }
+        c.range(&format!("{f}.posture.upper_arm_angle_deg"), p.upper_arm_angle_deg, -30.0, 90.0)?;
+        if let Some(a) = p.forearm_angle_deg {
+            c.range(&format!("{f}.posture.forearm_angle_deg"), a, -60.0, 80.0)?;
+        }
+        c.range(&format!("{f}.posture.head_pitch_deg"), p.head_pitch_deg, -30.0, 30.0)?;
+        if scene.seat.is_none() {
+            return Err(c.err("seat", "None", "a seat is required when there are occupants"));
+        }
+    }
+
+    if let Some(s) = &scene.seat {
+        c.range("seat.bight_mm.0", s.bight_mm.0, -5000.0, 5000.0)?;
+        c.range("seat.bight_mm.1", s.bight_mm.1, -5000.0, 5000.0)?;
+        c.range("seat.cushion_angle_deg", s.cushion_angle_deg, -10.0, 35.0)?;
+        c.range("seat.cushion_length_mm", s.cushion_length_mm, 200.0, 1000.0)?;
+        c.range("seat.width_mm", s.width_mm, 250.0, 2000.0)?;
+        c.range("seat.backrest_angle_deg", s.backrest_angle_deg, -10.0, 60.0)?;
+        c.range("seat.backrest_height_mm", s.backrest_height_mm, 200.0, 1200.0)?;
+        c.positive("seat.foam_thickness_mm", s.foam_thickness_mm, 500.0)?;
+        c.law("seat.cushion_law", &s.cushion_law)?;
+        c.law("seat.backrest_law", &s.backrest_law)?;
+        c.friction("seat.friction", &s.friction)?;
+        if let Some(h) = &s.headrest {
+            c.range("seat.headrest.backset_mm", h.backset_mm, 0.0, 300.0)?;
+            c.range("seat.headrest.height_mm", h.height_mm, -200.0, 200.0)?;
+            c.range("seat.headrest.tilt_deg", h.tilt_deg, -45.0, 45.0)?;
+            c.range("seat.headrest.face_height_mm", h.face_height_mm, 50.0, 500.0)?;
+            c.range("seat.headrest.width_mm", h.width_mm, 50.0, 1000.0)?;
+            c.positive("seat.headrest.thickness_mm", h.thickness_mm, 500.0)?;
+            c.law("seat.headrest.law", &h.law)?;
+            c.friction("seat.headrest.friction", &h.friction)?;
+        }
+    }
+
+    let i = &scene.interior;
+    for (name, p) in [
+        ("floor", &i.floor),
+        ("foot_stop", &i.foot_stop),
+        ("knee_bolster", &i.knee_bolster),
+        ("dashboard", &i.dashboard),
+        ("front_seatback", &i.front_seatback),
+    ] {
+        if let Some(p) = p {
+            c.plate(&format!("interior.{name}"), p, &body_names)?;
+        }
+    }
+    for (k, p) in scene.plates.iter().enumerate() {
+        c.plate(&format!("plates[{k}]"), p, &body_names)?;
+    }
+
+    for (k, rb) in scene.rigid_bodies.iter().enumerate() {
+        let f = format!("rigid_bodies[{k}]");
+        if SEGMENT_NAMES.contains(&rb.name.as_str())
+            || scene.rigid_bodies[..k].iter().any(|o| o.name == rb.name)
+        {
+            return Err(c.err(&format!("{f}.name"), &rb.name, "a unique name, not a segment name"));
+        }
+        c.range(&format!("{f}.mass_kg"), rb.mass_kg, 1e-3, 1e5)?;
+        c.range(&format!("{f}.exponent"), rb.exponent, 2.0, 20.0)?;
+        c.positive(&format!("{f}.semi_axes_mm.0"), rb.semi_axes_mm.0, 5000.0)?;
+        c.positive(&format!("{f}.semi_axes_mm.1"), rb.semi_axes_mm.1, 5000.0)?;
+        c.positive(&format!("{f}.semi_axes_mm.2"), rb.semi_axes_mm.2, 5000.0)?;
+        if let Some((a, b, d)) = rb.inertia_kg_m2 {
+            c.positive(&format!("{f}.inertia_kg_m2.0"), a, 1e5)?;
+            c.positive(&format!("{f}.inertia_kg_m2.1"), b, 1e5)?;
+            c.positive(&format!("{f}.inertia_kg_m2.2"), d, 1e5)?;
+        }
+        c.point(&format!("{f}.position_mm"), rb.position_mm)?;
+        c.range(&format!("{f}.rotation_deg.0"), rb.rotation_deg.0, -360.0, 360.0)?;
+        c.range(&format!("{f}.rotation_deg.1"), rb.rotation_deg.1, -360.0, 360.0)?;
+        c.range(&format!("{f}.rotation_deg.2"), rb.rotation_deg.2, -360.0, 360.0)?;
+        let v = rb.velocity_m_per_s;
+        c.range(&format!("{f}.velocity_m_per_s.0"), v.0, -100.0, 100.0)?;
+        c.range(&format!("{f}.velocity_m_per_s.1"), v.1, -100.0, 100.0)?;
+        c.range(&format!("{f}.velocity_m_per_s.2"), v.2, -100.0, 100.0)?;
+    }
+
+    for (k, t) in scene.tethers.iter().enumerate() {
+        let f = format!("tethers[{k}]");
+        if !scene.rigid_bodies.iter().any(|b| b.name == t.body) {
+            let names: Vec<&str> = scene.rigid_bodies.iter().map(|b| b.name.as_str()).collect();
+            return Err(c.err(&format!("{f}.body"), &t.body, &format!("one of {names:?}")));
+        }
+        c.point(&format!("{f}.anchor_mm"), t.anchor_mm)?;
+        c.positive(&format!("{f}.stiffness_n_per_m"), t.stiffness_n_per_m, 1e8)?;
+        c.range(&format!("{f}.damping_n_s_per_m"), t.damping_n_s_per_m, 0.0, 1e6)?;
+        if let Some(l) = t.rest_length_mm {
+            c.range(&format!("{f}.rest_length_mm"), l, 0.0, 10_000.0)?;
+        }
+    }
+
+    for (k, b) in scene.belts.iter().enumerate() {
+        let f = format!("belts[{k}]");
+        if b.occupant >= scene.occupants.len() {
+            return Err(c.err(
+                &format!("{f}.occupant"),
+                b.occupant,
+                &format!("an occupant index below {}", scene.occupants.len()),
+            ));
+        }
+        c.positive(&format!("{f}.stiffness_n_per_strain"), b.stiffness_n_per_strain, 1e8)?;
+        c.range(&format!("{f}.damping_n_s_per_strain"), b.damping_n_s_per_strain, 0.0, 1e6)?;
+        c.range(&format!("{f}.slack_mm"), b.slack_mm, 0.0, 500.0)?;
+        if b.parts.is_empty() {
+            return Err(c.err(&format!("{f}.parts"), "[]", "at least one webbing part"));
+        }
+        for (j, part) in b.parts.iter().enumerate() {
+            let pf = format!("{f}.parts[{j}]");
+            let n = part.path.len();
+            if n < 2
+                || !matches!(part.path[0], BeltPointDesc::Vehicle(_))
+                || !matches!(part.path[n - 1], BeltPointDesc::Vehicle(_))
+            {
+                return Err(c.err(
+                    &format!("{pf}.path"),
+                    format!("{n} points"),
+                    "at least 2 points, the first and last Vehicle(..)",
+                ));
+            }
+            for (q, p) in part.path.iter().enumerate() {
+                let qf = format!("{pf}.path[{q}]");
+                match p {
+                    BeltPointDesc::Vehicle(xyz) => c.point(&qf, *xyz)?,
+                    BeltPointDesc::Body { segment, y_mm, z_mm } => {
+                        if !SEGMENT_NAMES.contains(&segment.as_str()) {
+                            return Err(c.err(
+                                &format!("{qf}.segment"),
+                                format!("{segment:?}"),
+                                &format!("one of {SEGMENT_NAMES:?}"),
+                            ));
+                        }
+                        c.range(&format!("{qf}.y_mm"), *y_mm, -500.0, 500.0)?;
+                        c.range(&format!("{qf}.z_mm"), *z_mm, -500.0, 500.0)?;
+                    }
+                }
+            }
+        }
+    }
+
+    let (dx, dy, dz) = scene.pulse.direction;
+    if !(dx * dx + dy * dy + dz * dz).is_normal() {
+        return Err(c.err("pulse.direction", format!("{:?}", scene.pulse.direction), "a non-zero vector"));
+    }
+    match &scene.pulse.shape {
+        PulseShape::None | PulseShape::Csv(_) => {}
+        PulseShape::HalfSine { delta_v_kmh, duration_ms } => {
+            c.range("pulse.shape.delta_v_kmh", *delta_v_kmh, -200.0, 200.0)?;
+            c.positive("pulse.shape.duration_ms", *duration_ms, 2000.0)?;
+        }
+        PulseShape::Constant { decel_g, duration_ms } => {
+            c.range("pulse.shape.decel_g", *decel_g, -200.0, 200.0)?;
+            c.positive("pulse.shape.duration_ms", *duration_ms, 10_000.0)?;
+        }
+        PulseShape::Triangle { peak_g, peak_ms, duration_ms } => {
+            c.range("pulse.shape.peak_g", *peak_g, -200.0, 200.0)?;
+            c.positive("pulse.shape.duration_ms", *duration_ms, 2000.0)?;
+            c.range("pulse.shape.peak_ms", *peak_ms, 0.0, *duration_ms)?;
+        }
+        PulseShape::Trapezoid { plateau_g, rise_ms, plateau_ms, fall_ms } => {
+            c.range("pulse.shape.plateau_g", *plateau_g, -200.0, 200.0)?;
+            c.range("pulse.shape.rise_ms", *rise_ms, 0.0, 2000.0)?;
+            c.range("pulse.shape.plateau_ms", *plateau_ms, 0.0, 2000.0)?;
+            c.range("pulse.shape.fall_ms", *fall_ms, 0.0, 2000.0)?;
+        }
+        PulseShape::Table(points) => {
+            if points.len() < 2 {
+                return Err(c.err("pulse.shape", format!("{} points", points.len()), "at least 2 (ms, g) points"));
+            }
+            let mut prev = f64::NEG_INFINITY;
+            for (k, &(t, a)) in points.iter().enumerate() {
+                c.range(&format!("pulse.shape[{k}].0"), t, 0.0, 10_000.0)?;
+                c.range(&format!("pulse.shape[{k}].1"), a, -200.0, 200.0)?;
+                if t <= prev {
+                    return Err(c.err(&format!("pulse.shape[{k}].0"), t, "time strictly increasing"));
+                }
+                prev = t;
+            }
+        }
+    }
+
+    let s = &scene.simulation;
+    c.range("simulation.dt_ms", s.dt_ms, 0.001, 1.0)?;
+    c.range("simulation.duration_ms", s.duration_ms, s.dt_ms, 10_000.0)?;
+    c.range("simulation.gravity_m_per_s2", s.gravity_m_per_s2, 0.0, 100.0)?;
+    let st = &s.settling;
+    c.range("simulation.settling.dt_ms", st.dt_ms, 0.001, 2.0)?;
+    c.positive("simulation.settling.kinetic_energy_threshold_j", st.kinetic_energy_threshold_j, 1e3)?;
+    c.range("simulation.settling.min_duration_ms", st.min_duration_ms, 0.0, 60_000.0)?;
+    c.range("simulation.settling.max_duration_ms", st.max_duration_ms, st.min_duration_ms, 60_000.0)?;
+    Ok(())
+}

@@ -1,0 +1,268 @@
+//! Force–penetration contact laws and the geometry of superellipsoid-versus-plate and
+//! superellipsoid-versus-superellipsoid contacts, computed by SeatLab (not rapier's solver).
+
+use glam::{DMat3, DVec3};
+
+use super::superellipsoid::Superellipsoid;
+use crate::scene::{ContactLaw, FrictionDesc, PlateDesc};
+
+/// Per-pair contact memory (largest penetration reached, for hysteresis).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactState {
+    /// Largest penetration since the pair last separated.
+    pub max_depth_m: f64,
+}
+
+/// Normal force for penetration `depth_m` ≥ 0 at rate `rate_m_per_s` (positive: closing).
+///
+/// `geom` gives the contact area and displaced volume for the polytropic law. The state is
+/// updated (call once per step and pair).
+pub fn normal_force_n(
+    law: &ContactLaw,
+    depth_m: f64,
+    rate_m_per_s: f64,
+    geom: &CapGeometry,
+    state: &mut ContactState,
+) -> f64 {
+    let f = match law {
+        ContactLaw::Linear { stiffness_n_per_m, damping_n_s_per_m } => {
+            stiffness_n_per_m * depth_m + damping_n_s_per_m * rate_m_per_s
+        }
+        ContactLaw::Table { loading_mm_n, unloading_stiffness_n_per_m, damping_n_s_per_m } => {
+            let load = |d: f64| table_force(loading_mm_n, d * 1e3);
+            let elastic = if depth_m >= state.max_depth_m {
+                state.max_depth_m = depth_m;
+                load(depth_m)
+            } else {
+                let peak = load(state.max_depth_m);
+                (peak - unloading_stiffness_n_per_m * (state.max_depth_m - depth_m)).min(load(depth_m))
+            };
+            elastic.max(0.0) + damping_n_s_per_m * rate_m_per_s
+        }
+        ContactLaw::Polytropic { p0_pa, v0_m3, gamma, vn0_m_per_s } => {
+            let (area, dvol) = geom.area_and_volume(depth_m);
+            let dvol = dvol.min(0.95 * v0_m3);
+            p0_pa * area * (v0_m3 / (v0_m3 - dvol)).powf(*gamma) * (1.0 + (rate_m_per_s / vn0_m_per_s).tanh())
+        }
+    };
+    f.max(0.0)
+}
+
+/// Piecewise-linear table force (mm → N), extrapolated with the last slope.
+fn table_force(pts: &[(f64, f64)], d_mm: f64) -> f64 {
+    if d_mm <= 0.0 || pts.len() < 2 {
+        return 0.0;
+    }
+    let k = pts.partition_point(|p| p.0 <= d_mm).clamp(1, pts.len() - 1);
+    let (x0, y0) = pts[k - 1];
+    let (x1, y1) = pts[k];
+    y0 + (y1 - y0) * (d_mm - x0) / (x1 - x0)
+}
+
+/// Regularised Coulomb friction force for tangential velocity `v_t`.
+pub fn friction_force_n(f: &FrictionDesc, normal_n: f64, v_t: DVec3) -> DVec3 {
+    let speed = v_t.length();
+    if speed < 1e-12 {
+        return DVec3::ZERO;
+    }
+    -f.mu * normal_n * (speed / f.v0_m_per_s).tanh() * (v_t / speed)
+}
+
+/// Local cap dimensions of a body at a contact: in-plane extents a, b and normal extent c.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CapGeometry {
+    /// In-plane half extent along the first tangent.
+    pub a_m: f64,
+    /// In-plane half extent along the second tangent.
+    pub b_m: f64,
+    /// Extent along the normal.
+    pub c_m: f64,
+}
+
+impl CapGeometry {
+    /// Area A = πab(2δ/c − δ²/c²) and volume ΔV = πab(δ²/c − δ³/(3c²)) of an ellipsoid cap of depth δ.
+    pub fn area_and_volume(&self, depth_m: f64) -> (f64, f64) {
+        let d = depth_m.clamp(0.0, self.c_m);
+        let c = self.c_m.max(1e-9);
+        let pab = std::f64::consts::PI * self.a_m * self.b_m;
+        (pab * (2.0 * d / c - d * d / (c * c)), pab * (d * d / c - d * d * d / (3.0 * c * c)))
+    }
+}
+
+/// A vehicle-fixed rectangular contact plate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plate {
+    /// Name in channels.
+    pub name: String,
+    /// Face centre.
+    pub center_m: DVec3,
+    /// Outward unit normal.
+    pub normal: DVec3,
+    /// In-plane unit axis of `half_length_m`.
+    pub u: DVec3,
+    /// In-plane unit axis of `half_width_m` (closest to y).
+    pub w: DVec3,
+    /// Half length.
+    pub half_length_m: f64,
+    /// Half width.
+    pub half_width_m: f64,
+    /// Contacts deeper than this are ignored.
+    pub thickness_m: f64,
+    /// Normal law.
+    pub law: ContactLaw,
+    /// Friction.
+    pub friction: FrictionDesc,
+    /// Names of the bodies it contacts (empty: all).
+    pub bodies: Vec<String>,
+}
+
+impl Plate {
+    /// Builds a plate from its description (the normal must not be parallel to y: validated).
+    pub fn from_desc(default_name: &str, d: &PlateDesc) -> Self {
+        let v = |t: (f64, f64, f64)| DVec3::new(t.0, t.1, t.2);
+        let normal = v(d.normal).normalize_or_zero();
+        Self::new(
+            d.name.clone().unwrap_or_else(|| default_name.to_owned()),
+            v(d.center_mm) * 1e-3,
+            normal,
+            d.half_length_mm * 1e-3,
+            d.half_width_mm * 1e-3,
+            d.thickness_mm * 1e-3,
+            d.law.clone(),
+            d.friction.clone(),
+            d.bodies.clone(),
+        )
+    }
+
+    /// Builds a plate with in-plane axes derived from the normal.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        name: String,
+        center_m: DVec3,
+        normal: DVec3,
+        half_length_m: f64,
+        half_width_m: f64,
+        thickness_m: f64,
+        law: ContactLaw,
+        friction: FrictionDesc,
+        bodies: Vec<String>,
+    ) -> Self {
+        let w = (DVec3::Y - DVec3::Y.dot(normal) * normal).normalize_or_zero();
+        let u = w.cross(normal);
+        Self { name, center_m, normal, u, w, half_length_m, half_width_m, thickness_m, law, friction, bodies }
+    }
+
+    /// Whether the plate contacts the named body.
+    pub fn applies_to(&self, body: &str) -> bool {
+        self.bodies.is_empty() || self.bodies.iter().any(|b| b == body)
+    }
+
+    /// Penetration of a posed superellipsoid: (depth, deepest point) when in contact with the face.
+    pub fn penetration(&self, shape: &Superellipsoid, world_from_body: &DMat3, center: DVec3) -> Option<(f64, DVec3)> {
+        let n_local = world_from_body.transpose() * self.normal;
+        let p = center + *world_from_body * shape.support_point(-n_local);
+        let depth = -self.normal.dot(p - self.center_m);
+        if depth <= 0.0 || depth > self.thickness_m {
+            return None;
+        }
+        let rel = p - self.center_m;
+        (rel.dot(self.u).abs() <= self.half_length_m && rel.dot(self.w).abs() <= self.half_width_m)
+            .then_some((depth, p))
+    }
+
+    /// Signed penetration (negative: gap) ignoring the face extent, for positioning.
+    pub fn signed_depth(&self, shape: &Superellipsoid, world_from_body: &DMat3, center: DVec3) -> f64 {
+        let n_local = world_from_body.transpose() * self.normal;
+        let p = center + *world_from_body * shape.support_point(-n_local);
+        -self.normal.dot(p - self.center_m)
+    }
+}
+
+/// Cap geometry of a posed superellipsoid against a plane of unit normal `normal` (world).
+pub fn cap_geometry(shape: &Superellipsoid, world_from_body: &DMat3, normal: DVec3) -> CapGeometry {
+    let r_t = world_from_body.transpose();
+    let n = r_t * normal;
+    let t1 = n.any_orthonormal_vector();
+    let t2 = n.cross(t1);
+    CapGeometry { a_m: shape.support(t1), b_m: shape.support(t2), c_m: shape.support(n) }
+}
+
+/// Penetration of two posed superellipsoids by support functions over candidate axes
+/// (centre line and both bodies' principal axes): returns (depth, unit normal from A to B, point).
+///
+/// The minimum overlap over a finite axis set bounds the true penetration depth from above; for
+/// the limb/torso pairs it is used on, the centre line or a principal axis is near the optimum.
+pub fn pair_penetration(
+    a: (&Superellipsoid, &DMat3, DVec3),
+    b: (&Superellipsoid, &DMat3, DVec3),
+) -> (f64, DVec3, DVec3) {
+    let (sa, ra, ca) = a;
+    let (sb, rb, cb) = b;
+    let d = cb - ca;
+    let mut axes = [DVec3::ZERO; 7];
+    axes[0] = d.normalize_or_zero();
+    for k in 0..3 {
+        axes[1 + k] = ra.col(k);
+        axes[4 + k] = rb.col(k);
+    }
+    let mut best = (f64::INFINITY, DVec3::X, DVec3::ZERO);
+    let rat = ra.transpose();
+    let rbt = rb.transpose();
+    for axis in axes {
+        if axis == DVec3::ZERO {
+            continue;
+        }
+        for u in [axis, -axis] {
+            let pa = ca + *ra * sa.support_point(rat * u);
+            let pb = cb + *rb * sb.support_point(rbt * -u);
+            let overlap = u.dot(pa - pb);
+            if overlap < best.0 {
+                best = (overlap, u, 0.5 * (pa + pb));
+            }
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_law_unloads_elastically_from_peak() {
+        let law = ContactLaw::Table {
+            loading_mm_n: vec![(0.0, 0.0), (10.0, 1000.0), (20.0, 3000.0)],
+            unloading_stiffness_n_per_m: 1e6,
+            damping_n_s_per_m: 0.0,
+        };
+        let g = CapGeometry::default();
+        let mut st = ContactState::default();
+        assert!((normal_force_n(&law, 0.015, 0.0, &g, &mut st) - 2000.0).abs() < 1e-9);
+        // 1 mm back: 2000 − 1e6·0.001 = 1000 N (below the loading curve's 1800 N).
+        assert!((normal_force_n(&law, 0.014, 0.0, &g, &mut st) - 1000.0).abs() < 1e-9);
+        // Unloaded to zero before reaching zero depth: permanent set.
+        assert_eq!(normal_force_n(&law, 0.012, 0.0, &g, &mut st), 0.0);
+    }
+
+    #[test]
+    fn polytropic_law_matches_formula() {
+        let law = ContactLaw::Polytropic { p0_pa: 2580.0, v0_m3: 0.016, gamma: 1.4, vn0_m_per_s: 0.1 };
+        let g = CapGeometry { a_m: 0.1, b_m: 0.1, c_m: 0.1 };
+        let mut st = ContactState::default();
+        let d = 0.02;
+        let (area, dv) = g.area_and_volume(d);
+        let expected = 2580.0 * area * (0.016 / (0.016 - dv)).powf(1.4);
+        assert!((normal_force_n(&law, d, 0.0, &g, &mut st) - expected).abs() < 1e-9);
+        assert!(area > 0.0 && dv > 0.0);
+    }
+
+    #[test]
+    fn pair_of_spheres_overlap_along_centre_line() {
+        let s = Superellipsoid { semi_axes_m: DVec3::splat(0.1), exponent: 2.0 };
+        let r = DMat3::IDENTITY;
+        let (depth, n, _) = pair_penetration((&s, &r, DVec3::ZERO), (&s, &r, DVec3::new(0.15, 0.05, 0.0)));
+        let expected = 0.2 - (0.15f64 * 0.15 + 0.05 * 0.05).sqrt();
+        assert!((depth - expected).abs() < 1e-12, "{depth} vs {expected}");
+        assert!(n.x > 0.9);
+    }
+}

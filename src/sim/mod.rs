@@ -1,0 +1,13 @@
+//! The simulation: rapier3d rigid bodies and spherical joints, with SeatLab's own force elements
+//! (penalty contacts, friction, belts, joint resistance) and sensors, stepped in the vehicle frame.
+//!
+//! The crash pulse enters as the inertial field −a_vehicle(t) added to gravity on every dynamic
+//! body; accelerometer channels report inertial acceleration (relative + vehicle).
+
+pub mod contact;
+pub mod positioning;
+pub mod pulse;
+pub mod superellipsoid;
+mod world;
+
+pub use world::{ChannelDesc, Phase, SettleReport, SimError, World};

@@ -1,0 +1,168 @@
+//! Seated positioning: segment pitch angles from the seat and posture, forward kinematics through
+//! the joint tree, then the pelvis moved so the occupant touches cushion and backrest.
+
+use glam::{DMat3, DQuat, DVec3};
+
+use super::contact::{Plate, pair_penetration};
+use super::superellipsoid::Superellipsoid;
+use crate::anthropometry::{OccupantModel, segment_index};
+use crate::scene::PostureDesc;
+
+/// Segment poses of a positioned occupant (vehicle frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeatedPose {
+    /// Orientation of each segment (vehicle from segment).
+    pub rotations: Vec<DQuat>,
+    /// Centre of mass of each segment.
+    pub centers_m: Vec<DVec3>,
+    /// Shank angle used (solved or given).
+    pub shank_angle_deg: f64,
+    /// Forearm angle used (solved or given).
+    pub forearm_angle_deg: f64,
+}
+
+fn idx(name: &str) -> usize {
+    segment_index(name).unwrap_or(0)
+}
+
+/// Shape of segment `i`.
+pub fn shape(model: &OccupantModel, i: usize) -> Superellipsoid {
+    Superellipsoid { semi_axes_m: model.segments[i].semi_axes_m, exponent: model.segments[i].exponent }
+}
+
+/// Pitch (rotation about +y; positive tilts the top forward) of every segment.
+fn pitches(backrest_deg: f64, thigh_deg: f64, shank_deg: f64, posture: &PostureDesc, forearm_deg: f64) -> Vec<f64> {
+    let b = backrest_deg.to_radians();
+    let mut p = vec![0.0; 20];
+    for (name, v) in [
+        ("pelvis", -b),
+        ("abdomen", -b),
+        ("thorax", -b),
+        ("lower_neck", -0.6 * b),
+        ("upper_neck", -0.3 * b),
+        ("head", posture.head_pitch_deg.to_radians()),
+    ] {
+        p[idx(name)] = v;
+    }
+    for side in ["L", "R"] {
+        let s = |n: &str| idx(&format!("{side}_{n}"));
+        p[s("clavicle")] = -b;
+        p[s("upper_arm")] = -(b + posture.upper_arm_angle_deg.to_radians());
+        p[s("forearm")] = -(90f64 - forearm_deg).to_radians();
+        p[s("hand")] = p[s("forearm")];
+        p[s("thigh")] = -(90.0 + thigh_deg).to_radians();
+        p[s("shank")] = -shank_deg.to_radians();
+        p[s("foot")] = 0.0;
+    }
+    p
+}
+
+/// Forward kinematics with the pelvis centre at `root`; `yaw_in` turns the forearms and hands
+/// inward (about z) so the hands reach the thighs.
+fn forward(model: &OccupantModel, pitch: &[f64], yaw_in: f64, root: DVec3) -> (Vec<DQuat>, Vec<DVec3>) {
+    let n = model.segments.len();
+    let mut rot = vec![DQuat::IDENTITY; n];
+    let mut pos = vec![root; n];
+    for (i, seg) in model.segments.iter().enumerate() {
+        let yaw = match seg.name.as_str() {
+            "L_forearm" | "L_hand" => -yaw_in,
+            "R_forearm" | "R_hand" => yaw_in,
+            _ => 0.0,
+        };
+        rot[i] = DQuat::from_rotation_z(yaw) * DQuat::from_rotation_y(pitch[i]);
+        if let Some(p) = seg.parent {
+            let joint = pos[p] + rot[p] * seg.joint_in_parent_m;
+            pos[i] = joint - rot[i] * seg.joint_in_child_m;
+        }
+    }
+    (rot, pos)
+}
+
+fn max_depth(model: &OccupantModel, plate: &Plate, rot: &[DQuat], pos: &[DVec3], names: &[&str]) -> f64 {
+    names
+        .iter()
+        .map(|n| {
+            let i = idx(n);
+            plate.signed_depth(&shape(model, i), &DMat3::from_quat(rot[i]), pos[i])
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Solves `f(x) = 0` for increasing-or-decreasing `f` on [lo, hi] by bisection; None if not bracketed.
+fn bisect(lo: f64, hi: f64, f: impl Fn(f64) -> f64) -> Option<f64> {
+    let (mut a, mut b) = (lo, hi);
+    let (fa, fb) = (f(a), f(b));
+    if fa.signum() == fb.signum() {
+        return None;
+    }
+    let rising = fb > fa;
+    for _ in 0..50 {
+        let m = 0.5 * (a + b);
+        if (f(m) > 0.0) == rising {
+            b = m;
+        } else {
+            a = m;
+        }
+    }
+    Some(0.5 * (a + b))
+}
+
+/// Places the occupant against cushion and backrest, feet on the floor, hands on the thighs.
+pub fn position(
+    model: &OccupantModel,
+    posture: &PostureDesc,
+    cushion: &Plate,
+    cushion_angle_deg: f64,
+    backrest: &Plate,
+    backrest_angle_deg: f64,
+    floor: Option<&Plate>,
+    y_m: f64,
+) -> SeatedPose {
+    let thigh = posture.thigh_angle_deg.unwrap_or(cushion_angle_deg);
+    let pose_at = |shank: f64, forearm: f64, yaw: f64| {
+        let p = pitches(backrest_angle_deg, thigh, shank, posture, forearm);
+        let (rot, pos0) = forward(model, &p, yaw, DVec3::new(0.0, y_m, 0.0));
+        let dc = max_depth(model, cushion, &rot, &pos0, &["pelvis", "L_thigh", "R_thigh"]);
+        let db = max_depth(model, backrest, &rot, &pos0, &["pelvis", "abdomen", "thorax"]);
+        // n_c·t = dc and n_b·t = db with t = (tx, 0, tz).
+        let (nc, nb) = (cushion.normal, backrest.normal);
+        let det = nc.x * nb.z - nc.z * nb.x;
+        let t = if det.abs() > 1e-9 {
+            DVec3::new((dc * nb.z - db * nc.z) / det, 0.0, (nc.x * db - nb.x * dc) / det)
+        } else {
+            nc * dc
+        };
+        let pos: Vec<DVec3> = pos0.iter().map(|p| *p + t).collect();
+        (rot, pos)
+    };
+    let default_forearm = 20.0;
+    let shank = posture.shank_angle_deg.unwrap_or_else(|| {
+        floor
+            .and_then(|fl| {
+                bisect(-10.0, 75.0, |s| {
+                    let (rot, pos) = pose_at(s, default_forearm, 0.0);
+                    max_depth(model, fl, &rot, &pos, &["L_foot", "R_foot"])
+                })
+            })
+            .unwrap_or(30.0)
+    });
+    let (h, t) = (idx("L_hand"), idx("L_thigh"));
+    // Yaw so the left hand centre is above the left thigh axis (mirrored on the right).
+    let yaw_for = |forearm: f64| {
+        bisect(0.0, 1.2, |yaw| {
+            let (_, pos) = pose_at(shank, forearm, yaw);
+            pos[h].y - pos[t].y
+        })
+        .unwrap_or(0.0)
+    };
+    let forearm = posture.forearm_angle_deg.unwrap_or_else(|| {
+        bisect(-30.0, 80.0, |a| {
+            let (rot, pos) = pose_at(shank, a, yaw_for(a));
+            let (ra, rb) = (DMat3::from_quat(rot[h]), DMat3::from_quat(rot[t]));
+            pair_penetration((&shape(model, h), &ra, pos[h]), (&shape(model, t), &rb, pos[t])).0
+        })
+        .unwrap_or(default_forearm)
+    });
+    let (rotations, centers_m) = pose_at(shank, forearm, yaw_for(forearm));
+    SeatedPose { rotations, centers_m, shank_angle_deg: shank, forearm_angle_deg: forearm }
+}

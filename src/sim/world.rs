@@ -1,0 +1,1058 @@
+//! `World`: builds the rapier world from a scene, settles it, steps the crash and fills the sensor sample.
+
+use std::path::Path;
+
+use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
+use rapier3d::prelude::*;
+
+use super::contact::{
+    CapGeometry, ContactState, Plate, cap_geometry, friction_force_n, normal_force_n, pair_penetration,
+};
+use super::positioning;
+use super::pulse::Pulse;
+use super::superellipsoid::Superellipsoid;
+use crate::anthropometry::{AssetError, JointResistance, OccupantModel, SEGMENT_NAMES, segment_index};
+use crate::scene::{BeltPointDesc, ContactLaw, FrictionDesc, Scene, SceneError};
+
+/// Why a world could not be built or stepped.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// Bad scene input.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// Bad asset table.
+    #[error(transparent)]
+    Asset(#[from] AssetError),
+    /// The state went non-finite or blew up.
+    #[error("simulation diverged at t = {time_s:.5} s ({phase}): body `{body}`: {what}")]
+    Diverged {
+        /// Time of the step (crash time; settling time during settling).
+        time_s: f64,
+        /// Phase name.
+        phase: &'static str,
+        /// Body name.
+        body: String,
+        /// What was found.
+        what: String,
+    },
+    /// Settling did not bring the kinetic energy under the threshold.
+    #[error(
+        "occupant did not settle within {max_s} s: kinetic energy {energy_j:.4} J > threshold {threshold_j} J \
+         (raise simulation.settling.max_duration_ms or check the seat position)"
+    )]
+    NotSettled {
+        /// Limit.
+        max_s: f64,
+        /// Energy reached.
+        energy_j: f64,
+        /// Threshold.
+        threshold_j: f64,
+    },
+    /// A belt point lies outside its segment's cross-section.
+    #[error("{file}: field `belts[{belt}].parts[{part}].path[{point}]`: point (y, z) = ({y_mm}, {z_mm}) mm lies outside segment `{segment}`")]
+    BeltPoint {
+        /// Scene file.
+        file: std::path::PathBuf,
+        /// Indices.
+        belt: usize,
+        /// Part index.
+        part: usize,
+        /// Point index.
+        point: usize,
+        /// Segment.
+        segment: String,
+        /// Offsets.
+        y_mm: f64,
+        /// Offsets.
+        z_mm: f64,
+    },
+}
+
+/// A sensor channel: name and SI unit.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ChannelDesc {
+    /// Name, e.g. `head.acc.vehicle.x`.
+    pub name: String,
+    /// Unit, e.g. `m/s^2`.
+    pub unit: &'static str,
+}
+
+/// Simulation phase.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Gravity only, before t = 0.
+    Settling,
+    /// Pulse applied, belts fitted.
+    Crash,
+}
+
+/// What settling achieved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SettleReport {
+    /// Settling time.
+    pub duration_s: f64,
+    /// Kinetic energy at the end.
+    pub kinetic_energy_j: f64,
+    /// Deepest penetration of any body into any plate at the end: (plate, body, depth m).
+    pub max_penetration: Option<(String, String, f64)>,
+}
+
+struct Body {
+    name: String,
+    handle: RigidBodyHandle,
+    mass_kg: f64,
+    inertia_local: DVec3,
+    shape: Superellipsoid,
+    parent: Option<usize>,
+    joint_in_child_m: DVec3,
+    pos: DVec3,
+    rot: DQuat,
+    vel: DVec3,
+    angvel: DVec3,
+    f_ext: DVec3,
+    m_ext: DVec3,
+    f_ext_distal: DVec3,
+    acc: DVec3,
+    angacc: DVec3,
+}
+
+impl Body {
+    fn point_velocity(&self, p: DVec3) -> DVec3 {
+        self.vel + self.angvel.cross(p - self.pos)
+    }
+
+    fn apply(&mut self, force: DVec3, at: DVec3) {
+        self.f_ext += force;
+        self.m_ext += (at - self.pos).cross(force);
+        if (self.rot.inverse() * (at - self.pos)).z < 0.0 {
+            self.f_ext_distal += force;
+        }
+    }
+
+    fn kinetic_energy_j(&self) -> f64 {
+        let w_local = self.rot.inverse() * self.angvel;
+        0.5 * self.mass_kg * self.vel.length_squared() + 0.5 * (self.inertia_local * w_local * w_local).element_sum()
+    }
+}
+
+struct JointElem {
+    child: usize,
+    parent: usize,
+    neutral: DQuat,
+    resistance: JointResistance,
+    torque_world: DVec3,
+}
+
+enum BeltPoint {
+    Vehicle(DVec3),
+    Body { body: usize, local_m: DVec3 },
+}
+
+struct BeltPart {
+    name: String,
+    points: Vec<BeltPoint>,
+    rest_length_m: f64,
+    tension_n: f64,
+    length_m: f64,
+}
+
+struct Belt {
+    name: String,
+    parts: Vec<BeltPart>,
+    stiffness_n_per_strain: f64,
+    damping_n_s_per_strain: f64,
+    slack_m: f64,
+}
+
+struct Tether {
+    name: String,
+    body: usize,
+    anchor_m: DVec3,
+    stiffness_n_per_m: f64,
+    damping_n_s_per_m: f64,
+    rest_length_m: f64,
+    tension_n: f64,
+}
+
+struct PairElem {
+    a: usize,
+    b: usize,
+    law: ContactLaw,
+    friction: FrictionDesc,
+    state: ContactState,
+    normal_n: f64,
+}
+
+/// Segment–segment pairs that meet in a seated occupant (adjacent segments are excluded).
+const SEGMENT_PAIRS: [(&str, &str); 9] = [
+    ("L_hand", "L_thigh"),
+    ("R_hand", "R_thigh"),
+    ("L_forearm", "L_thigh"),
+    ("R_forearm", "R_thigh"),
+    ("L_upper_arm", "thorax"),
+    ("R_upper_arm", "thorax"),
+    ("L_shank", "R_shank"),
+    ("L_thigh", "R_hand"),
+    ("head", "thorax"),
+];
+
+/// The simulated world.
+pub struct World {
+    physics: PhysicsWorld,
+    bodies: Vec<Body>,
+    /// Number of occupant segments at the start of `bodies` (0 or 20).
+    occupant_segments: usize,
+    joints: Vec<JointElem>,
+    plates: Vec<Plate>,
+    contact_state: Vec<Vec<ContactState>>,
+    contact_out: Vec<Vec<(f64, f64)>>,
+    pairs: Vec<PairElem>,
+    belts: Vec<Belt>,
+    tethers: Vec<Tether>,
+    pulse: Pulse,
+    gravity: DVec3,
+    g_eff: DVec3,
+    dt_crash_s: f64,
+    dt_settle_s: f64,
+    duration_s: f64,
+    settle: crate::scene::SettlingDesc,
+    phase: Phase,
+    time_s: f64,
+    channels: Vec<ChannelDesc>,
+    sample: Vec<f64>,
+    joint_force: Vec<DVec3>,
+    joint_moment: Vec<DVec3>,
+    head_pos0: DVec3,
+    head_rel_rot0: DQuat,
+}
+
+fn v3(t: (f64, f64, f64)) -> DVec3 {
+    DVec3::new(t.0, t.1, t.2)
+}
+
+fn to_f32(v: DVec3) -> Vec3 {
+    Vec3::new(v.x as f32, v.y as f32, v.z as f32)
+}
+
+fn to_f64(v: Vec3) -> DVec3 {
+    DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
+}
+
+impl World {
+    /// Builds the world: positions the occupant, creates bodies and joints, plates, belts.
+    pub fn new(scene: &Scene, scene_path: &Path) -> Result<Self, SimError> {
+        let sim = &scene.simulation;
+        let gravity = DVec3::new(0.0, 0.0, -sim.gravity_m_per_s2);
+        let mut physics = PhysicsWorld::new();
+        physics.integration_parameters.num_solver_iterations = 1;
+        physics.integration_parameters.normalized_max_linear_velocity = f32::MAX;
+        physics.gravity = to_f32(gravity);
+
+        let mut plates: Vec<Plate> = Vec::new();
+        let mut bodies: Vec<Body> = Vec::new();
+        let mut joints = Vec::new();
+        let mut occupant_segments = 0;
+
+        let interior = &scene.interior;
+        for (name, p) in [
+            ("floor", &interior.floor),
+            ("foot_stop", &interior.foot_stop),
+            ("knee_bolster", &interior.knee_bolster),
+            ("dashboard", &interior.dashboard),
+            ("front_seatback", &interior.front_seatback),
+        ] {
+            if let Some(p) = p {
+                plates.push(Plate::from_desc(name, p));
+            }
+        }
+        for (k, p) in scene.plates.iter().enumerate() {
+            plates.push(Plate::from_desc(&format!("plate{k}"), p));
+        }
+
+        if let (Some(occ), Some(seat)) = (scene.occupants.first(), &scene.seat) {
+            let model = OccupantModel::load(occ.size, occ.stature_mm.map(|h| h * 1e-3), occ.mass_kg)?;
+            let bight = DVec3::new(seat.bight_mm.0, occ.y_mm, seat.bight_mm.1) * 1e-3;
+            let (ca, ba) = (seat.cushion_angle_deg.to_radians(), seat.backrest_angle_deg.to_radians());
+            let corner = 0.03;
+            let u_c = DVec3::new(ca.cos(), 0.0, ca.sin());
+            let n_c = DVec3::new(-ca.sin(), 0.0, ca.cos());
+            let l_c = seat.cushion_length_mm * 1e-3;
+            let cushion = Plate::new(
+                "cushion".into(),
+                bight + u_c * (0.5 * l_c - corner),
+                n_c,
+                0.5 * l_c + corner,
+                0.5 * seat.width_mm * 1e-3,
+                seat.foam_thickness_mm * 1e-3,
+                seat.cushion_law.clone(),
+                seat.friction.clone(),
+                Vec::new(),
+            );
+            let u_b = DVec3::new(-ba.sin(), 0.0, ba.cos());
+            let n_b = DVec3::new(ba.cos(), 0.0, ba.sin());
+            let h_b = seat.backrest_height_mm * 1e-3;
+            let backrest = Plate::new(
+                "backrest".into(),
+                bight + u_b * (0.5 * h_b - corner),
+                n_b,
+                0.5 * h_b + corner,
+                0.5 * seat.width_mm * 1e-3,
+                seat.foam_thickness_mm * 1e-3,
+                seat.backrest_law.clone(),
+                seat.friction.clone(),
+                Vec::new(),
+            );
+            let floor = plates.iter().find(|p| p.name == "floor");
+            let pose = positioning::position(
+                &model,
+                &occ.posture,
+                &cushion,
+                seat.cushion_angle_deg,
+                &backrest,
+                seat.backrest_angle_deg,
+                floor,
+                occ.y_mm * 1e-3,
+            );
+            let head = segment_index("head").unwrap_or(5);
+            if let Some(h) = &seat.headrest {
+                let hs = positioning::shape(&model, head);
+                let r = DMat3::from_quat(pose.rotations[head]);
+                let back = pose.centers_m[head] + r * hs.support_point(r.transpose() * -DVec3::X);
+                let top_z = pose.centers_m[head].z + hs.support(r.transpose() * DVec3::Z);
+                let tilt = h.tilt_deg.to_radians();
+                let face_top = top_z + h.height_mm * 1e-3;
+                let zc = face_top - 0.5 * h.face_height_mm * 1e-3;
+                let xc = back.x - h.backset_mm * 1e-3 + (zc - back.z) * tilt.tan();
+                plates.push(Plate::new(
+                    "headrest".into(),
+                    DVec3::new(xc, occ.y_mm * 1e-3, zc),
+                    DVec3::new(tilt.cos(), 0.0, -tilt.sin()),
+                    0.5 * h.face_height_mm * 1e-3,
+                    0.5 * h.width_mm * 1e-3,
+                    h.thickness_mm * 1e-3,
+                    h.law.clone(),
+                    h.friction.clone(),
+                    Vec::new(),
+                ));
+            }
+            plates.insert(0, backrest);
+            plates.insert(0, cushion);
+
+            for (i, seg) in model.segments.iter().enumerate() {
+                let rot = pose.rotations[i];
+                let rb = RigidBodyBuilder::dynamic()
+                    .pose(Pose::from_parts(to_f32(pose.centers_m[i]), Quat::from(rot.as_quat())))
+                    .additional_mass_properties(MassProperties::new(
+                        Vec3::ZERO,
+                        seg.mass_kg as f32,
+                        to_f32(seg.inertia_kg_m2),
+                    ))
+                    .can_sleep(false)
+                    .build();
+                let handle = physics.bodies.insert(rb);
+                bodies.push(Body {
+                    name: seg.name.clone(),
+                    handle,
+                    mass_kg: seg.mass_kg,
+                    inertia_local: seg.inertia_kg_m2,
+                    shape: positioning::shape(&model, i),
+                    parent: seg.parent,
+                    joint_in_child_m: seg.joint_in_child_m,
+                    pos: pose.centers_m[i],
+                    rot,
+                    vel: DVec3::ZERO,
+                    angvel: DVec3::ZERO,
+                    f_ext: DVec3::ZERO,
+                    m_ext: DVec3::ZERO,
+                    f_ext_distal: DVec3::ZERO,
+                    acc: DVec3::ZERO,
+                    angacc: DVec3::ZERO,
+                });
+                if let Some(p) = seg.parent {
+                    let res = model.joints[i].clone();
+                    let mut sj = SphericalJointBuilder::new()
+                        .local_anchor1(to_f32(seg.joint_in_parent_m))
+                        .local_anchor2(to_f32(seg.joint_in_child_m))
+                        .contacts_enabled(false);
+                    for (k, axis) in [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ].into_iter().enumerate() {
+                        sj = sj
+                            .motor_model(axis, MotorModel::ForceBased)
+                            .motor_velocity(axis, 0.0, res.axes[k].damping_nms_per_rad as f32);
+                    }
+                    let (h1, h2) = (bodies[p].handle, handle);
+                    physics.impulse_joints.insert(h1, h2, sj.build(), true);
+                    joints.push(JointElem {
+                        child: i,
+                        parent: p,
+                        neutral: pose.rotations[p].inverse() * rot,
+                        resistance: res,
+                        torque_world: DVec3::ZERO,
+                    });
+                }
+            }
+            occupant_segments = bodies.len();
+        }
+
+        for rbd in &scene.rigid_bodies {
+            let shape = Superellipsoid { semi_axes_m: v3(rbd.semi_axes_mm) * 1e-3, exponent: rbd.exponent };
+            let inertia = rbd.inertia_kg_m2.map_or_else(|| shape.solid_inertia_kg_m2(rbd.mass_kg), v3);
+            let (rx, ry, rz) = rbd.rotation_deg;
+            let rot = DQuat::from_euler(glam::EulerRot::ZYX, rz.to_radians(), ry.to_radians(), rx.to_radians());
+            let pos = v3(rbd.position_mm) * 1e-3;
+            let vel = v3(rbd.velocity_m_per_s);
+            let rb = RigidBodyBuilder::dynamic()
+                .pose(Pose::from_parts(to_f32(pos), Quat::from(rot.as_quat())))
+                .additional_mass_properties(MassProperties::new(Vec3::ZERO, rbd.mass_kg as f32, to_f32(inertia)))
+                .linvel(to_f32(vel))
+                .can_sleep(false)
+                .build();
+            let handle = physics.bodies.insert(rb);
+            bodies.push(Body {
+                name: rbd.name.clone(),
+                handle,
+                mass_kg: rbd.mass_kg,
+                inertia_local: inertia,
+                shape,
+                parent: None,
+                joint_in_child_m: DVec3::ZERO,
+                pos,
+                rot,
+                vel,
+                angvel: DVec3::ZERO,
+                f_ext: DVec3::ZERO,
+                m_ext: DVec3::ZERO,
+                f_ext_distal: DVec3::ZERO,
+                acc: DVec3::ZERO,
+                angacc: DVec3::ZERO,
+            });
+        }
+
+        let body_index = |name: &str| bodies.iter().position(|b| b.name == name);
+        let pairs: Vec<PairElem> = if occupant_segments > 0 {
+            SEGMENT_PAIRS
+                .iter()
+                .filter_map(|(a, b)| {
+                    Some(PairElem {
+                        a: body_index(a)?,
+                        b: body_index(b)?,
+                        law: ContactLaw::Linear { stiffness_n_per_m: 3.0e4, damping_n_s_per_m: 100.0 },
+                        friction: FrictionDesc { mu: 0.3, v0_m_per_s: 0.01 },
+                        state: ContactState::default(),
+                        normal_n: 0.0,
+                    })
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+
+        let mut belts = Vec::new();
+        for (bi, b) in scene.belts.iter().enumerate() {
+            let mut parts = Vec::new();
+            for (pi, part) in b.parts.iter().enumerate() {
+                let mut points = Vec::new();
+                for (qi, p) in part.path.iter().enumerate() {
+                    points.push(match p {
+                        BeltPointDesc::Vehicle(xyz) => BeltPoint::Vehicle(v3(*xyz) * 1e-3),
+                        BeltPointDesc::Body { segment, y_mm, z_mm } => {
+                            let body = body_index(segment).unwrap_or(0);
+                            let (y, z) = (y_mm * 1e-3, z_mm * 1e-3);
+                            let x = bodies[body].shape.front_x(y, z).ok_or_else(|| SimError::BeltPoint {
+                                file: scene_path.to_owned(),
+                                belt: bi,
+                                part: pi,
+                                point: qi,
+                                segment: segment.clone(),
+                                y_mm: *y_mm,
+                                z_mm: *z_mm,
+                            })?;
+                            BeltPoint::Body { body, local_m: DVec3::new(x, y, z) }
+                        }
+                    });
+                }
+                parts.push(BeltPart { name: part.name.clone(), points, rest_length_m: 0.0, tension_n: 0.0, length_m: 0.0 });
+            }
+            belts.push(Belt {
+                name: b.name.clone(),
+                parts,
+                stiffness_n_per_strain: b.stiffness_n_per_strain,
+                damping_n_s_per_strain: b.damping_n_s_per_strain,
+                slack_m: b.slack_mm * 1e-3,
+            });
+        }
+
+        let tethers = scene
+            .tethers
+            .iter()
+            .map(|t| {
+                let body = body_index(&t.body).unwrap_or(0);
+                let anchor = v3(t.anchor_mm) * 1e-3;
+                Tether {
+                    name: t.name.clone(),
+                    body,
+                    anchor_m: anchor,
+                    stiffness_n_per_m: t.stiffness_n_per_m,
+                    damping_n_s_per_m: t.damping_n_s_per_m,
+                    rest_length_m: t.rest_length_mm.map_or_else(|| (bodies[body].pos - anchor).length(), |l| l * 1e-3),
+                    tension_n: 0.0,
+                }
+            })
+            .collect();
+
+        let contact_state = plates.iter().map(|_| vec![ContactState::default(); bodies.len()]).collect();
+        let contact_out = plates.iter().map(|_| vec![(0.0, 0.0); bodies.len()]).collect();
+        let n = bodies.len();
+        let mut world = Self {
+            physics,
+            bodies,
+            occupant_segments,
+            joints,
+            plates,
+            contact_state,
+            contact_out,
+            pairs,
+            belts,
+            tethers,
+            pulse: Pulse::from_desc(&scene.pulse)?,
+            gravity,
+            g_eff: gravity,
+            dt_crash_s: sim.dt_ms * 1e-3,
+            dt_settle_s: sim.settling.dt_ms * 1e-3,
+            duration_s: sim.duration_ms * 1e-3,
+            settle: sim.settling.clone(),
+            phase: Phase::Settling,
+            time_s: 0.0,
+            channels: Vec::new(),
+            sample: Vec::new(),
+            joint_force: vec![DVec3::ZERO; n],
+            joint_moment: vec![DVec3::ZERO; n],
+            head_pos0: DVec3::ZERO,
+            head_rel_rot0: DQuat::IDENTITY,
+        };
+        world.read_state();
+        world.fill_sample(true);
+        Ok(world)
+    }
+
+    /// Current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// Crash time (settling time while settling).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Crash-phase duration from the scene.
+    pub fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+
+    /// Crash-phase time step.
+    pub fn dt_s(&self) -> f64 {
+        self.dt_crash_s
+    }
+
+    /// The pulse.
+    pub fn pulse(&self) -> &Pulse {
+        &self.pulse
+    }
+
+    /// Sensor channels, in sample order.
+    pub fn channels(&self) -> &[ChannelDesc] {
+        &self.channels
+    }
+
+    /// The latest sample (valid after a crash step; values at the start of that step's interval).
+    pub fn sample(&self) -> &[f64] {
+        &self.sample
+    }
+
+    /// Body names, occupant segments first.
+    pub fn body_names(&self) -> Vec<&str> {
+        self.bodies.iter().map(|b| b.name.as_str()).collect()
+    }
+
+    /// Pose of each body: (name, centre m, orientation, semi-axes m, exponent).
+    pub fn body_poses(&self) -> Vec<(String, DVec3, DQuat, DVec3, f64)> {
+        self.bodies
+            .iter()
+            .map(|b| (b.name.clone(), b.pos, b.rot, b.shape.semi_axes_m, b.shape.exponent))
+            .collect()
+    }
+
+    /// The contact plates (seat parts, interior, scene plates).
+    pub fn plates(&self) -> &[Plate] {
+        &self.plates
+    }
+
+    /// Kinetic energy relative to the vehicle.
+    pub fn kinetic_energy_j(&self) -> f64 {
+        self.bodies.iter().map(Body::kinetic_energy_j).sum()
+    }
+
+    /// Runs the settling phase (if enabled), then fits belts and sets t = 0.
+    pub fn settle(&mut self, mut progress: impl FnMut(f64)) -> Result<SettleReport, SimError> {
+        let st = self.settle.clone();
+        if st.enabled {
+            let (min_s, max_s) = (st.min_duration_ms * 1e-3, st.max_duration_ms * 1e-3);
+            loop {
+                self.advance(self.dt_settle_s)?;
+                let ke = self.kinetic_energy_j();
+                if self.time_s >= min_s && ke < st.kinetic_energy_threshold_j {
+                    break;
+                }
+                if self.time_s >= max_s {
+                    return Err(SimError::NotSettled {
+                        max_s,
+                        energy_j: ke,
+                        threshold_j: st.kinetic_energy_threshold_j,
+                    });
+                }
+                progress(self.time_s / max_s);
+            }
+        }
+        let report = SettleReport {
+            duration_s: self.time_s,
+            kinetic_energy_j: self.kinetic_energy_j(),
+            max_penetration: self.max_penetration(),
+        };
+        self.start_crash();
+        Ok(report)
+    }
+
+    fn max_penetration(&self) -> Option<(String, String, f64)> {
+        let mut best: Option<(String, String, f64)> = None;
+        for plate in &self.plates {
+            for b in &self.bodies {
+                if !plate.applies_to(&b.name) {
+                    continue;
+                }
+                if let Some((d, _)) = plate.penetration(&b.shape, &DMat3::from_quat(b.rot), b.pos) {
+                    if best.as_ref().is_none_or(|x| d > x.2) {
+                        best = Some((plate.name.clone(), b.name.clone(), d));
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Ends settling: fits belts at their current lengths plus slack, zeroes the clock.
+    pub fn start_crash(&mut self) {
+        self.read_state();
+        for bi in 0..self.belts.len() {
+            for pi in 0..self.belts[bi].parts.len() {
+                let (len, _) = self.belt_part_length(bi, pi);
+                let slack = self.belts[bi].slack_m;
+                let part = &mut self.belts[bi].parts[pi];
+                part.rest_length_m = len + slack;
+                part.length_m = len;
+            }
+        }
+        self.phase = Phase::Crash;
+        self.time_s = 0.0;
+        if let Some(h) = self.head_index() {
+            self.head_pos0 = self.bodies[h].pos;
+            self.head_rel_rot0 = self.head_rel_rot(h);
+        }
+    }
+
+    fn head_index(&self) -> Option<usize> {
+        (self.occupant_segments > 0).then(|| segment_index("head")).flatten()
+    }
+
+    fn head_rel_rot(&self, head: usize) -> DQuat {
+        let thorax = segment_index("thorax").unwrap_or(2);
+        self.bodies[thorax].rot.inverse() * self.bodies[head].rot
+    }
+
+    /// One crash step of `dt`: forces at t, rapier step, sensors; the sample is stamped t.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        if self.phase == Phase::Settling {
+            self.start_crash();
+        }
+        self.advance(self.dt_crash_s)?;
+        Ok(())
+    }
+
+    fn read_state(&mut self) {
+        for b in &mut self.bodies {
+            let rb = &self.physics.bodies[b.handle];
+            b.pos = to_f64(rb.translation());
+            let q = rb.rotation();
+            b.rot = DQuat::from_xyzw(f64::from(q.x), f64::from(q.y), f64::from(q.z), f64::from(q.w)).normalize();
+            b.vel = to_f64(rb.linvel());
+            b.angvel = to_f64(rb.angvel());
+        }
+    }
+
+    fn advance(&mut self, dt: f64) -> Result<(), SimError> {
+        self.read_state();
+        let crash = self.phase == Phase::Crash;
+        let a_vehicle = if crash { self.pulse.vehicle_acc_m_per_s2(self.time_s) } else { DVec3::ZERO };
+        self.g_eff = self.gravity - a_vehicle;
+        self.compute_forces(crash);
+        let mut joint_torque = vec![DVec3::ZERO; self.bodies.len()];
+        for j in &self.joints {
+            joint_torque[j.child] += j.torque_world;
+            joint_torque[j.parent] -= j.torque_world;
+        }
+        for (i, b) in self.bodies.iter().enumerate() {
+            let rb = &mut self.physics.bodies[b.handle];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+            rb.add_force(to_f32(b.f_ext), false);
+            rb.add_torque(to_f32(b.m_ext + joint_torque[i]), false);
+        }
+        self.physics.gravity = to_f32(self.g_eff);
+        self.physics.integration_parameters.dt = dt as f32;
+        self.physics.step();
+
+        let inv_dt = 1.0 / dt;
+        let phase = if crash { "crash" } else { "settling" };
+        for b in &mut self.bodies {
+            let rb = &self.physics.bodies[b.handle];
+            let (p, v, w) = (to_f64(rb.translation()), to_f64(rb.linvel()), to_f64(rb.angvel()));
+            let bad = |what: String| SimError::Diverged { time_s: self.time_s, phase, body: b.name.clone(), what };
+            if !(p.is_finite() && v.is_finite() && w.is_finite()) {
+                return Err(bad("non-finite position or velocity".to_owned()));
+            }
+            if v.length() > 200.0 || w.length() > 2000.0 {
+                return Err(bad(format!(
+                    "speed {:.1} m/s, angular speed {:.1} rad/s relative to the vehicle (limits 200 m/s, 2000 rad/s)",
+                    v.length(),
+                    w.length()
+                )));
+            }
+            b.acc = (v - b.vel) * inv_dt + a_vehicle;
+            b.angacc = (w - b.angvel) * inv_dt;
+        }
+        if crash {
+            self.fill_sample(false);
+        }
+        self.time_s += dt;
+        Ok(())
+    }
+
+    fn compute_forces(&mut self, crash: bool) {
+        for b in &mut self.bodies {
+            b.f_ext = DVec3::ZERO;
+            b.m_ext = DVec3::ZERO;
+            b.f_ext_distal = DVec3::ZERO;
+        }
+        // Plates.
+        for (pi, plate) in self.plates.iter().enumerate() {
+            for (bi, b) in self.bodies.iter_mut().enumerate() {
+                self.contact_out[pi][bi] = (0.0, 0.0);
+                if !plate.applies_to(&b.name) {
+                    continue;
+                }
+                let r = DMat3::from_quat(b.rot);
+                let Some((depth, deepest)) = plate.penetration(&b.shape, &r, b.pos) else {
+                    self.contact_state[pi][bi] = ContactState::default();
+                    continue;
+                };
+                let at = deepest + 0.5 * depth * plate.normal;
+                let v = b.point_velocity(at);
+                let rate = -plate.normal.dot(v);
+                let geom = if matches!(plate.law, ContactLaw::Polytropic { .. }) {
+                    cap_geometry(&b.shape, &r, plate.normal)
+                } else {
+                    CapGeometry::default()
+                };
+                let fn_ = normal_force_n(&plate.law, depth, rate, &geom, &mut self.contact_state[pi][bi]);
+                let v_t = v - v.dot(plate.normal) * plate.normal;
+                let ft = friction_force_n(&plate.friction, fn_, v_t);
+                b.apply(fn_ * plate.normal + ft, at);
+                self.contact_out[pi][bi] = (fn_, ft.length());
+            }
+        }
+        // Segment pairs.
+        for pair in &mut self.pairs {
+            let (a, b) = (&self.bodies[pair.a], &self.bodies[pair.b]);
+            let (ra, rb) = (DMat3::from_quat(a.rot), DMat3::from_quat(b.rot));
+            let (depth, n, at) = pair_penetration((&a.shape, &ra, a.pos), (&b.shape, &rb, b.pos));
+            pair.normal_n = 0.0;
+            if depth <= 0.0 {
+                pair.state = ContactState::default();
+                continue;
+            }
+            let v_rel = b.point_velocity(at) - a.point_velocity(at);
+            let rate = -n.dot(v_rel);
+            let fn_ = normal_force_n(&pair.law, depth, rate, &CapGeometry::default(), &mut pair.state);
+            let v_t = v_rel - v_rel.dot(n) * n;
+            let f_on_b = fn_ * n + friction_force_n(&pair.friction, fn_, v_t);
+            pair.normal_n = fn_;
+            self.bodies[pair.b].apply(f_on_b, at);
+            self.bodies[pair.a].apply(-f_on_b, at);
+        }
+        // Belts (fitted at t = 0).
+        if crash {
+            for bi in 0..self.belts.len() {
+                for pi in 0..self.belts[bi].parts.len() {
+                    let (len, rate) = self.belt_part_length(bi, pi);
+                    let belt = &self.belts[bi];
+                    let part = &belt.parts[pi];
+                    let strain = (len - part.rest_length_m) / part.rest_length_m;
+                    let tension = if strain > 0.0 {
+                        (belt.stiffness_n_per_strain * strain + belt.damping_n_s_per_strain * rate / part.rest_length_m)
+                            .max(0.0)
+                    } else {
+                        0.0
+                    };
+                    let pts: Vec<DVec3> = part.points.iter().map(|p| self.belt_point(p).0).collect();
+                    for (k, p) in part.points.iter().enumerate() {
+                        if let BeltPoint::Body { body, .. } = p {
+                            let mut dir = DVec3::ZERO;
+                            if k > 0 {
+                                dir += (pts[k - 1] - pts[k]).normalize_or_zero();
+                            }
+                            if k + 1 < pts.len() {
+                                dir += (pts[k + 1] - pts[k]).normalize_or_zero();
+                            }
+                            self.bodies[*body].apply(tension * dir, pts[k]);
+                        }
+                    }
+                    let part = &mut self.belts[bi].parts[pi];
+                    part.tension_n = tension;
+                    part.length_m = len;
+                }
+            }
+        }
+        // Tethers (always active).
+        for t in &mut self.tethers {
+            let b = &mut self.bodies[t.body];
+            let d = b.pos - t.anchor_m;
+            let len = d.length();
+            let u = d.normalize_or_zero();
+            let stretch = len - t.rest_length_m;
+            let tension = if stretch > 0.0 {
+                (t.stiffness_n_per_m * stretch + t.damping_n_s_per_m * u.dot(b.vel)).max(0.0)
+            } else {
+                0.0
+            };
+            t.tension_n = tension;
+            let at = b.pos;
+            b.apply(-tension * u, at);
+        }
+        // Joint resistance (internal torques, explicit).
+        for j in &mut self.joints {
+            let qp = self.bodies[j.parent].rot;
+            let qc = self.bodies[j.child].rot;
+            let dev = (qp.inverse() * qc) * j.neutral.inverse();
+            let mut theta = dev.to_scaled_axis();
+            if theta.length() > std::f64::consts::PI {
+                theta = (-dev).to_scaled_axis();
+            }
+            let tau_parent = DVec3::new(
+                j.resistance.axes[0].torque_nm(theta.x),
+                j.resistance.axes[1].torque_nm(theta.y),
+                j.resistance.axes[2].torque_nm(theta.z),
+            );
+            j.torque_world = qp * tau_parent;
+        }
+    }
+
+    /// World position and velocity of a belt point.
+    fn belt_point(&self, p: &BeltPoint) -> (DVec3, DVec3) {
+        match p {
+            BeltPoint::Vehicle(x) => (*x, DVec3::ZERO),
+            BeltPoint::Body { body, local_m } => {
+                let b = &self.bodies[*body];
+                let x = b.pos + b.rot * *local_m;
+                (x, b.point_velocity(x))
+            }
+        }
+    }
+
+    /// Length and rate of lengthening of a belt part.
+    fn belt_part_length(&self, bi: usize, pi: usize) -> (f64, f64) {
+        let part = &self.belts[bi].parts[pi];
+        let mut len = 0.0;
+        let mut rate = 0.0;
+        for w in part.points.windows(2) {
+            let (x0, v0) = self.belt_point(&w[0]);
+            let (x1, v1) = self.belt_point(&w[1]);
+            let u = (x1 - x0).normalize_or_zero();
+            len += (x1 - x0).length();
+            rate += u.dot(v1 - v0);
+        }
+        (len, rate)
+    }
+
+    /// Joint loads by free-body balance, leaves to root: force and moment (about the joint centre)
+    /// that the parent exerts on each child, vehicle frame.
+    fn joint_loads(&mut self) {
+        let n = self.occupant_segments;
+        let mut sum_f = vec![DVec3::ZERO; n];
+        let mut sum_m = vec![DVec3::ZERO; n];
+        for i in (0..n).rev() {
+            let b = &self.bodies[i];
+            let resid_f = b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext;
+            let r = DMat3::from_quat(b.rot);
+            let iw = r * DMat3::from_diagonal(b.inertia_local) * r.transpose();
+            let resid_m = iw * b.angacc + b.angvel.cross(iw * b.angvel) - b.m_ext;
+            let f = resid_f + sum_f[i];
+            let joint_pt = b.pos + b.rot * b.joint_in_child_m;
+            let m = resid_m - (joint_pt - b.pos).cross(f) + sum_m[i];
+            self.joint_force[i] = f;
+            self.joint_moment[i] = m;
+            if let Some(p) = b.parent {
+                sum_f[p] += f;
+                sum_m[p] += m + (joint_pt - self.bodies[p].pos).cross(f);
+            }
+        }
+    }
+
+    /// Vehicle acceleration at the current step (acc channels are inertial: relative + vehicle).
+    fn pulse_acc_now(&self) -> DVec3 {
+        if self.phase == Phase::Crash { self.pulse.vehicle_acc_m_per_s2(self.time_s) } else { DVec3::ZERO }
+    }
+
+    /// Fills the sample; with `layout` also (re)builds the channel list.
+    fn fill_sample(&mut self, layout: bool) {
+        if self.occupant_segments > 0 {
+            self.joint_loads();
+        }
+        let mut s = Sink { layout, names: Vec::new(), values: std::mem::take(&mut self.sample) };
+        s.values.clear();
+        let t = self.time_s;
+        s.push(|| "vehicle.decel".into(), "g", self.pulse.decel_g(t));
+        if self.occupant_segments > 0 {
+            for seg in ["head", "thorax", "pelvis"] {
+                let Some(i) = segment_index(seg) else { continue };
+                let b = &self.bodies[i];
+                let a = b.acc;
+                for (ax, v) in ["x", "y", "z"].iter().zip(a.to_array()) {
+                    s.push(|| format!("{seg}.acc.vehicle.{ax}"), "m/s^2", v);
+                }
+                s.push(|| format!("{seg}.acc.vehicle.res"), "m/s^2", a.length());
+                let al = b.rot.inverse() * a;
+                for (ax, v) in ["x", "y", "z"].iter().zip(al.to_array()) {
+                    s.push(|| format!("{seg}.acc.local.{ax}"), "m/s^2", v);
+                }
+            }
+            let head = segment_index("head").unwrap_or(5);
+            let d = self.bodies[head].pos - self.head_pos0;
+            for (ax, v) in ["x", "y", "z"].iter().zip(d.to_array()) {
+                s.push(|| format!("head.disp.vehicle.{ax}"), "m", v);
+            }
+            let rel = self.head_rel_rot(head) * self.head_rel_rot0.inverse();
+            let th = rel.to_scaled_axis();
+            for (ax, v) in ["x", "y", "z"].iter().zip(th.to_array()) {
+                s.push(|| format!("head.rot_rel_thorax.{ax}"), "rad", v);
+            }
+            for i in 1..self.occupant_segments {
+                let b = &self.bodies[i];
+                let joint = &SEGMENT_JOINTS[i];
+                let fl = b.rot.inverse() * self.joint_force[i];
+                let ml = b.rot.inverse() * self.joint_moment[i];
+                for (ax, v) in ["x", "y", "z"].iter().zip(fl.to_array()) {
+                    s.push(|| format!("joint.{joint}.force.local.{ax}"), "N", v);
+                }
+                for (ax, v) in ["x", "y", "z"].iter().zip(ml.to_array()) {
+                    s.push(|| format!("joint.{joint}.moment.local.{ax}"), "N*m", v);
+                }
+            }
+            for (bone, seg, distal) in [
+                ("L_femur", "L_thigh", "L_shank"),
+                ("R_femur", "R_thigh", "R_shank"),
+                ("L_tibia", "L_shank", "L_foot"),
+                ("R_tibia", "R_shank", "R_foot"),
+            ] {
+                let (Some(i), Some(k)) = (segment_index(seg), segment_index(distal)) else { continue };
+                let b = &self.bodies[i];
+                let f_mid = 0.5 * b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext_distal
+                    + self.joint_force[k];
+                let axis = b.rot * DVec3::Z;
+                s.push(|| format!("{bone}.axial"), "N", f_mid.dot(axis));
+            }
+        }
+        for b in self.bodies.iter().skip(self.occupant_segments) {
+            let name = &b.name;
+            for (ax, v) in ["x", "y", "z"].iter().zip(b.pos.to_array()) {
+                s.push(|| format!("{name}.pos.vehicle.{ax}"), "m", v);
+            }
+            for (ax, v) in ["x", "y", "z"].iter().zip(b.vel.to_array()) {
+                s.push(|| format!("{name}.vel.vehicle.{ax}"), "m/s", v);
+            }
+            for (ax, v) in ["x", "y", "z"].iter().zip(b.acc.to_array()) {
+                s.push(|| format!("{name}.acc.vehicle.{ax}"), "m/s^2", v);
+            }
+        }
+        for belt in &self.belts {
+            for part in &belt.parts {
+                let (bn, pn) = (&belt.name, &part.name);
+                s.push(|| format!("belt.{bn}.{pn}.tension"), "N", part.tension_n);
+                s.push(|| format!("belt.{bn}.{pn}.length"), "m", part.length_m);
+            }
+        }
+        for t in &self.tethers {
+            let tn = &t.name;
+            s.push(|| format!("tether.{tn}.tension"), "N", t.tension_n);
+        }
+        for (pi, plate) in self.plates.iter().enumerate() {
+            for (bi, b) in self.bodies.iter().enumerate() {
+                if !plate.applies_to(&b.name) {
+                    continue;
+                }
+                let (fn_, ft) = self.contact_out[pi][bi];
+                let (pn, bn) = (&plate.name, &b.name);
+                s.push(|| format!("contact.{pn}.{bn}.normal"), "N", fn_);
+                s.push(|| format!("contact.{pn}.{bn}.friction"), "N", ft);
+            }
+        }
+        for pair in &self.pairs {
+            let (a, b) = (&self.bodies[pair.a].name, &self.bodies[pair.b].name);
+            s.push(|| format!("pair.{a}-{b}.normal"), "N", pair.normal_n);
+        }
+        s.push(|| "energy.kinetic".into(), "J", self.kinetic_energy_j());
+        if layout {
+            self.channels = s.names;
+        }
+        self.sample = s.values;
+    }
+}
+
+/// Joint name of each segment's parent joint, in [`SEGMENT_NAMES`] order.
+const SEGMENT_JOINTS: [&str; 20] = [
+    "",
+    "pelvis_abdomen",
+    "abdomen_thorax",
+    "cervicothoracic_C7T1",
+    "midcervical",
+    "atlanto_occipital_OC",
+    "L_sternoclavicular",
+    "L_shoulder",
+    "L_elbow",
+    "L_wrist",
+    "L_hip",
+    "L_knee",
+    "L_ankle",
+    "R_sternoclavicular",
+    "R_shoulder",
+    "R_elbow",
+    "R_wrist",
+    "R_hip",
+    "R_knee",
+    "R_ankle",
+];
+
+const _: () = assert!(SEGMENT_JOINTS.len() == SEGMENT_NAMES.len());
+
+struct Sink {
+    layout: bool,
+    names: Vec<ChannelDesc>,
+    values: Vec<f64>,
+}
+
+impl Sink {
+    fn push(&mut self, name: impl FnOnce() -> String, unit: &'static str, value: f64) {
+        if self.layout {
+            self.names.push(ChannelDesc { name: name(), unit });
+        }
+        self.values.push(value);
+    }
+}
