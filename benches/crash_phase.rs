@@ -1,2 +1,63 @@
-//! placeholder
-fn main() {}
+//! Benchmark: the default scene's 150 ms crash phase at dt = 0.1 ms, against a bare rapier world
+//! with the same bodies and joints (no contacts, belts, joint resistance or sensors).
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use seatlab::scene::Scene;
+use seatlab::sim::World;
+
+fn settled_world(scene: &Scene, path: &Path) -> World {
+    let mut w = World::new(scene, path).expect("default scene builds");
+    w.settle(|_| {}).expect("default scene settles");
+    w
+}
+
+fn crash_phase(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
+    let scene = Scene::load(&path).expect("default scene loads");
+    let steps = (scene.simulation.duration_ms / scene.simulation.dt_ms).round() as usize;
+    let mut g = c.benchmark_group("crash_phase_150ms");
+    g.sample_size(10);
+    g.bench_function("seatlab_world", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                let mut w = settled_world(&scene, &path);
+                let t0 = Instant::now();
+                for _ in 0..steps {
+                    w.step().expect("no divergence");
+                }
+                total += t0.elapsed();
+                std::hint::black_box(w.sample());
+            }
+            total
+        });
+    });
+    g.bench_function("bare_rapier_same_bodies_joints", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                let w = settled_world(&scene, &path);
+                let pulse = w.pulse().clone();
+                let dt = w.dt_s();
+                let mut physics = w.into_physics();
+                physics.integration_parameters.dt = dt as f32;
+                let t0 = Instant::now();
+                for k in 0..steps {
+                    let a = pulse.vehicle_acc_m_per_s2(k as f64 * dt);
+                    physics.gravity = glam::Vec3::new(-a.x as f32, -a.y as f32, (-9.81 - a.z) as f32);
+                    physics.step();
+                }
+                total += t0.elapsed();
+                std::hint::black_box(&physics.bodies);
+            }
+            total
+        });
+    });
+    g.finish();
+}
+
+criterion_group!(benches, crash_phase);
+criterion_main!(benches);

@@ -189,6 +189,7 @@ pub fn cap_geometry(shape: &Superellipsoid, world_from_body: &DMat3, normal: DVe
 
 /// Penetration of two posed superellipsoids by support functions over candidate axes
 /// (centre line and both bodies' principal axes): returns (depth, unit normal from A to B, point).
+/// A negative depth means separated along the returned axis (the search stops at the first such axis).
 ///
 /// The minimum overlap over a finite axis set bounds the true penetration depth from above; for
 /// the limb/torso pairs it is used on, the centre line or a principal axis is near the optimum.
@@ -216,6 +217,10 @@ pub fn pair_penetration(
             let pa = ca + *ra * sa.support_point(rat * u);
             let pb = cb + *rb * sb.support_point(rbt * -u);
             let overlap = u.dot(pa - pb);
+            if overlap < 0.0 {
+                // A separating axis: no contact (early exit, the common case).
+                return (overlap, u, 0.5 * (pa + pb));
+            }
             if overlap < best.0 {
                 best = (overlap, u, 0.5 * (pa + pb));
             }

@@ -107,6 +107,10 @@ struct Body {
     joint_in_child_m: DVec3,
     pos: DVec3,
     rot: DQuat,
+    /// `rot` as a matrix (vehicle from body), refreshed with the state.
+    rot_m: DMat3,
+    /// Bounding-sphere radius of the shape (largest semi-axis).
+    radius_m: f64,
     vel: DVec3,
     angvel: DVec3,
     f_ext: DVec3,
@@ -184,7 +188,7 @@ struct PairElem {
 }
 
 /// Segment–segment pairs that meet in a seated occupant (adjacent segments are excluded).
-const SEGMENT_PAIRS: [(&str, &str); 9] = [
+const SEGMENT_PAIRS: [(&str, &str); 7] = [
     ("L_hand", "L_thigh"),
     ("R_hand", "R_thigh"),
     ("L_forearm", "L_thigh"),
@@ -192,9 +196,13 @@ const SEGMENT_PAIRS: [(&str, &str); 9] = [
     ("L_upper_arm", "thorax"),
     ("R_upper_arm", "thorax"),
     ("L_shank", "R_shank"),
-    ("L_thigh", "R_hand"),
-    ("head", "thorax"),
 ];
+
+/// Kinetic energy must stay under the settling threshold this long.
+const SETTLE_WINDOW_S: f64 = 0.05;
+
+/// Gravity-only time at the crash step that ends settling.
+const PRE_ROLL_S: f64 = 0.02;
 
 /// The simulated world.
 pub struct World {
@@ -222,6 +230,7 @@ pub struct World {
     sample: Vec<f64>,
     joint_force: Vec<DVec3>,
     joint_moment: Vec<DVec3>,
+    scratch_torque: Vec<DVec3>,
     head_pos0: DVec3,
     head_rel_rot0: DQuat,
 }
@@ -360,6 +369,8 @@ impl World {
                     joint_in_child_m: seg.joint_in_child_m,
                     pos: pose.centers_m[i],
                     rot,
+                    rot_m: DMat3::from_quat(rot),
+                    radius_m: seg.semi_axes_m.max_element(),
                     vel: DVec3::ZERO,
                     angvel: DVec3::ZERO,
                     f_ext: DVec3::ZERO,
@@ -417,6 +428,8 @@ impl World {
                 joint_in_child_m: DVec3::ZERO,
                 pos,
                 rot,
+                rot_m: DMat3::from_quat(rot),
+                radius_m: shape.semi_axes_m.max_element(),
                 vel,
                 angvel: DVec3::ZERO,
                 f_ext: DVec3::ZERO,
@@ -526,12 +539,19 @@ impl World {
             sample: Vec::new(),
             joint_force: vec![DVec3::ZERO; n],
             joint_moment: vec![DVec3::ZERO; n],
+            scratch_torque: Vec::with_capacity(n),
             head_pos0: DVec3::ZERO,
             head_rel_rot0: DQuat::IDENTITY,
         };
         world.read_state();
         world.fill_sample(true);
         Ok(world)
+    }
+
+    /// Gives up the rapier world: the same bodies and joints without SeatLab's force elements
+    /// (for the overhead benchmark).
+    pub fn into_physics(self) -> PhysicsWorld {
+        self.physics
     }
 
     /// Current phase.
@@ -597,11 +617,19 @@ impl World {
         let st = self.settle.clone();
         if st.enabled {
             let (min_s, max_s) = (st.min_duration_ms * 1e-3, st.max_duration_ms * 1e-3);
+            // Settled when the kinetic energy stays under the threshold for a whole window
+            // (an oscillation passes through zero kinetic energy at every turning point).
+            let mut quiet_since: Option<f64> = None;
             loop {
                 self.advance(self.dt_settle_s)?;
                 let ke = self.kinetic_energy_j();
-                if self.time_s >= min_s && ke < st.kinetic_energy_threshold_j {
-                    break;
+                if ke < st.kinetic_energy_threshold_j {
+                    let since = *quiet_since.get_or_insert(self.time_s);
+                    if self.time_s >= min_s && self.time_s - since >= SETTLE_WINDOW_S {
+                        break;
+                    }
+                } else {
+                    quiet_since = None;
                 }
                 if self.time_s >= max_s {
                     return Err(SimError::NotSettled {
@@ -611,6 +639,12 @@ impl World {
                     });
                 }
                 progress(self.time_s / max_s);
+            }
+            // Pre-roll at the crash step so the switch of step size (rapier's constraint
+            // stabilisation scales with 1/dt) does not show as a spike at t = 0.
+            let pre_roll_steps = (PRE_ROLL_S / self.dt_crash_s).ceil() as usize;
+            for _ in 0..pre_roll_steps {
+                self.advance(self.dt_crash_s)?;
             }
         }
         let report = SettleReport {
@@ -683,6 +717,7 @@ impl World {
             b.pos = to_f64(rb.translation());
             let q = rb.rotation();
             b.rot = DQuat::from_xyzw(f64::from(q.x), f64::from(q.y), f64::from(q.z), f64::from(q.w)).normalize();
+            b.rot_m = DMat3::from_quat(b.rot);
             b.vel = to_f64(rb.linvel());
             b.angvel = to_f64(rb.angvel());
         }
@@ -694,7 +729,9 @@ impl World {
         let a_vehicle = if crash { self.pulse.vehicle_acc_m_per_s2(self.time_s) } else { DVec3::ZERO };
         self.g_eff = self.gravity - a_vehicle;
         self.compute_forces(crash);
-        let mut joint_torque = vec![DVec3::ZERO; self.bodies.len()];
+        let joint_torque = &mut self.scratch_torque;
+        joint_torque.clear();
+        joint_torque.resize(self.bodies.len(), DVec3::ZERO);
         for j in &self.joints {
             joint_torque[j.child] += j.torque_world;
             joint_torque[j.parent] -= j.torque_world;
@@ -749,7 +786,12 @@ impl World {
                 if !plate.applies_to(&b.name) {
                     continue;
                 }
-                let r = DMat3::from_quat(b.rot);
+                let r = b.rot_m;
+                let height = plate.normal.dot(b.pos - plate.center_m);
+                if height > b.radius_m || height < -(b.radius_m + plate.thickness_m) {
+                    self.contact_state[pi][bi] = ContactState::default();
+                    continue;
+                }
                 let Some((depth, deepest)) = plate.penetration(&b.shape, &r, b.pos) else {
                     self.contact_state[pi][bi] = ContactState::default();
                     continue;
@@ -772,9 +814,12 @@ impl World {
         // Segment pairs.
         for pair in &mut self.pairs {
             let (a, b) = (&self.bodies[pair.a], &self.bodies[pair.b]);
-            let (ra, rb) = (DMat3::from_quat(a.rot), DMat3::from_quat(b.rot));
-            let (depth, n, at) = pair_penetration((&a.shape, &ra, a.pos), (&b.shape, &rb, b.pos));
             pair.normal_n = 0.0;
+            if (b.pos - a.pos).length() > a.radius_m + b.radius_m {
+                pair.state = ContactState::default();
+                continue;
+            }
+            let (depth, n, at) = pair_penetration((&a.shape, &a.rot_m, a.pos), (&b.shape, &b.rot_m, b.pos));
             if depth <= 0.0 {
                 pair.state = ContactState::default();
                 continue;
@@ -886,12 +931,12 @@ impl World {
     /// that the parent exerts on each child, vehicle frame.
     fn joint_loads(&mut self) {
         let n = self.occupant_segments;
-        let mut sum_f = vec![DVec3::ZERO; n];
-        let mut sum_m = vec![DVec3::ZERO; n];
+        let mut sum_f = [DVec3::ZERO; 20];
+        let mut sum_m = [DVec3::ZERO; 20];
         for i in (0..n).rev() {
             let b = &self.bodies[i];
             let resid_f = b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext;
-            let r = DMat3::from_quat(b.rot);
+            let r = b.rot_m;
             let iw = r * DMat3::from_diagonal(b.inertia_local) * r.transpose();
             let resid_m = iw * b.angacc + b.angvel.cross(iw * b.angvel) - b.m_ext;
             let f = resid_f + sum_f[i];

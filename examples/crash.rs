@@ -1,0 +1,12 @@
+//! Runs the default scene's crash phase (developer aid for profiling).
+fn main() {
+    let path = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "scenes/frontal_50m_3pt.ron".into()));
+    let scene = seatlab::scene::Scene::load(&path).expect("scene");
+    let mut w = seatlab::sim::World::new(&scene, &path).expect("world");
+    w.settle(|_| {}).expect("settles");
+    let t = std::time::Instant::now();
+    for _ in 0..1500 {
+        w.step().expect("step");
+    }
+    println!("crash {:?}", t.elapsed());
+}

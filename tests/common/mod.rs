@@ -1,0 +1,45 @@
+//! Helpers shared by the integration tests: build scenes from RON text, run them, read channels.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use seatlab::scene::Scene;
+use seatlab::sim::World;
+
+/// Parses a scene from RON text (panics with the error: test scenes are ours).
+pub fn scene(text: &str) -> Scene {
+    Scene::from_ron_str(text, Path::new("test.ron")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Runs the crash phase of a scene, returning (times, samples) and the channel names.
+pub fn run(scene: &Scene) -> (Vec<String>, Vec<f64>, Vec<Vec<f64>>) {
+    let mut w = World::new(scene, Path::new("test.ron")).unwrap_or_else(|e| panic!("{e}"));
+    w.settle(|_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<String> = w.channels().iter().map(|c| c.name.clone()).collect();
+    let steps = (w.duration_s() / w.dt_s()).round() as usize;
+    let mut times = Vec::with_capacity(steps);
+    let mut rows = Vec::with_capacity(steps);
+    for _ in 0..steps {
+        times.push(w.time_s());
+        w.step().unwrap_or_else(|e| panic!("{e}"));
+        rows.push(w.sample().to_vec());
+    }
+    (names, times, rows)
+}
+
+/// Column of channel `name`.
+pub fn column(names: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
+    let i = names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no channel {name}"));
+    rows.iter().map(|r| r[i]).collect()
+}
+
+/// The repository root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Relative error |a − b| / |b|.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
