@@ -1,6 +1,9 @@
 //! Benchmark: the default scene's 150 ms crash phase at dt = 0.1 ms, against a bare rapier world
 //! with the same bodies and joints (no contacts, belts, joint resistance or sensors).
 
+// criterion_group! generates undocumented public functions.
+#![allow(missing_docs)]
+
 use std::path::Path;
 use std::time::{Duration, Instant};
 

@@ -5,8 +5,6 @@ mod common;
 use common::{column, rel, run, scene};
 use std::f64::consts::PI;
 
-const G0: f64 = 9.806_65;
-
 fn rigid(extra: &str, pulse: &str, duration_ms: f64, settle: bool, gravity: f64) -> String {
     format!(
         r#"(
@@ -41,11 +39,7 @@ fn free_body_moves_as_twice_integrated_pulse() {
     let w = PI / t_end;
     for (k, (&t, &xk)) in times.iter().zip(&x).enumerate() {
         // x(t) = (A/ω)(t − sin(ωt)/ω) during the pulse, then linear at Δv.
-        let expected = if t <= t_end {
-            a / w * (t - (w * t).sin() / w)
-        } else {
-            a / w * t_end + dv * (t - t_end)
-        };
+        let expected = if t <= t_end { a / w * (t - (w * t).sin() / w) } else { a / w * t_end + dv * (t - t_end) };
         assert!((xk - expected).abs() < 1e-3 + 2e-3 * expected.abs(), "step {k} t={t}: {xk} vs {expected}");
     }
     let last = *x.last().unwrap_or(&0.0);

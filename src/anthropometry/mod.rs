@@ -285,7 +285,8 @@ impl OccupantModel {
         };
         let mut segments = parse_segments(file, text)?;
         let mut joints = parse_joints(&segments)?;
-        let (h0, m0) = preset_stature_mass(size);
+        let (h0, _) = preset_stature_mass(size);
+        let m0: f64 = segments.iter().map(|s| s.mass_kg).sum();
         let (h50, m50) = preset_stature_mass(SizePreset::Male50);
         let h = stature_m.unwrap_or(h0);
         let m = mass_kg.unwrap_or(m0);
@@ -322,11 +323,7 @@ mod tests {
 
     #[test]
     fn presets_load_with_their_total_masses() {
-        for (size, m) in [
-            (SizePreset::Female05, 49.0),
-            (SizePreset::Male50, 78.15),
-            (SizePreset::Male95, 101.2),
-        ] {
+        for (size, m) in [(SizePreset::Female05, 49.0), (SizePreset::Male50, 78.15), (SizePreset::Male95, 101.2)] {
             let model = OccupantModel::load(size, None, None).expect("shipped asset loads");
             assert_eq!(model.segments.len(), 20);
             assert!((model.total_mass_kg() - m).abs() < 0.05, "{size:?}: {}", model.total_mass_kg());

@@ -448,12 +448,7 @@ pub struct SimulationDesc {
 
 impl Default for SimulationDesc {
     fn default() -> Self {
-        Self {
-            dt_ms: 0.1,
-            duration_ms: 150.0,
-            gravity_m_per_s2: 9.81,
-            settling: SettlingDesc::default(),
-        }
+        Self { dt_ms: 0.1, duration_ms: 150.0, gravity_m_per_s2: 9.81, settling: SettlingDesc::default() }
     }
 }
 
@@ -525,23 +520,18 @@ pub enum SceneError {
 impl Scene {
     /// Reads, parses and validates a scene file.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-            file: path.to_owned(),
-            source,
-        })?;
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { file: path.to_owned(), source })?;
         Self::from_ron_str(&text, path)
     }
 
     /// Parses and validates RON text; `path` names the file in errors and anchors relative paths.
     pub fn from_ron_str(text: &str, path: &Path) -> Result<Self, SceneError> {
-        let mut scene: Self = ron::Options::default()
-            .from_str(text)
-            .map_err(|e| SceneError::Parse {
-                file: path.to_owned(),
-                line: e.span.start.line,
-                column: e.span.start.col,
-                message: e.code.to_string(),
-            })?;
+        let mut scene: Self = ron::Options::default().from_str(text).map_err(|e| SceneError::Parse {
+            file: path.to_owned(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })?;
         if let PulseShape::Csv(p) = &scene.pulse.shape {
             if p.is_relative() {
                 let base = path.parent().unwrap_or_else(|| Path::new("."));
@@ -556,5 +546,49 @@ impl Scene {
     pub fn to_ron_string(&self) -> String {
         ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
             .unwrap_or_else(|e| format!("// serialisation failed: {e}"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn default_scene() -> Scene {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
+        Scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn round_trip_through_ron() {
+        let s = default_scene();
+        let again = Scene::from_ron_str(&s.to_ron_string(), Path::new("again.ron")).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(s, again);
+    }
+
+    #[test]
+    fn errors_name_field_and_range() {
+        let mut s = default_scene();
+        s.simulation.dt_ms = 5.0;
+        let e = validate(&s, Path::new("x.ron")).expect_err("dt too large").to_string();
+        assert!(e.contains("simulation.dt_ms") && e.contains("[0.001, 1]"), "{e}");
+        let mut s = default_scene();
+        if let Some(seat) = &mut s.seat {
+            seat.cushion_law = ContactLaw::Linear { stiffness_n_per_m: f64::NAN, damping_n_s_per_m: 0.0 };
+        }
+        let e = validate(&s, Path::new("x.ron")).expect_err("NaN").to_string();
+        assert!(e.contains("seat.cushion_law.stiffness_n_per_m"), "{e}");
+        let mut s = default_scene();
+        if let Some(f) = s.interior.floor.as_mut() {
+            f.normal = (0.0, 1.0, 0.0);
+        }
+        let e = validate(&s, Path::new("x.ron")).expect_err("normal along y").to_string();
+        assert!(e.contains("interior.floor.normal"), "{e}");
+    }
+
+    #[test]
+    fn garbage_never_panics() {
+        for text in ["", "(", "(name: 3)", "((((((", "(name: \"x\", pulse: (shape: Table([(1.0, 2.0)])))"] {
+            assert!(Scene::from_ron_str(text, Path::new("g.ron")).is_err(), "{text}");
+        }
     }
 }

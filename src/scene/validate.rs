@@ -2,9 +2,7 @@
 
 use std::path::Path;
 
-use super::{
-    BeltPointDesc, ContactLaw, FrictionDesc, PlateDesc, PulseShape, Scene, SceneError,
-};
+use super::{BeltPointDesc, ContactLaw, FrictionDesc, PlateDesc, PulseShape, Scene, SceneError};
 use crate::anthropometry::SEGMENT_NAMES;
 
 struct Checker<'a> {
@@ -81,11 +79,7 @@ impl Checker<'_> {
                         "the curve starts at (0.0, 0.0)",
                     ));
                 }
-                self.positive(
-                    &format!("{field}.unloading_stiffness_n_per_m"),
-                    *unloading_stiffness_n_per_m,
-                    1e8,
-                )?;
+                self.positive(&format!("{field}.unloading_stiffness_n_per_m"), *unloading_stiffness_n_per_m, 1e8)?;
                 self.range(&format!("{field}.damping_n_s_per_m"), *damping_n_s_per_m, 0.0, 1e5)
             }
             ContactLaw::Polytropic { p0_pa, v0_m3, gamma, vn0_m_per_s } => {
@@ -214,9 +208,7 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
 
     for (k, rb) in scene.rigid_bodies.iter().enumerate() {
         let f = format!("rigid_bodies[{k}]");
-        if SEGMENT_NAMES.contains(&rb.name.as_str())
-            || scene.rigid_bodies[..k].iter().any(|o| o.name == rb.name)
-        {
+        if SEGMENT_NAMES.contains(&rb.name.as_str()) || scene.rigid_bodies[..k].iter().any(|o| o.name == rb.name) {
             return Err(c.err(&format!("{f}.name"), &rb.name, "a unique name, not a segment name"));
         }
         c.range(&format!("{f}.mass_kg"), rb.mass_kg, 1e-3, 1e5)?;

@@ -107,17 +107,23 @@ fn bisect(lo: f64, hi: f64, f: impl Fn(f64) -> f64) -> Option<f64> {
     Some(0.5 * (a + b))
 }
 
+/// The seat surfaces the occupant is placed against.
+pub struct SeatPlanes<'a> {
+    /// Cushion plate.
+    pub cushion: &'a Plate,
+    /// Cushion angle, front up.
+    pub cushion_angle_deg: f64,
+    /// Backrest plate.
+    pub backrest: &'a Plate,
+    /// Backrest angle from vertical.
+    pub backrest_angle_deg: f64,
+    /// Floor, if any (the feet are placed on it).
+    pub floor: Option<&'a Plate>,
+}
+
 /// Places the occupant against cushion and backrest, feet on the floor, hands on the thighs.
-pub fn position(
-    model: &OccupantModel,
-    posture: &PostureDesc,
-    cushion: &Plate,
-    cushion_angle_deg: f64,
-    backrest: &Plate,
-    backrest_angle_deg: f64,
-    floor: Option<&Plate>,
-    y_m: f64,
-) -> SeatedPose {
+pub fn position(model: &OccupantModel, posture: &PostureDesc, seat: &SeatPlanes<'_>, y_m: f64) -> SeatedPose {
+    let SeatPlanes { cushion, cushion_angle_deg, backrest, backrest_angle_deg, floor } = *seat;
     let thigh = posture.thigh_angle_deg.unwrap_or(cushion_angle_deg);
     let pose_at = |shank: f64, forearm: f64, yaw: f64| {
         let p = pitches(backrest_angle_deg, thigh, shank, posture, forearm);

@@ -40,11 +40,9 @@ impl Pulse {
                 let t = ms(*duration_ms);
                 Shape::Table(vec![(0.0, *decel_g), (t, *decel_g), (t + 1e-9, 0.0)])
             }
-            PulseShape::Triangle { peak_g, peak_ms, duration_ms } => Shape::Table(vec![
-                (0.0, 0.0),
-                (ms(*peak_ms), *peak_g),
-                (ms(*duration_ms), 0.0),
-            ]),
+            PulseShape::Triangle { peak_g, peak_ms, duration_ms } => {
+                Shape::Table(vec![(0.0, 0.0), (ms(*peak_ms), *peak_g), (ms(*duration_ms), 0.0)])
+            }
             PulseShape::Trapezoid { plateau_g, rise_ms, plateau_ms, fall_ms } => {
                 let t1 = ms(*rise_ms);
                 let t2 = t1 + ms(*plateau_ms);

@@ -31,11 +31,7 @@ impl Superellipsoid {
         if norm <= 0.0 {
             return DVec3::ZERO;
         }
-        DVec3::new(
-            a.x * t.x * dir.x.signum(),
-            a.y * t.y * dir.y.signum(),
-            a.z * t.z * dir.z.signum(),
-        ) / norm
+        DVec3::new(a.x * t.x * dir.x.signum(), a.y * t.y * dir.y.signum(), a.z * t.z * dir.z.signum()) / norm
     }
 
     /// Support function h(d) = max over the body of d·x (local frame, from the centre).

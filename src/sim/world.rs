@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
+use glam::{DMat3, DQuat, DVec3, Vec3};
 use rapier3d::prelude::*;
 
 use super::contact::{
@@ -49,7 +49,9 @@ pub enum SimError {
         threshold_j: f64,
     },
     /// A belt point lies outside its segment's cross-section.
-    #[error("{file}: field `belts[{belt}].parts[{part}].path[{point}]`: point (y, z) = ({y_mm}, {z_mm}) mm lies outside segment `{segment}`")]
+    #[error(
+        "{file}: field `belts[{belt}].parts[{part}].path[{point}]`: point (y, z) = ({y_mm}, {z_mm}) mm lies outside segment `{segment}`"
+    )]
     BeltPoint {
         /// Scene file.
         file: std::path::PathBuf,
@@ -312,16 +314,14 @@ impl World {
                 Vec::new(),
             );
             let floor = plates.iter().find(|p| p.name == "floor");
-            let pose = positioning::position(
-                &model,
-                &occ.posture,
-                &cushion,
-                seat.cushion_angle_deg,
-                &backrest,
-                seat.backrest_angle_deg,
+            let planes = positioning::SeatPlanes {
+                cushion: &cushion,
+                cushion_angle_deg: seat.cushion_angle_deg,
+                backrest: &backrest,
+                backrest_angle_deg: seat.backrest_angle_deg,
                 floor,
-                occ.y_mm * 1e-3,
-            );
+            };
+            let pose = positioning::position(&model, &occ.posture, &planes, occ.y_mm * 1e-3);
             let head = segment_index("head").unwrap_or(5);
             if let Some(h) = &seat.headrest {
                 let hs = positioning::shape(&model, head);
@@ -350,7 +350,7 @@ impl World {
             for (i, seg) in model.segments.iter().enumerate() {
                 let rot = pose.rotations[i];
                 let rb = RigidBodyBuilder::dynamic()
-                    .pose(Pose::from_parts(to_f32(pose.centers_m[i]), Quat::from(rot.as_quat())))
+                    .pose(Pose::from_parts(to_f32(pose.centers_m[i]), rot.as_quat()))
                     .additional_mass_properties(MassProperties::new(
                         Vec3::ZERO,
                         seg.mass_kg as f32,
@@ -386,9 +386,11 @@ impl World {
                         .local_anchor2(to_f32(seg.joint_in_child_m))
                         .contacts_enabled(false);
                     for (k, axis) in [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ].into_iter().enumerate() {
-                        sj = sj
-                            .motor_model(axis, MotorModel::ForceBased)
-                            .motor_velocity(axis, 0.0, res.axes[k].damping_nms_per_rad as f32);
+                        sj = sj.motor_model(axis, MotorModel::ForceBased).motor_velocity(
+                            axis,
+                            0.0,
+                            res.axes[k].damping_nms_per_rad as f32,
+                        );
                     }
                     let (h1, h2) = (bodies[p].handle, handle);
                     physics.impulse_joints.insert(h1, h2, sj.build(), true);
@@ -412,7 +414,7 @@ impl World {
             let pos = v3(rbd.position_mm) * 1e-3;
             let vel = v3(rbd.velocity_m_per_s);
             let rb = RigidBodyBuilder::dynamic()
-                .pose(Pose::from_parts(to_f32(pos), Quat::from(rot.as_quat())))
+                .pose(Pose::from_parts(to_f32(pos), rot.as_quat()))
                 .additional_mass_properties(MassProperties::new(Vec3::ZERO, rbd.mass_kg as f32, to_f32(inertia)))
                 .linvel(to_f32(vel))
                 .can_sleep(false)
@@ -483,7 +485,13 @@ impl World {
                         }
                     });
                 }
-                parts.push(BeltPart { name: part.name.clone(), points, rest_length_m: 0.0, tension_n: 0.0, length_m: 0.0 });
+                parts.push(BeltPart {
+                    name: part.name.clone(),
+                    points,
+                    rest_length_m: 0.0,
+                    tension_n: 0.0,
+                    length_m: 0.0,
+                });
             }
             belts.push(Belt {
                 name: b.name.clone(),
@@ -596,10 +604,7 @@ impl World {
 
     /// Pose of each body: (name, centre m, orientation, semi-axes m, exponent).
     pub fn body_poses(&self) -> Vec<(String, DVec3, DQuat, DVec3, f64)> {
-        self.bodies
-            .iter()
-            .map(|b| (b.name.clone(), b.pos, b.rot, b.shape.semi_axes_m, b.shape.exponent))
-            .collect()
+        self.bodies.iter().map(|b| (b.name.clone(), b.pos, b.rot, b.shape.semi_axes_m, b.shape.exponent)).collect()
     }
 
     /// The contact plates (seat parts, interior, scene plates).
@@ -989,9 +994,8 @@ impl World {
             for (ax, v) in ["x", "y", "z"].iter().zip(th.to_array()) {
                 s.push(|| format!("head.rot_rel_thorax.{ax}"), "rad", v);
             }
-            for i in 1..self.occupant_segments {
+            for (i, joint) in SEGMENT_JOINTS.iter().enumerate().take(self.occupant_segments).skip(1) {
                 let b = &self.bodies[i];
-                let joint = &SEGMENT_JOINTS[i];
                 let fl = b.rot.inverse() * self.joint_force[i];
                 let ml = b.rot.inverse() * self.joint_moment[i];
                 for (ax, v) in ["x", "y", "z"].iter().zip(fl.to_array()) {

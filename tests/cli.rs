@@ -1,0 +1,118 @@
+//! The `seatlab` binary: exit codes and messages on bad input, divergence, and a good run.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_seatlab"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("seatlab-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+fn default_text() -> String {
+    std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron"))
+        .expect("default scene")
+}
+
+fn run_scene_text(name: &str, text: &str) -> (std::process::Output, PathBuf) {
+    let dir = tmp(name);
+    let scene = dir.join("scene.ron");
+    std::fs::write(&scene, text).expect("write scene");
+    let out = bin().arg("run").arg(&scene).arg("--out").arg(dir.join("out")).output().expect("runs");
+    (out, dir)
+}
+
+#[test]
+fn out_of_range_value_names_file_field_and_range_with_exit_2() {
+    let text = default_text().replace("backrest_angle_deg: 25.0", "backrest_angle_deg: 95.0");
+    let (out, _) = run_scene_text("range", &text);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("scene.ron"), "{err}");
+    assert!(err.contains("seat.backrest_angle_deg"), "{err}");
+    assert!(err.contains("[-10, 60]"), "{err}");
+}
+
+#[test]
+fn unknown_field_gives_line_and_column_with_exit_2() {
+    let text =
+        default_text().replace("cushion_angle_deg: 14.0,", "cushion_angle_deg: 14.0,\n        cushion_colour: 3,");
+    let (out, _) = run_scene_text("unknown", &text);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("cushion_colour"), "{err}");
+    let line = text.lines().position(|l| l.contains("cushion_colour")).expect("line") + 1;
+    assert!(err.contains(&format!("scene.ron:{line}:")), "expected line {line}: {err}");
+}
+
+#[test]
+fn missing_file_and_bad_belt_point_exit_2() {
+    let out = bin().args(["run", "/nonexistent/scene.ron"]).output().expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/scene.ron"));
+    let text = default_text().replace("y_mm: 80.0, z_mm: 90.0", "y_mm: 300.0, z_mm: 90.0");
+    let (out, _) = run_scene_text("belt", &text);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("belts[0].parts[0].path[1]") && err.contains("outside segment `thorax`"), "{err}");
+}
+
+#[test]
+fn diverging_run_names_time_and_body_and_keeps_samples() {
+    // A 1 g body dropped onto a 1e8 N/m contact: ω·dt ≈ 30, explicit integration explodes on impact.
+    let text = r#"(
+    name: "diverge",
+    plates: [(center_mm: (0.0, 0.0, 0.0), normal: (0.0, 0.0, 1.0), half_length_mm: 500.0, half_width_mm: 500.0,
+              thickness_mm: 100.0, law: Linear(stiffness_n_per_m: 1.0e8, damping_n_s_per_m: 0.0))],
+    rigid_bodies: [(name: "pebble", mass_kg: 0.001, semi_axes_mm: (10.0, 10.0, 10.0), position_mm: (0.0, 0.0, 60.0))],
+    pulse: (shape: None),
+    simulation: (dt_ms: 0.1, duration_ms: 500.0, gravity_m_per_s2: 9.81,
+        settling: (enabled: false, dt_ms: 0.1, kinetic_energy_threshold_j: 0.01, min_duration_ms: 0.0, max_duration_ms: 1.0)),
+)"#;
+    let (out, dir) = run_scene_text("diverge", text);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("diverged at t = 0.") && err.contains("body `pebble`"), "{err}");
+    let csv = std::fs::read_to_string(dir.join("out/channels.csv")).expect("channels kept");
+    assert!(csv.lines().count() > 500, "samples before the divergence are kept");
+    let report = std::fs::read_to_string(dir.join("out/report.json")).expect("report kept");
+    assert!(report.contains("diverged"));
+}
+
+#[test]
+fn good_run_writes_channels_with_units_and_report() {
+    let dir = tmp("good");
+    let scene = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
+    let out = bin().arg("run").arg(&scene).arg("--out").arg(&dir).output().expect("runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("head resultant acceleration [g]"), "{stdout}");
+    let csv = std::fs::read_to_string(dir.join("channels.csv")).expect("csv");
+    let header = csv.lines().next().expect("header");
+    assert!(header.starts_with("time [s],"));
+    for ch in [
+        "head.acc.vehicle.x [m/s^2]",
+        "thorax.acc.local.z [m/s^2]",
+        "pelvis.acc.vehicle.res [m/s^2]",
+        "joint.atlanto_occipital_OC.force.local.z [N]",
+        "joint.cervicothoracic_C7T1.moment.local.y [N*m]",
+        "L_femur.axial [N]",
+        "R_tibia.axial [N]",
+        "belt.belt.shoulder.tension [N]",
+        "contact.cushion.pelvis.normal [N]",
+        "head.disp.vehicle.x [m]",
+        "head.rot_rel_thorax.y [rad]",
+    ] {
+        assert!(header.contains(ch), "missing {ch}");
+    }
+    assert_eq!(csv.lines().count(), 1501);
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).expect("report")).expect("json");
+    assert_eq!(report["steps"], 1500);
+    assert!(report["error"].is_null());
+}

@@ -1,0 +1,141 @@
+//! The default scene end to end: settling, sled-test ranges, determinism, joint loads by hand.
+
+mod common;
+
+use std::path::Path;
+
+use common::{column, rel, root};
+use glam::DVec3;
+use seatlab::anthropometry::{OccupantModel, segment_index};
+use seatlab::run::run_scene;
+use seatlab::scene::{PulseShape, Scene, SizePreset};
+use seatlab::sim::World;
+
+fn default_scene() -> (Scene, std::path::PathBuf) {
+    let path = root().join("scenes/frontal_50m_3pt.ron");
+    (Scene::load(&path).unwrap_or_else(|e| panic!("{e}")), path)
+}
+
+#[test]
+fn default_scene_settles_then_loads_are_in_sled_test_ranges() {
+    let (scene, path) = default_scene();
+    let report = run_scene(&scene, &path, None, |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    assert!(report.settled_kinetic_energy_j < scene.simulation.settling.kinetic_energy_threshold_j);
+    let (plate, body, depth) = report.settled_max_penetration.clone().expect("occupant rests on the seat");
+    assert!(depth < 0.010, "{body} is {} mm into {plate}", depth * 1e3);
+    assert_eq!(report.steps, 1500);
+    let h = |label: &str| {
+        report
+            .headline
+            .iter()
+            .find(|(k, _)| k.starts_with(label))
+            .map(|(_, v)| *v)
+            .unwrap_or_else(|| panic!("no headline {label}"))
+    };
+    let head_g = h("head resultant");
+    let chest_g = h("chest");
+    let shoulder_kn = h("belt.belt.shoulder");
+    let lap_kn = h("belt.belt.lap");
+    // A 56 km/h belted frontal sled test: tens of g at head and chest, several kN in the belt.
+    assert!((20.0..120.0).contains(&head_g), "head {head_g} g");
+    assert!((20.0..90.0).contains(&chest_g), "chest {chest_g} g");
+    assert!((3.0..16.0).contains(&shoulder_kn), "shoulder belt {shoulder_kn} kN");
+    assert!((3.0..16.0).contains(&lap_kn), "lap belt {lap_kn} kN");
+    let excursion = h("head forward excursion");
+    assert!((100.0..700.0).contains(&excursion), "head excursion {excursion} mm");
+}
+
+#[test]
+fn default_scene_channels_are_bit_identical_run_to_run() {
+    let (scene, path) = default_scene();
+    let base = std::env::temp_dir().join(format!("seatlab-det-{}", std::process::id()));
+    let (a, b) = (base.join("a"), base.join("b"));
+    run_scene(&scene, &path, Some(&a), |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    run_scene(&scene, &path, Some(&b), |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    let ca = std::fs::read(a.join("channels.csv")).expect("written");
+    let cb = std::fs::read(b.join("channels.csv")).expect("written");
+    assert!(ca.len() > 1_000_000);
+    assert!(ca == cb, "channels.csv differ between two runs of the same scene");
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// Static check of the free-body joint loads: with nothing touching head and neck, the lower-neck
+/// (C7/T1) load carries the weight of head + two neck links, and its moment is the sum of their
+/// weight moments about the joint centre.
+#[test]
+fn lower_neck_static_load_matches_hand_calculation() {
+    let (mut scene, path) = default_scene();
+    scene.pulse.shape = PulseShape::None;
+    scene.simulation.duration_ms = 50.0;
+    scene.belts.clear();
+    // Settle until truly static, so the hand calculation needs no inertia terms.
+    scene.simulation.settling.kinetic_energy_threshold_j = 1e-5;
+    scene.simulation.settling.max_duration_ms = 20_000.0;
+    let mut w = World::new(&scene, &path).unwrap_or_else(|e| panic!("{e}"));
+    w.settle(|_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<String> = w.channels().iter().map(|c| c.name.clone()).collect();
+    let poses0 = w.body_poses();
+    let mut rows = Vec::new();
+    for _ in 0..500 {
+        w.step().unwrap_or_else(|e| panic!("{e}"));
+        rows.push(w.sample().to_vec());
+    }
+    for ch in ["contact.headrest.head.normal", "contact.headrest.upper_neck.normal"] {
+        assert!(column(&names, &rows, ch).iter().all(|&f| f == 0.0), "{ch} must be free for the hand calc");
+    }
+    let mean = |ch: &str| {
+        let c = column(&names, &rows, ch);
+        c.iter().sum::<f64>() / c.len() as f64
+    };
+    let model = OccupantModel::load(SizePreset::Male50, None, None).expect("asset");
+    let g = scene.simulation.gravity_m_per_s2;
+    let ln = segment_index("lower_neck").expect("segment");
+    let (_, c_ln, q_ln, _, _) = &poses0[ln];
+    let joint = *c_ln + *q_ln * model.segments[ln].joint_in_child_m;
+    let mut f = DVec3::ZERO;
+    let mut m = DVec3::ZERO;
+    for seg in ["lower_neck", "upper_neck", "head"] {
+        let i = segment_index(seg).expect("segment");
+        let weight_support = DVec3::new(0.0, 0.0, model.segments[i].mass_kg * g);
+        f += weight_support;
+        m += (poses0[i].1 - joint).cross(weight_support);
+    }
+    let (f_local, m_local) = (q_ln.inverse() * f, q_ln.inverse() * m);
+    let fz = mean("joint.cervicothoracic_C7T1.force.local.z");
+    let fx = mean("joint.cervicothoracic_C7T1.force.local.x");
+    let my = mean("joint.cervicothoracic_C7T1.moment.local.y");
+    assert!(rel(fz, f_local.z) < 0.02, "C7T1 Fz {fz} N vs hand calc {} N", f_local.z);
+    assert!((fx - f_local.x).abs() < 0.02 * f.length(), "C7T1 Fx {fx} N vs hand calc {} N", f_local.x);
+    assert!((my - m_local.y).abs() < 0.05 * m_local.y.abs() + 0.05, "C7T1 My {my} N·m vs hand calc {} N·m", m_local.y);
+    assert!(m_local.y.abs() > 0.2 && f.z > 40.0, "a real load: {f} N, {m} N·m");
+
+    // Upper neck (occipital condyles): the head alone.
+    let h = segment_index("head").expect("segment");
+    let (_, c_h, q_h, _, _) = &poses0[h];
+    let oc = *c_h + *q_h * model.segments[h].joint_in_child_m;
+    let w_h = DVec3::new(0.0, 0.0, model.segments[h].mass_kg * g);
+    let (f_oc, m_oc) = (q_h.inverse() * w_h, q_h.inverse() * (*c_h - oc).cross(w_h));
+    let fz = mean("joint.atlanto_occipital_OC.force.local.z");
+    let my = mean("joint.atlanto_occipital_OC.moment.local.y");
+    assert!(rel(fz, f_oc.z) < 0.02, "OC Fz {fz} N vs hand calc {} N", f_oc.z);
+    assert!((my - m_oc.y).abs() < 0.05 * m_oc.y.abs() + 0.05, "OC My {my} N·m vs hand calc {} N·m", m_oc.y);
+}
+
+#[test]
+fn presets_and_scaling_all_settle() {
+    let (base, path) = default_scene();
+    for (size, stature) in
+        [(SizePreset::Female05, None), (SizePreset::Male95, None), (SizePreset::Male50, Some(1900.0))]
+    {
+        let mut scene = base.clone();
+        scene.occupants[0].size = size;
+        scene.occupants[0].stature_mm = stature;
+        scene.pulse.shape = PulseShape::None;
+        scene.simulation.duration_ms = 1.0;
+        scene.belts.clear();
+        let mut w = World::new(&scene, Path::new(&path)).unwrap_or_else(|e| panic!("{size:?}: {e}"));
+        let r = w.settle(|_| {}).unwrap_or_else(|e| panic!("{size:?}: {e}"));
+        let depth = r.max_penetration.map_or(0.0, |p| p.2);
+        assert!(depth < 0.015, "{size:?}: {} mm into a surface", depth * 1e3);
+    }
+}
