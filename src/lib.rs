@@ -16,6 +16,8 @@
 //!   the child, from the free-body balance of the subtree, in the child's segment frame.
 
 pub mod anthropometry;
+pub mod criteria;
+pub mod iso_mme;
 pub mod run;
 pub mod scene;
 pub mod sim;

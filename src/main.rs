@@ -23,6 +23,9 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Also export the coded channels as ISO-MME (ISO/TS 13499) into this folder.
+        #[arg(long)]
+        iso_mme: Option<PathBuf>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -47,7 +50,7 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Command::Run { scene, out, quiet } => {
+        Command::Run { scene, out, iso_mme, quiet } => {
             let s = match Scene::load(&scene) {
                 Ok(s) => s,
                 Err(e) => {
@@ -63,7 +66,8 @@ fn main() -> ExitCode {
                 );
                 b
             });
-            let result = seatlab::run::run_scene(&s, &scene, Some(&out), |phase, f| {
+            let opts = seatlab::run::RunOptions { out_dir: Some(&out), iso_mme_dir: iso_mme.as_deref() };
+            let result = seatlab::run::run_scene(&s, &scene, &opts, |phase, f| {
                 if let Some(b) = &bar {
                     b.set_message(phase.to_owned());
                     b.set_position((f * 1000.0) as u64);
@@ -75,6 +79,10 @@ fn main() -> ExitCode {
             match result {
                 Ok(report) => {
                     print!("{}", seatlab::run::headline_table(&report));
+                    if let Some(c) = &report.criteria {
+                        println!();
+                        print!("{}", c.table());
+                    }
                     println!("wrote {}/channels.csv and {}/report.json", out.display(), out.display());
                     ExitCode::SUCCESS
                 }

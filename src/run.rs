@@ -9,8 +9,28 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::scene::Scene;
+use crate::criteria::{self, ChannelTable, Dummy};
+use crate::iso_mme;
+use crate::scene::{Scene, SizePreset};
 use crate::sim::{SimError, World};
+
+/// Where a run writes.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions<'a> {
+    /// Folder for `channels.csv`, `channels_index.csv` and `report.json`.
+    pub out_dir: Option<&'a Path>,
+    /// Folder for an ISO-MME export of the coded channels.
+    pub iso_mme_dir: Option<&'a Path>,
+}
+
+/// The dummy whose limits apply to a scene's first occupant.
+pub fn dummy_of(scene: &Scene) -> Option<Dummy> {
+    scene.occupants.first().map(|o| match o.size {
+        SizePreset::Female05 => Dummy::F05,
+        SizePreset::Male50 => Dummy::M50,
+        SizePreset::Male95 => Dummy::M95,
+    })
+}
 
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
@@ -73,19 +93,22 @@ pub struct Report {
     pub dt_s: f64,
     /// Key peaks (headline numbers, g and kN where named so).
     pub headline: Vec<(String, f64)>,
+    /// Injury criteria against the shipped limit sets (None without an occupant).
+    pub criteria: Option<criteria::Report>,
     /// Peaks of every channel.
     pub peaks: Vec<Peak>,
     /// Error that ended the run early, if any.
     pub error: Option<String>,
 }
 
-/// Runs a scene and returns the world's channel peaks; writes into `out_dir` when given.
+/// Runs a scene: settles, steps the crash, evaluates the criteria; writes what `opts` asks for.
 pub fn run_scene(
     scene: &Scene,
     scene_path: &Path,
-    out_dir: Option<&Path>,
+    opts: &RunOptions<'_>,
     mut progress: impl FnMut(&str, f64),
 ) -> Result<Report, RunError> {
+    let out_dir = opts.out_dir;
     let mut world = World::new(scene, scene_path)?;
     let io = |path: &Path| {
         let path = path.to_owned();
@@ -100,13 +123,24 @@ pub fn run_scene(
         }
         None => None,
     };
-    if let Some((w, p)) = &mut csv {
+    let dummy = dummy_of(scene);
+    // Column names: the ISO-MME code where one exists (values converted to its signs), else ours.
+    let coded: Vec<Option<iso_mme::IsoChannel>> =
+        world.channels().iter().map(|c| dummy.and_then(|d| iso_mme::iso_channel(&c.name, d))).collect();
+    let factors: Vec<f64> = coded.iter().map(|c| c.as_ref().map_or(1.0, |c| c.factor)).collect();
+    if let (Some((w, p)), Some(dir)) = (&mut csv, out_dir) {
         let mut header = String::from("time [s]");
-        for c in world.channels() {
-            header.push_str(&format!(",{} [{}]", c.name, c.unit));
+        let mut index = String::from("column,seatlab_channel,unit,iso_factor\n");
+        for (c, code) in world.channels().iter().zip(&coded) {
+            let col = code.as_ref().map_or(c.name.as_str(), |k| k.code.as_str());
+            header.push_str(&format!(",{col} [{}]", c.unit));
+            index.push_str(&format!("{col},{},{},{}\n", c.name, c.unit, code.as_ref().map_or(1.0, |k| k.factor)));
         }
         writeln!(w, "{header}").map_err(io(p))?;
+        let ip = dir.join("channels_index.csv");
+        std::fs::write(&ip, index).map_err(io(&ip))?;
     }
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); world.channels().len()];
     let n = world.channels().len();
     let mut peaks: Vec<(f64, f64, f64, f64)> = vec![(f64::NEG_INFINITY, 0.0, f64::INFINITY, 0.0); n];
     let steps = (world.duration_s() / world.dt_s()).round() as usize;
@@ -120,6 +154,9 @@ pub fn run_scene(
             break;
         }
         done += 1;
+        for (col, &v) in columns.iter_mut().zip(world.sample()) {
+            col.push(v);
+        }
         for (i, &v) in world.sample().iter().enumerate() {
             let p = &mut peaks[i];
             if v > p.0 {
@@ -132,9 +169,9 @@ pub fn run_scene(
         if let Some((w, path)) = &mut csv {
             line.clear();
             line.push_str(&format!("{t:.6}"));
-            for v in world.sample() {
+            for (v, f) in world.sample().iter().zip(&factors) {
                 line.push(',');
-                line.push_str(&format!("{v:.6e}"));
+                line.push_str(&format!("{:.6e}", v * f));
             }
             writeln!(w, "{line}").map_err(io(path))?;
         }
@@ -159,6 +196,23 @@ pub fn run_scene(
             t_min_s: p.3,
         })
         .collect();
+    let table = ChannelTable {
+        dt_s: world.dt_s(),
+        t0_s: 0.0,
+        names: world.channels().iter().map(|c| c.name.clone()).collect(),
+        columns,
+    };
+    let criteria = match dummy {
+        Some(d) if !table.is_empty() => {
+            let impact = if scene.pulse.direction.0 < 0.0 { criteria::Impact::Rear } else { criteria::Impact::Frontal };
+            Some(criteria::evaluate(&table, d, impact, &criteria::LimitSets::shipped()))
+        }
+        _ => None,
+    };
+    if let (Some(dir), Some(d)) = (opts.iso_mme_dir, dummy) {
+        let units: Vec<&str> = world.channels().iter().map(|c| c.unit).collect();
+        iso_mme::write(dir, &scene.name, &scene.name, &table, &units, d).map_err(io(dir))?;
+    }
     let report = Report {
         scene: scene.name.clone(),
         settling_duration_s: settle.duration_s,
@@ -169,6 +223,7 @@ pub fn run_scene(
         steps: done,
         dt_s: world.dt_s(),
         headline: headline(&peaks),
+        criteria,
         peaks,
         error: error.as_ref().map(ToString::to_string),
     };

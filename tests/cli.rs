@@ -97,16 +97,18 @@ fn good_run_writes_channels_with_units_and_report() {
     assert!(header.starts_with("time [s],"));
     for ch in [
         "head.acc.vehicle.x [m/s^2]",
-        "thorax.acc.local.z [m/s^2]",
-        "pelvis.acc.vehicle.res [m/s^2]",
-        "joint.atlanto_occipital_OC.force.local.z [N]",
-        "joint.cervicothoracic_C7T1.moment.local.y [N*m]",
-        "L_femur.axial [N]",
-        "R_tibia.axial [N]",
-        "belt.belt.shoulder.tension [N]",
+        "11HEAD0000H3ACX0 [m/s^2]",
+        "11CHST0000H3ACZ0 [m/s^2]",
+        "11PELV0000H3ACR0 [m/s^2]",
+        "11NECKUP00H3FOZ0 [N]",
+        "11NECKLO00H3MOY0 [N*m]",
+        "11FEMRLE00H3FOZ0 [N]",
+        "11TIBIRIMIH3FOZ0 [N]",
+        "11SEBE0000B3FO00 [N]",
         "contact.cushion.pelvis.normal [N]",
-        "head.disp.vehicle.x [m]",
+        "11HEAD0000H3DSX0 [m]",
         "head.rot_rel_thorax.y [rad]",
+        "t1.acc.local.x [m/s^2]",
     ] {
         assert!(header.contains(ch), "missing {ch}");
     }
@@ -115,4 +117,11 @@ fn good_run_writes_channels_with_units_and_report() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).expect("report")).expect("json");
     assert_eq!(report["steps"], 1500);
     assert!(report["error"].is_null());
+    let rows = report["criteria"]["rows"].as_array().expect("criteria rows");
+    let hic15 = rows.iter().find(|r| r["criterion"] == "hic15" && r["limit_set"] == "FMVSS 208").expect("HIC15 row");
+    assert_eq!(hic15["limit"], 700.0);
+    assert!(hic15["t2_s"].as_f64() > hic15["t_s"].as_f64());
+    assert!(stdout.contains("hic15") && stdout.contains("FMVSS 208"), "criteria table printed: {stdout}");
+    let index = std::fs::read_to_string(dir.join("channels_index.csv")).expect("index");
+    assert!(index.contains("11NECKUP00H3FOZ0,joint.atlanto_occipital_OC.force.local.z,N,-1"), "{index}");
 }

@@ -7,7 +7,7 @@ use std::path::Path;
 use common::{column, rel, root};
 use glam::DVec3;
 use seatlab::anthropometry::{OccupantModel, segment_index};
-use seatlab::run::run_scene;
+use seatlab::run::{RunOptions, run_scene};
 use seatlab::scene::{PulseShape, Scene, SizePreset};
 use seatlab::sim::World;
 
@@ -19,7 +19,7 @@ fn default_scene() -> (Scene, std::path::PathBuf) {
 #[test]
 fn default_scene_settles_then_loads_are_in_sled_test_ranges() {
     let (scene, path) = default_scene();
-    let report = run_scene(&scene, &path, None, |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    let report = run_scene(&scene, &path, &RunOptions::default(), |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
     assert!(report.settled_kinetic_energy_j < scene.simulation.settling.kinetic_energy_threshold_j);
     let (plate, body, depth) = report.settled_max_penetration.clone().expect("occupant rests on the seat");
     assert!(depth < 0.010, "{body} is {} mm into {plate}", depth * 1e3);
@@ -50,8 +50,10 @@ fn default_scene_channels_are_bit_identical_run_to_run() {
     let (scene, path) = default_scene();
     let base = std::env::temp_dir().join(format!("seatlab-det-{}", std::process::id()));
     let (a, b) = (base.join("a"), base.join("b"));
-    run_scene(&scene, &path, Some(&a), |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
-    run_scene(&scene, &path, Some(&b), |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    run_scene(&scene, &path, &RunOptions { out_dir: Some(&a), ..RunOptions::default() }, |_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    run_scene(&scene, &path, &RunOptions { out_dir: Some(&b), ..RunOptions::default() }, |_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"));
     let ca = std::fs::read(a.join("channels.csv")).expect("written");
     let cb = std::fs::read(b.join("channels.csv")).expect("written");
     assert!(ca.len() > 1_000_000);

@@ -985,6 +985,19 @@ impl World {
                 }
             }
             let head = segment_index("head").unwrap_or(5);
+            let hb = &self.bodies[head];
+            let w_local = hb.rot.inverse() * hb.angvel;
+            for (ax, v) in ["x", "y", "z"].iter().zip(w_local.to_array()) {
+                s.push(|| format!("head.angvel.local.{ax}"), "rad/s", v);
+            }
+            // T1: the thorax point at the C7/T1 joint, a = a_cg + α × r + ω × (ω × r), thorax frame.
+            let ln = segment_index("lower_neck").unwrap_or(3);
+            let th = &self.bodies[segment_index("thorax").unwrap_or(2)];
+            let r = self.bodies[ln].pos + self.bodies[ln].rot * self.bodies[ln].joint_in_child_m - th.pos;
+            let a_t1 = th.acc + th.angacc.cross(r) + th.angvel.cross(th.angvel.cross(r));
+            for (ax, v) in ["x", "y", "z"].iter().zip((th.rot.inverse() * a_t1).to_array()) {
+                s.push(|| format!("t1.acc.local.{ax}"), "m/s^2", v);
+            }
             let d = self.bodies[head].pos - self.head_pos0;
             for (ax, v) in ["x", "y", "z"].iter().zip(d.to_array()) {
                 s.push(|| format!("head.disp.vehicle.{ax}"), "m", v);

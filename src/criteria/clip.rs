@@ -1,0 +1,129 @@
+//! Exceedance levels: the 3 ms clip (cumulative, the regulatory definition, and continuous) and
+//! the level exceeded for a cumulative duration, used by force-versus-duration limit curves.
+
+/// Total time the piecewise-linear signal spends at or above `level`.
+pub fn time_above_s(x: &[f64], dt_s: f64, level: f64) -> f64 {
+    let mut t = 0.0;
+    for w in x.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+        if lo >= level {
+            t += dt_s;
+        } else if hi > level {
+            t += dt_s * (hi - level) / (hi - lo);
+        }
+    }
+    t
+}
+
+/// T(L), the time the piecewise-linear signal spends at or above level L, tabulated at its
+/// breakpoints (the sample values) by one sorted sweep; T is continuous and non-increasing in L
+/// except for steps at flat segments.
+pub struct Exceedance {
+    /// (level, time above) from the highest level down, time non-decreasing.
+    points: Vec<(f64, f64)>,
+}
+
+impl Exceedance {
+    /// Tabulates T(L) for `x` sampled every `dt_s`.
+    pub fn new(x: &[f64], dt_s: f64) -> Self {
+        // Events while sweeping L downward: at a segment's top its slope −dT/dL starts, at its
+        // bottom it stops; a flat segment adds dt at once.
+        let mut events: Vec<(f64, f64, f64)> = Vec::with_capacity(2 * x.len());
+        for w in x.windows(2) {
+            let (lo, hi) = if w[0] < w[1] { (w[0], w[1]) } else { (w[1], w[0]) };
+            if hi > lo {
+                let k = dt_s / (hi - lo);
+                events.push((hi, k, 0.0));
+                events.push((lo, -k, 0.0));
+            } else {
+                events.push((lo, 0.0, dt_s));
+            }
+        }
+        events.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut points = Vec::with_capacity(events.len() + 1);
+        let (mut t, mut slope) = (0.0, 0.0);
+        let mut level = events.first().map_or(0.0, |e| e.0);
+        points.push((level, 0.0));
+        for (l, ds, jump) in events {
+            t += slope * (level - l);
+            level = l;
+            slope += ds;
+            t += jump;
+            points.push((l, t));
+        }
+        Self { points }
+    }
+
+    /// Largest level L with T(L) ≥ `duration_s` (the lowest sample value if never reached).
+    pub fn level_for(&self, duration_s: f64) -> f64 {
+        let p = &self.points;
+        let k = p.partition_point(|q| q.1 < duration_s);
+        if k == 0 {
+            return p.first().map_or(0.0, |q| q.0);
+        }
+        if k >= p.len() {
+            return p.last().map_or(0.0, |q| q.0);
+        }
+        let ((l0, t0), (l1, t1)) = (p[k - 1], p[k]);
+        if t1 <= t0 { l1 } else { l0 + (l1 - l0) * (duration_s - t0) / (t1 - t0) }
+    }
+}
+
+/// Largest level exceeded for a cumulative duration of at least `duration_s` (linear interpolation
+/// between samples). For `duration_s` = 3 ms this is the cumulative 3 ms clip.
+pub fn cumulative_level(x: &[f64], dt_s: f64, duration_s: f64) -> f64 {
+    if x.len() < 2 {
+        return x.first().copied().unwrap_or(0.0);
+    }
+    Exceedance::new(x, dt_s).level_for(duration_s)
+}
+
+/// Continuous ("single peak") clip: the largest minimum over any window of `duration_s`.
+pub fn continuous_level(x: &[f64], dt_s: f64, duration_s: f64) -> f64 {
+    let k = ((duration_s / dt_s) - 1e-9).ceil().max(0.0) as usize;
+    if x.len() <= k {
+        return x.iter().copied().fold(f64::INFINITY, f64::min);
+    }
+    x.windows(k + 1).map(|w| w.iter().copied().fold(f64::INFINITY, f64::min)).fold(f64::NEG_INFINITY, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn reference_vectors() {
+        let dt = 1e-4;
+        let n = 301;
+        let half_sine: Vec<f64> = (0..n).map(|i| 60.0 * (PI * i as f64 * dt / 0.02).sin().max(0.0)).collect();
+        assert!((cumulative_level(&half_sine, dt, 0.003) - 58.3422).abs() < 1e-3);
+        assert!((continuous_level(&half_sine, dt, 0.003) - 58.3422).abs() < 1e-3);
+        let tri: Vec<f64> =
+            (0..n).map(|i| (60.0 * (1.0 - (2.0 * i as f64 * dt / 0.02 - 1.0).abs())).max(0.0)).collect();
+        assert!((cumulative_level(&tri, dt, 0.003) - 51.0).abs() < 1e-3);
+        let rect = vec![45.0; 200];
+        assert!((cumulative_level(&rect, dt, 0.003) - 45.0).abs() < 1e-9);
+        // 40 g for 30 ms with two 70 g spikes of 2 ms (0–2 ms and 10–12 ms).
+        let two: Vec<f64> = (0..=300)
+            .map(|i| {
+                let t = i as f64 * dt;
+                if t <= 0.002 + 1e-12 || ((0.010 - 1e-12)..=(0.012 + 1e-12)).contains(&t) { 70.0 } else { 40.0 }
+            })
+            .collect();
+        assert!((cumulative_level(&two, dt, 0.003) - 70.0).abs() < 1e-6, "{}", cumulative_level(&two, dt, 0.003));
+        assert!((continuous_level(&two, dt, 0.003) - 40.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn sweep_agrees_with_direct_time_above() {
+        let dt = 1e-4;
+        let x: Vec<f64> = (0..800).map(|i| 30.0 * (i as f64 * 0.013).sin() + 10.0 * (i as f64 * 0.071).cos()).collect();
+        let e = Exceedance::new(&x, dt);
+        for d in [0.0005, 0.003, 0.007, 0.02] {
+            let l = e.level_for(d);
+            assert!((time_above_s(&x, dt, l) - d).abs() < 1e-9, "d = {d}: T({l}) = {}", time_above_s(&x, dt, l));
+        }
+    }
+}

@@ -1,0 +1,155 @@
+//! SAE J211-1 Appendix C channel-frequency-class filters: a two-pole Butterworth run forward and backward.
+//!
+//! End padding: each end is extended by 10 ms (or the whole record if shorter) of odd reflection,
+//! x[−k] = 2·x[0] − x[k], and each pass starts in steady state at its first padded value, so a
+//! constant or linear record passes unchanged and the ends carry no start-up transient.
+
+use std::f64::consts::PI;
+
+/// A channel frequency class.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Cfc {
+    /// CFC 60.
+    C60,
+    /// CFC 180.
+    C180,
+    /// CFC 600.
+    C600,
+    /// CFC 1000.
+    C1000,
+}
+
+impl Cfc {
+    /// The class number.
+    pub fn value(self) -> f64 {
+        match self {
+            Self::C60 => 60.0,
+            Self::C180 => 180.0,
+            Self::C600 => 600.0,
+            Self::C1000 => 1000.0,
+        }
+    }
+
+    /// ISO/TS 13499 filter-class letter of the code's last character.
+    pub fn iso_letter(self) -> char {
+        match self {
+            Self::C1000 => 'A',
+            Self::C600 => 'B',
+            Self::C180 => 'C',
+            Self::C60 => 'D',
+        }
+    }
+}
+
+/// Coefficients (a0, a1, a2, b1, b2) of J211 equation C1 for sample period `dt_s`;
+/// y[i] = a0 x[i] + a1 x[i−1] + a2 x[i−2] + b1 y[i−1] + b2 y[i−2].
+pub fn coefficients(cfc: Cfc, dt_s: f64) -> [f64; 5] {
+    let wd = 2.0 * PI * cfc.value() * 2.0775;
+    let wa = (wd * dt_s / 2.0).tan();
+    let s2 = std::f64::consts::SQRT_2;
+    let den = 1.0 + s2 * wa + wa * wa;
+    let a0 = wa * wa / den;
+    let b1 = -2.0 * (wa * wa - 1.0) / den;
+    let b2 = (-1.0 + s2 * wa - wa * wa) / den;
+    [a0, 2.0 * a0, a0, b1, b2]
+}
+
+fn pass(c: &[f64; 5], x: &mut [f64]) {
+    let Some(&first) = x.first() else { return };
+    let [a0, a1, a2, b1, b2] = *c;
+    let (mut x1, mut x2, mut y1, mut y2) = (first, first, first, first);
+    for v in x.iter_mut() {
+        let x0 = *v;
+        let y0 = a0 * x0 + a1 * x1 + a2 * x2 + b1 * y1 + b2 * y2;
+        x2 = x1;
+        x1 = x0;
+        y2 = y1;
+        y1 = y0;
+        *v = y0;
+    }
+}
+
+/// Zero-phase CFC filter of a uniformly sampled record (see the module note on end padding).
+pub fn cfc_filter(x: &[f64], dt_s: f64, cfc: Cfc) -> Vec<f64> {
+    let n = x.len();
+    if n < 2 {
+        return x.to_vec();
+    }
+    let pad = ((0.010 / dt_s).round() as usize).clamp(1, n - 1);
+    let mut buf = Vec::with_capacity(n + 2 * pad);
+    buf.extend((1..=pad).rev().map(|k| 2.0 * x[0] - x[k]));
+    buf.extend_from_slice(x);
+    buf.extend((1..=pad).map(|k| 2.0 * x[n - 1] - x[n - 1 - k]));
+    let c = coefficients(cfc, dt_s);
+    pass(&c, &mut buf);
+    buf.reverse();
+    pass(&c, &mut buf);
+    buf.reverse();
+    buf[pad..pad + n].to_vec()
+}
+
+/// Gain |H(f)|² of the forward–backward filter at frequency `f_hz` (for tests and docs).
+pub fn gain_db(cfc: Cfc, dt_s: f64, f_hz: f64) -> f64 {
+    let [a0, a1, a2, b1, b2] = coefficients(cfc, dt_s);
+    let w = 2.0 * PI * f_hz * dt_s;
+    let (c1, s1, c2, s2) = (w.cos(), w.sin(), (2.0 * w).cos(), (2.0 * w).sin());
+    let num = (a0 + a1 * c1 + a2 * c2).powi(2) + (a1 * s1 + a2 * s2).powi(2);
+    let den = (1.0 - b1 * c1 - b2 * c2).powi(2) + (b1 * s1 + b2 * s2).powi(2);
+    10.0 * (num / den).log10() * 2.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `cfc_coefficients_J211.csv`: fs, CFC, a0, b1, b2, gain at CFC, gain at CFC/0.6.
+    const TABLE: [(f64, Cfc, f64, f64, f64, f64, f64); 8] = [
+        (10000.0, Cfc::C1000, 0.219231417219, 0.311896544996, -0.188822213872, -0.278995982132, -2.44700315384),
+        (10000.0, Cfc::C600, 0.0971846252794, 0.945574009062, -0.334312510179, -0.386873530332, -2.81875253819),
+        (10000.0, Cfc::C180, 0.0117962710998, 1.67011746327, -0.717302547667, -0.447959143889, -2.99360342443),
+        (10000.0, Cfc::C60, 0.00145236747355, 1.88934322422, -0.895152694116, -0.453503573221, -3.00848382028),
+        (20000.0, Cfc::C1000, 0.0718930970684, 1.11158617616, -0.39915856443, -0.406968853826, -2.87861617334),
+        (50000.0, Cfc::C60, 6.06668952174e-05, 1.97784867665, -0.978091344234, -0.454170733379, -3.01026419154),
+        (50000.0, Cfc::C1000, 0.0143274273742, 1.63400508197, -0.69131479147, -0.446500586267, -2.98966354243),
+        (100000.0, Cfc::C180, 0.000135753594859, 1.96677466082, -0.967317675201, -0.454135975817, -3.01017149175),
+    ];
+
+    #[test]
+    fn coefficients_and_gains_match_reference_table() {
+        for (fs, cfc, a0, b1, b2, g_cfc, g_3db) in TABLE {
+            let c = coefficients(cfc, 1.0 / fs);
+            for (got, want) in [(c[0], a0), (c[1], 2.0 * a0), (c[2], a0), (c[3], b1), (c[4], b2)] {
+                assert!((got - want).abs() < 1e-10 * want.abs().max(1.0), "{cfc:?} {fs}: {got} vs {want}");
+            }
+            // DC gain exactly 1: a0 + a1 + a2 = 1 − b1 − b2.
+            assert!((c[0] + c[1] + c[2] - (1.0 - c[3] - c[4])).abs() < 1e-12);
+            assert!((gain_db(cfc, 1.0 / fs, cfc.value()) - g_cfc).abs() < 1e-6, "{cfc:?} {fs} at CFC");
+            assert!((gain_db(cfc, 1.0 / fs, cfc.value() / 0.6) - g_3db).abs() < 1e-6, "{cfc:?} {fs} at CFC/0.6");
+        }
+    }
+
+    #[test]
+    fn filtered_sine_has_the_predicted_gain_and_no_phase() {
+        let dt = 1e-4;
+        let f = 300.0;
+        let x: Vec<f64> = (0..4000).map(|i| (2.0 * PI * f * i as f64 * dt).sin()).collect();
+        let y = cfc_filter(&x, dt, Cfc::C180);
+        let g = 10f64.powf(gain_db(Cfc::C180, dt, f) / 20.0);
+        for i in 1000..3000 {
+            assert!((y[i] - g * x[i]).abs() < 2e-3, "sample {i}: {} vs {}", y[i], g * x[i]);
+        }
+    }
+
+    #[test]
+    fn constant_passes_exactly_and_ramp_unchanged_away_from_the_ends() {
+        let c = vec![3.25; 300];
+        assert!(cfc_filter(&c, 1e-4, Cfc::C60).iter().all(|v| (v - 3.25).abs() < 1e-12));
+        // Forward lag and backward lead cancel on a linear signal once the start transient
+        // (inside the 10 ms padding) has decayed.
+        let x: Vec<f64> = (0..2000).map(|i| 3.0 + 0.01 * i as f64).collect();
+        let y = cfc_filter(&x, 1e-4, Cfc::C60);
+        for i in 200..1800 {
+            assert!((x[i] - y[i]).abs() < 1e-6, "sample {i}: {} vs {}", x[i], y[i]);
+        }
+    }
+}

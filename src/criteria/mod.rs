@@ -1,0 +1,559 @@
+//! Injury criteria: pure functions over sampled channels (no rapier, no GPU), and the `Report`
+//! that evaluates a run against the limit sets in `assets/criteria/`.
+//!
+//! Each criterion filters its inputs with the channel frequency class its standard prescribes
+//! (`filter::cfc_filter`) before computing; the class is recorded in the report row.
+
+pub mod clip;
+pub mod filter;
+pub mod hic;
+pub mod limbs;
+pub mod neck;
+
+use serde::Serialize;
+
+use filter::{Cfc, cfc_filter};
+
+/// Standard gravity for converting to g.
+pub const G0: f64 = 9.806_65;
+
+/// Uniformly sampled channels by name (SI units, SeatLab's channel names and frames).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ChannelTable {
+    /// Sample period.
+    pub dt_s: f64,
+    /// Time of the first sample.
+    pub t0_s: f64,
+    /// Channel names.
+    pub names: Vec<String>,
+    /// One column per channel.
+    pub columns: Vec<Vec<f64>>,
+}
+
+impl ChannelTable {
+    /// Column by name.
+    pub fn get(&self, name: &str) -> Option<&[f64]> {
+        self.names.iter().position(|n| n == name).map(|i| self.columns[i].as_slice())
+    }
+
+    fn filtered(&self, name: &str, cfc: Cfc) -> Option<Vec<f64>> {
+        self.get(name).map(|c| cfc_filter(c, self.dt_s, cfc))
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+
+    /// Whether the table holds no samples.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Impact direction, which decides the limit sets a run is held against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Impact {
+    /// Frontal (FMVSS 208, UN R94/R137, GB 24406).
+    Frontal,
+    /// Rear (FMVSS 202a, Euro NCAP whiplash).
+    Rear,
+}
+
+impl Impact {
+    /// Key used in the limit tables.
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Frontal => "frontal",
+            Self::Rear => "rear",
+        }
+    }
+}
+
+/// Which dummy's limits and intercepts apply.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Dummy {
+    /// Hybrid III 5th female.
+    F05,
+    /// Hybrid III 50th male.
+    M50,
+    /// Hybrid III 95th male.
+    M95,
+}
+
+impl Dummy {
+    /// Key used in the limit tables.
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::F05 => "05F",
+            Self::M50 => "50M",
+            Self::M95 => "95M",
+        }
+    }
+
+    /// Nij intercepts (FMVSS 208; 95M unverified). SeatLab's upper-neck loads are already at the
+    /// occipital condyles, so the load-cell offset is 0 here.
+    pub fn nij_intercepts(self) -> neck::NijIntercepts {
+        let (t, c, f, e) = match self {
+            Self::M50 => (6806.0, 6160.0, 310.0, 135.0),
+            Self::F05 => (4287.0, 3880.0, 155.0, 67.0),
+            Self::M95 => (8216.0, 7440.0, 539.0, 234.0),
+        };
+        neck::NijIntercepts {
+            fz_tension_n: t,
+            fz_compression_n: c,
+            my_flexion_nm: f,
+            my_extension_nm: e,
+            condyle_offset_m: 0.0,
+        }
+    }
+}
+
+/// One limit of a limit set.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Limit {
+    /// Limit set, e.g. `FMVSS 208`.
+    pub limit_set: String,
+    /// Criterion key.
+    pub criterion: String,
+    /// Dummy key.
+    pub dummy: String,
+    /// Impact the set applies to (`frontal` or `rear`).
+    pub impact: String,
+    /// Value.
+    pub limit: f64,
+    /// `VERIFIED` or `UNVERIFIED`.
+    pub status: String,
+    /// Where it comes from.
+    pub source: String,
+}
+
+/// A force-versus-cumulative-duration limit curve.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LimitCurve {
+    /// Limit set.
+    pub limit_set: String,
+    /// Criterion key.
+    pub criterion: String,
+    /// Dummy key.
+    pub dummy: String,
+    /// (duration s, level N).
+    pub points: Vec<(f64, f64)>,
+    /// Status.
+    pub status: String,
+}
+
+/// All limit sets shipped in `assets/criteria/`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimitSets {
+    /// Scalar limits.
+    pub limits: Vec<Limit>,
+    /// Curves.
+    pub curves: Vec<LimitCurve>,
+}
+
+fn csv_rows(text: &str) -> impl Iterator<Item = Vec<String>> + '_ {
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .skip(1)
+        .map(crate::anthropometry::split_csv_line)
+}
+
+impl LimitSets {
+    /// The shipped limit sets (embedded at build time from `assets/criteria/`).
+    pub fn shipped() -> Self {
+        let limits = csv_rows(include_str!("../../assets/criteria/limits.csv"))
+            .filter_map(|f| {
+                Some(Limit {
+                    limit_set: f.first()?.clone(),
+                    criterion: f.get(1)?.clone(),
+                    dummy: f.get(2)?.clone(),
+                    impact: f.get(3)?.clone(),
+                    limit: f.get(4)?.parse().ok()?,
+                    status: f.get(6)?.clone(),
+                    source: f.get(7).cloned().unwrap_or_default(),
+                })
+            })
+            .collect();
+        let mut curves: Vec<LimitCurve> = Vec::new();
+        for f in csv_rows(include_str!("../../assets/criteria/limit_curves.csv")) {
+            let (Some(set), Some(crit), Some(dummy)) = (f.first(), f.get(1), f.get(2)) else { continue };
+            let (Some(d), Some(l)) =
+                (f.get(3).and_then(|v| v.parse::<f64>().ok()), f.get(4).and_then(|v| v.parse::<f64>().ok()))
+            else {
+                continue;
+            };
+            match curves.iter_mut().find(|c| &c.limit_set == set && &c.criterion == crit && &c.dummy == dummy) {
+                Some(c) => c.points.push((d * 1e-3, l)),
+                None => curves.push(LimitCurve {
+                    limit_set: set.clone(),
+                    criterion: crit.clone(),
+                    dummy: dummy.clone(),
+                    points: vec![(d * 1e-3, l)],
+                    status: f.get(5).cloned().unwrap_or_default(),
+                }),
+            }
+        }
+        Self { limits, curves }
+    }
+}
+
+/// One row of the report: a criterion's value and, where a limit applies, the verdict.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CriterionResult {
+    /// Criterion key (e.g. `hic15`).
+    pub criterion: String,
+    /// Value.
+    pub value: f64,
+    /// Unit.
+    pub unit: String,
+    /// Time of the value (or window start), s.
+    pub t_s: Option<f64>,
+    /// Window end where the criterion has a window (HIC), s.
+    pub t2_s: Option<f64>,
+    /// Filter class applied to the inputs.
+    pub cfc: Option<f64>,
+    /// Limit set of this row.
+    pub limit_set: Option<String>,
+    /// Limit value.
+    pub limit: Option<f64>,
+    /// Verdict.
+    pub pass: Option<bool>,
+    /// (limit − value) / limit; negative fails.
+    pub margin: Option<f64>,
+    /// Status of the limit (`VERIFIED` / `UNVERIFIED`).
+    pub limit_status: Option<String>,
+    /// Notes (inputs, definition variant).
+    pub note: String,
+}
+
+/// The criteria of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// Dummy the limits were taken for.
+    pub dummy: Dummy,
+    /// Impact the limit sets were chosen for.
+    pub impact: Impact,
+    /// Rows.
+    pub rows: Vec<CriterionResult>,
+    /// Criteria not evaluated, with the reason.
+    pub not_evaluated: Vec<(String, String)>,
+}
+
+struct Value {
+    key: &'static str,
+    value: f64,
+    unit: &'static str,
+    t_s: Option<f64>,
+    t2_s: Option<f64>,
+    cfc: Option<Cfc>,
+    note: String,
+}
+
+fn val(key: &'static str, value: f64, unit: &'static str, t_s: Option<f64>, cfc: Option<Cfc>, note: &str) -> Value {
+    Value { key, value, unit, t_s, t2_s: None, cfc, note: note.to_owned() }
+}
+
+fn peak(x: &[f64], dt: f64, t0: f64) -> (f64, f64) {
+    x.iter()
+        .enumerate()
+        .fold((f64::NEG_INFINITY, t0), |(m, t), (k, &v)| if v > m { (v, t0 + k as f64 * dt) } else { (m, t) })
+}
+
+fn resultant_g(table: &ChannelTable, prefix: &str, cfc: Cfc) -> Option<Vec<f64>> {
+    let x = table.filtered(&format!("{prefix}.x"), cfc)?;
+    let y = table.filtered(&format!("{prefix}.y"), cfc)?;
+    let z = table.filtered(&format!("{prefix}.z"), cfc)?;
+    Some(x.iter().zip(&y).zip(&z).map(|((a, b), c)| (a * a + b * b + c * c).sqrt() / G0).collect())
+}
+
+/// Evaluates every criterion the channels allow, against every limit of `dummy` for `impact`.
+pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &LimitSets) -> Report {
+    let (dt, t0) = (table.dt_s, table.t0_s);
+    let mut values: Vec<Value> = Vec::new();
+    let mut not_evaluated: Vec<(String, String)> = Vec::new();
+    let mut rows: Vec<CriterionResult> = Vec::new();
+
+    if let Some(head) = resultant_g(table, "head.acc.local", Cfc::C1000) {
+        for (key, w) in [("hic15", 0.015), ("hic36", 0.036)] {
+            let h = hic::hic(&head, dt, t0, w);
+            values.push(Value {
+                key,
+                value: h.value,
+                unit: "-",
+                t_s: Some(h.t1_s),
+                t2_s: Some(h.t2_s),
+                cfc: Some(Cfc::C1000),
+                note: "resultant head CG acceleration in g, exact search over sample pairs".into(),
+            });
+        }
+        let c = clip::cumulative_level(&head, dt, 0.003);
+        values.push(val("head_3ms", c, "g", None, Some(Cfc::C1000), "cumulative 3 ms (regulatory)"));
+        let s = clip::continuous_level(&head, dt, 0.003);
+        values.push(val("head_3ms_continuous", s, "g", None, Some(Cfc::C1000), "continuous 3 ms window"));
+    }
+    if let Some(chest) = resultant_g(table, "thorax.acc.local", Cfc::C180) {
+        let c = clip::cumulative_level(&chest, dt, 0.003);
+        values.push(val("chest_3ms", c, "g", None, Some(Cfc::C180), "cumulative 3 ms, thorax CG (regulatory)"));
+        let s = clip::continuous_level(&chest, dt, 0.003);
+        values.push(val("chest_3ms_continuous", s, "g", None, Some(Cfc::C180), "continuous 3 ms window"));
+    }
+
+    let oc = "joint.atlanto_occipital_OC";
+    if let (Some(fx), Some(fz), Some(my)) = (
+        table.filtered(&format!("{oc}.force.local.x"), Cfc::C600),
+        table.filtered(&format!("{oc}.force.local.z"), Cfc::C600),
+        table.filtered(&format!("{oc}.moment.local.y"), Cfc::C600),
+    ) {
+        // SeatLab: force on the head by the neck, head frame z up → tension = −Fz; My + is flexion.
+        let tension: Vec<f64> = fz.iter().map(|v| -v).collect();
+        let n = neck::nij(&tension, &fx, &my, &dummy.nij_intercepts(), dt, t0);
+        values.push(val(
+            "nij",
+            n.max,
+            "-",
+            Some(n.t_s),
+            Some(Cfc::C600),
+            &format!(
+                "mode {} (NTE {:.3}, NTF {:.3}, NCE {:.3}, NCF {:.3}); loads at the occipital condyles",
+                n.mode, n.nte, n.ntf, n.nce, n.ncf
+            ),
+        ));
+        let (v, t, mode) = neck::nkm(&fx, &my, 845.0, 88.1, 47.5, dt, t0);
+        values.push(val("nkm", v, "-", Some(t), Some(Cfc::C600), &format!("mode {mode}; intercepts [GK]")));
+        let ext: Vec<f64> = my.iter().map(|v| -v).collect();
+        let (v, t) = peak(&ext, dt, t0);
+        values.push(val("neck_extension", v, "N*m", Some(t), Some(Cfc::C600), "upper neck, occipital condyles"));
+        let (v, t) = peak(&my, dt, t0);
+        values.push(val("neck_flexion", v, "N*m", Some(t), Some(Cfc::C600), "upper neck, occipital condyles"));
+    }
+    if let (Some(fx), Some(fz)) = (
+        table.filtered(&format!("{oc}.force.local.x"), Cfc::C1000),
+        table.filtered(&format!("{oc}.force.local.z"), Cfc::C1000),
+    ) {
+        let tension: Vec<f64> = fz.iter().map(|v| -v).collect();
+        let compression: Vec<f64> = fz.clone();
+        let shear: Vec<f64> = fx.iter().map(|v| v.abs()).collect();
+        let (v, t) = peak(&tension, dt, t0);
+        values.push(val("neck_tension", v, "N", Some(t), Some(Cfc::C1000), "upper neck Fz"));
+        let (v, t) = peak(&compression, dt, t0);
+        values.push(val("neck_compression", v, "N", Some(t), Some(Cfc::C1000), "upper neck Fz"));
+        let (v, t) = peak(&shear, dt, t0);
+        values.push(val("neck_shear", v, "N", Some(t), Some(Cfc::C1000), "upper neck |Fx|"));
+        for (key, signal) in [("neck_tension_duration", &tension), ("neck_shear_duration", &shear)] {
+            for c in limits
+                .curves
+                .iter()
+                .filter(|c| c.criterion == key && c.dummy == dummy.key() && impact == Impact::Frontal)
+            {
+                let d = limbs::duration_check(signal, dt, &c.points);
+                rows.push(curve_row(key, c, &d, Cfc::C1000));
+            }
+        }
+    }
+
+    let mut femur_worst: Option<(f64, f64)> = None;
+    for side in ["L", "R"] {
+        if let Some(axial) = table.filtered(&format!("{side}_femur.axial"), Cfc::C600) {
+            let comp: Vec<f64> = axial.iter().map(|v| -v).collect();
+            let (v, t) = peak(&comp, dt, t0);
+            if femur_worst.is_none_or(|w| v > w.0) {
+                femur_worst = Some((v, t));
+            }
+            for c in limits.curves.iter().filter(|c| {
+                c.criterion == "femur_compression_duration" && c.dummy == dummy.key() && impact == Impact::Frontal
+            }) {
+                let d = limbs::duration_check(&comp, dt, &c.points);
+                let mut row = curve_row("femur_compression_duration", c, &d, Cfc::C600);
+                row.note = format!("{side} femur; {}", row.note);
+                rows.push(row);
+            }
+        }
+    }
+    if let Some((v, t)) = femur_worst {
+        values.push(val("femur_compression", v, "N", Some(t), Some(Cfc::C600), "worse of L/R, mid-shaft section"));
+    }
+    let tibia: Option<(f64, f64)> = ["L", "R"]
+        .iter()
+        .filter_map(|side| table.filtered(&format!("{side}_tibia.axial"), Cfc::C600))
+        .map(|a| peak(&a.iter().map(|v| -v).collect::<Vec<_>>(), dt, t0))
+        .fold(None, |acc, p| if acc.is_none_or(|a: (f64, f64)| p.0 > a.0) { Some(p) } else { acc });
+    if let Some((v, t)) = tibia {
+        values.push(val("tibia_compression", v, "N", Some(t), Some(Cfc::C600), "worse of L/R, mid-shaft section"));
+    }
+    not_evaluated.push((
+        "tibia_index".into(),
+        "needs tibia bending moments; SeatLab reports tibia axial force only (limbs::tibia_index is tested)".into(),
+    ));
+    not_evaluated.push((
+        "viscous_criterion".into(),
+        "needs a chest deflection channel; the rigid-segment thorax has none (limbs::viscous_criterion is tested)"
+            .into(),
+    ));
+
+    // Head–headrest contact (T-HRC) and NIC over it.
+    let contact = table.get("contact.headrest.head.normal");
+    let contact_span = contact.and_then(|c| {
+        let first = c.iter().position(|&f| f > 0.0)?;
+        let last = c.iter().rposition(|&f| f > 0.0)?;
+        Some((first, last))
+    });
+    match contact_span {
+        Some((a, b)) => {
+            values.push(val(
+                "headrest_contact_time",
+                (t0 + a as f64 * dt) * 1e3,
+                "ms",
+                Some(t0 + a as f64 * dt),
+                None,
+                "first head–headrest contact (T-HRC start)",
+            ));
+            values.push(val(
+                "headrest_contact_duration",
+                (b - a + 1) as f64 * dt * 1e3,
+                "ms",
+                Some(t0 + b as f64 * dt),
+                None,
+                "first to last contact sample",
+            ));
+        }
+        None if contact.is_some() => {
+            not_evaluated.push(("headrest_contact_time".into(), "the head never touched the headrest".into()))
+        }
+        None => not_evaluated.push(("headrest_contact_time".into(), "no headrest in the scene".into())),
+    }
+    if let (Some(t1), Some(hx)) =
+        (table.filtered("t1.acc.local.x", Cfc::C60), table.filtered("head.acc.local.x", Cfc::C60))
+    {
+        let (until, note) = match contact_span {
+            Some((_, b)) => (b + 1, "over 0 … end of head-restraint contact"),
+            None => (t1.len(), "over the whole run (no head-restraint contact)"),
+        };
+        let (v, t) = neck::nic(&t1, &hx, dt, t0, until);
+        values.push(val("nic", v, "m^2/s^2", Some(t), Some(Cfc::C60), note));
+        let (v, t) = peak(&t1.iter().map(|a| a.abs() / G0).collect::<Vec<_>>(), dt, t0);
+        values.push(val("t1_acc_x", v, "g", Some(t), Some(Cfc::C60), "|T1 x| acceleration, thorax frame"));
+    }
+    if let (Some(wx), Some(wy), Some(wz)) = (
+        table.filtered("head.angvel.local.x", Cfc::C60),
+        table.filtered("head.angvel.local.y", Cfc::C60),
+        table.filtered("head.angvel.local.z", Cfc::C60),
+    ) {
+        let b = limbs::bric(&wx, &wy, &wz, [66.30, 53.80, 41.50]);
+        values.push(val("bric", b, "-", None, Some(Cfc::C60), "critical ω 66.30/53.80/41.50 rad/s (MPS, pyisomme)"));
+    }
+    if let Some(x) = table.get("head.disp.vehicle.x") {
+        let (v, t) = peak(x, dt, t0);
+        values.push(val("head_excursion_forward", v * 1e3, "mm", Some(t), None, "head CG, vehicle frame"));
+    }
+    if let Some(ry) = table.get("head.rot_rel_thorax.y") {
+        let (v, t) = peak(&ry.iter().map(|r| -r.to_degrees()).collect::<Vec<_>>(), dt, t0);
+        values.push(val("head_rotation_rearward", v, "deg", Some(t), None, "head relative to thorax, extension"));
+        let (v, t) = peak(&ry.iter().map(|r| r.to_degrees()).collect::<Vec<_>>(), dt, t0);
+        values.push(val("head_rotation_forward", v, "deg", Some(t), None, "head relative to thorax, flexion"));
+    }
+    for (k, name) in table.names.iter().enumerate() {
+        if let Some(part) = name.strip_prefix("belt.").and_then(|n| n.strip_suffix(".tension")) {
+            let f = cfc_filter(&table.columns[k], dt, Cfc::C60);
+            let (v, t) = peak(&f, dt, t0);
+            values.push(Value {
+                key: "belt_force",
+                value: v,
+                unit: "N",
+                t_s: Some(t),
+                t2_s: None,
+                cfc: Some(Cfc::C60),
+                note: part.to_owned(),
+            });
+        }
+    }
+
+    for v in values {
+        let base = CriterionResult {
+            criterion: v.key.to_owned(),
+            value: v.value,
+            unit: v.unit.to_owned(),
+            t_s: v.t_s,
+            t2_s: v.t2_s,
+            cfc: v.cfc.map(Cfc::value),
+            limit_set: None,
+            limit: None,
+            pass: None,
+            margin: None,
+            limit_status: None,
+            note: v.note,
+        };
+        let applicable: Vec<&Limit> = limits
+            .limits
+            .iter()
+            .filter(|l| l.criterion == v.key && l.dummy == dummy.key() && l.impact == impact.key())
+            .collect();
+        if applicable.is_empty() {
+            rows.push(base.clone());
+        }
+        for l in applicable {
+            rows.push(CriterionResult {
+                limit_set: Some(l.limit_set.clone()),
+                limit: Some(l.limit),
+                pass: Some(v.value <= l.limit),
+                margin: Some((l.limit - v.value) / l.limit),
+                limit_status: Some(l.status.clone()),
+                ..base.clone()
+            });
+        }
+    }
+    Report { dummy, impact, rows, not_evaluated }
+}
+
+fn curve_row(key: &str, c: &LimitCurve, d: &limbs::DurationCheck, cfc: Cfc) -> CriterionResult {
+    let limit = d.level + d.margin;
+    CriterionResult {
+        criterion: key.to_owned(),
+        value: d.level,
+        unit: "N".into(),
+        t_s: None,
+        t2_s: None,
+        cfc: Some(cfc.value()),
+        limit_set: Some(c.limit_set.clone()),
+        limit: Some(limit),
+        pass: Some(d.margin >= 0.0),
+        margin: Some(d.margin / limit),
+        limit_status: Some(c.status.clone()),
+        note: format!("force exceeded for a cumulative {:.1} ms (tightest point of the curve)", d.at_duration_s * 1e3),
+    }
+}
+
+impl Report {
+    /// The report as a terminal table.
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "{:<28} {:>11} {:<8} {:>9} {:<32} {:>9} {:>5} {:>8}\n",
+            "criterion", "value", "unit", "t [ms]", "limit set", "limit", "pass", "margin"
+        );
+        for r in &self.rows {
+            let t = r.t_s.map_or(String::new(), |t| format!("{:.1}", t * 1e3));
+            let (set, lim, pass, margin) = match (&r.limit_set, r.limit, r.pass, r.margin) {
+                (Some(set), Some(l), Some(p), Some(m)) => {
+                    let mark = if r.limit_status.as_deref() == Some("VERIFIED") { "" } else { "*" };
+                    (
+                        format!("{set}{mark}"),
+                        format!("{l:.4}"),
+                        if p { "yes" } else { "NO" },
+                        format!("{:+.1}%", m * 100.0),
+                    )
+                }
+                _ => (String::new(), String::new(), "", String::new()),
+            };
+            let name = if r.criterion == "belt_force" { format!("belt_force {}", r.note) } else { r.criterion.clone() };
+            s.push_str(&format!(
+                "{name:<28} {:>11.4} {:<8} {t:>9} {set:<32} {lim:>9} {pass:>5} {margin:>8}\n",
+                r.value, r.unit
+            ));
+        }
+        s.push_str("* limit not verified in a source read (see assets/criteria/limits.csv)\n");
+        for (k, why) in &self.not_evaluated {
+            s.push_str(&format!("not evaluated: {k}: {why}\n"));
+        }
+        s
+    }
+}

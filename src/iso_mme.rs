@@ -1,0 +1,202 @@
+//! ISO/TS 13499 (ISO-MME) channel codes for SeatLab's channels, and the ISO-MME export of a run
+//! (`.mme` file plus a `Channel/` folder with one file per channel).
+//!
+//! Codes are 16 characters: test object `1`, position `1` (the first occupant) or `0` (the
+//! sled), main location, fine locations 1–3 (the third is the dummy: `H3` 50th male, `HF` 5th
+//! female, `HM` 95th male), physical dimension, direction, filter class (`0`: unfiltered — SeatLab
+//! writes raw samples; the criteria filter them by class).
+//!
+//! Frames and signs: ISO/SAE J211 axes are x forward, y right, z down, so y and z components of
+//! SeatLab's y-left, z-up segment-frame channels change sign. Upper/lower neck channels follow the
+//! convention Nij uses (tension Fz > 0, flexion My > 0 — criteria.md 4, pyisomme): FOZ is the
+//! tension (−Fz of the force on the head), MOY is the flexion moment (SeatLab's +My), [A] pending
+//! a check against the J211 figure. Femur and tibia FOZ are the axial section force, tension
+//! positive (compression negative, as J211 reports femur loads).
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::criteria::{ChannelTable, Dummy};
+
+/// ISO code and the factor that converts a SeatLab value to the code's sign convention.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IsoChannel {
+    /// 16-character code.
+    pub code: String,
+    /// Multiply SeatLab's value by this.
+    pub factor: f64,
+}
+
+fn dummy_code(d: Dummy) -> &'static str {
+    match d {
+        Dummy::M50 => "H3",
+        Dummy::F05 => "HF",
+        Dummy::M95 => "HM",
+    }
+}
+
+/// The ISO code of a SeatLab channel, where one exists.
+pub fn iso_channel(name: &str, dummy: Dummy) -> Option<IsoChannel> {
+    let dm = dummy_code(dummy);
+    let axis_sign = |ax: &str| match ax {
+        "x" => Some(("X", 1.0)),
+        "y" => Some(("Y", -1.0)),
+        "z" => Some(("Z", -1.0)),
+        _ => None,
+    };
+    let mk = |code: String, factor: f64| Some(IsoChannel { code, factor });
+    let parts: Vec<&str> = name.split('.').collect();
+    match parts.as_slice() {
+        ["vehicle", "decel"] => mk("10SLED000000ACX0".into(), -1.0),
+        [seg @ ("head" | "thorax" | "pelvis"), "acc", "local", ax] => {
+            let loc = match *seg {
+                "head" => "HEAD",
+                "thorax" => "CHST",
+                _ => "PELV",
+            };
+            let (d, f) = axis_sign(ax)?;
+            mk(format!("11{loc}0000{dm}AC{d}0"), f)
+        }
+        [seg @ ("head" | "thorax" | "pelvis"), "acc", "vehicle", "res"] => {
+            let loc = match *seg {
+                "head" => "HEAD",
+                "thorax" => "CHST",
+                _ => "PELV",
+            };
+            mk(format!("11{loc}0000{dm}ACR0"), 1.0)
+        }
+        ["head", "angvel", "local", ax] => {
+            let (d, f) = axis_sign(ax)?;
+            mk(format!("11HEAD0000{dm}AV{d}0"), f)
+        }
+        ["head", "disp", "vehicle", ax] => {
+            let (d, f) = axis_sign(ax)?;
+            mk(format!("11HEAD0000{dm}DS{d}0"), f)
+        }
+        ["joint", joint @ ("atlanto_occipital_OC" | "cervicothoracic_C7T1"), kind, "local", ax] => {
+            let fl = if *joint == "atlanto_occipital_OC" { "UP" } else { "LO" };
+            let (dim, factor) = match (*kind, *ax) {
+                ("force", "x") => ("FOX", 1.0),
+                ("force", "y") => ("FOY", -1.0),
+                ("force", "z") => ("FOZ", -1.0),
+                ("moment", "x") => ("MOX", 1.0),
+                ("moment", "y") => ("MOY", 1.0),
+                ("moment", "z") => ("MOZ", -1.0),
+                _ => return None,
+            };
+            mk(format!("11NECK{fl}00{dm}{dim}0"), factor)
+        }
+        [bone, "axial"] => {
+            let (side, loc, fl2) = match *bone {
+                "L_femur" => ("LE", "FEMR", "00"),
+                "R_femur" => ("RI", "FEMR", "00"),
+                "L_tibia" => ("LE", "TIBI", "MI"),
+                "R_tibia" => ("RI", "TIBI", "MI"),
+                _ => return None,
+            };
+            mk(format!("11{loc}{side}{fl2}{dm}FOZ0"), 1.0)
+        }
+        ["belt", _, part, "tension"] => {
+            let b = match *part {
+                "shoulder" => "B3",
+                "lap" => "B6",
+                _ => return None,
+            };
+            mk(format!("11SEBE0000{b}FO00"), 1.0)
+        }
+        _ => None,
+    }
+}
+
+/// ISO-MME unit spelling.
+fn iso_unit(unit: &str) -> &str {
+    match unit {
+        "m/s^2" => "m/s**2",
+        "N*m" => "Nm",
+        "m^2/s^2" => "m**2/s**2",
+        other => other,
+    }
+}
+
+fn header_line(w: &mut impl Write, key: &str, value: &str) -> std::io::Result<()> {
+    writeln!(w, "{key:<28}:{value}")
+}
+
+/// Writes the coded channels of `table` as an ISO-MME data set: `DIR/<test>.mme`,
+/// `DIR/Channel/<test>.chn` and `DIR/Channel/<test>.NNN`.
+pub fn write(
+    dir: &Path,
+    test: &str,
+    title: &str,
+    table: &ChannelTable,
+    units: &[&str],
+    dummy: Dummy,
+) -> std::io::Result<usize> {
+    let chan_dir = dir.join("Channel");
+    std::fs::create_dir_all(&chan_dir)?;
+    let mut coded = Vec::new();
+    for (k, name) in table.names.iter().enumerate() {
+        if let Some(c) = iso_channel(name, dummy) {
+            coded.push((k, c));
+        }
+    }
+    let mut mme = std::io::BufWriter::new(std::fs::File::create(dir.join(format!("{test}.mme")))?);
+    header_line(&mut mme, "Data format edition number", "1.6")?;
+    header_line(&mut mme, "Laboratory name", "SeatLab (simulation)")?;
+    header_line(&mut mme, "Laboratory test ref. number", test)?;
+    header_line(&mut mme, "Title", title)?;
+    header_line(&mut mme, "Type of the test", "Sled test (numerical simulation)")?;
+    header_line(&mut mme, "Number of test objects", "1")?;
+    mme.flush()?;
+    let mut chn = std::io::BufWriter::new(std::fs::File::create(chan_dir.join(format!("{test}.chn")))?);
+    header_line(&mut chn, "Instrumentation standard", "ISO/TS 13499")?;
+    header_line(&mut chn, "Number of channels", &coded.len().to_string())?;
+    for (i, (_, c)) in coded.iter().enumerate() {
+        header_line(&mut chn, &format!("Name of channel {:03}", i + 1), &c.code)?;
+    }
+    chn.flush()?;
+    for (i, (k, c)) in coded.iter().enumerate() {
+        let path = chan_dir.join(format!("{test}.{:03}", i + 1));
+        let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+        let data: Vec<f64> = table.columns[*k].iter().map(|v| v * c.factor).collect();
+        header_line(&mut f, "Name of the channel", &table.names[*k])?;
+        header_line(&mut f, "Channel code", &c.code)?;
+        header_line(&mut f, "Unit", iso_unit(units.get(*k).copied().unwrap_or("")))?;
+        header_line(&mut f, "Reference system", "Local")?;
+        header_line(&mut f, "Channel frequency class", "0")?;
+        header_line(&mut f, "Reference channel", "implicit")?;
+        header_line(&mut f, "Time of first sample", &format!("{:e}", table.t0_s))?;
+        header_line(&mut f, "Sampling interval", &format!("{:e}", table.dt_s))?;
+        header_line(&mut f, "Number of samples", &data.len().to_string())?;
+        for v in &data {
+            writeln!(f, "{v:e}")?;
+        }
+        f.flush()?;
+    }
+    Ok(coded.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn codes_are_16_characters() {
+        for name in [
+            "vehicle.decel",
+            "head.acc.local.x",
+            "thorax.acc.vehicle.res",
+            "joint.atlanto_occipital_OC.moment.local.y",
+            "joint.cervicothoracic_C7T1.force.local.z",
+            "L_femur.axial",
+            "R_tibia.axial",
+            "belt.belt.shoulder.tension",
+            "head.angvel.local.z",
+        ] {
+            let c = iso_channel(name, Dummy::M50).unwrap_or_else(|| panic!("{name} has a code"));
+            assert_eq!(c.code.len(), 16, "{name}: {}", c.code);
+        }
+        assert_eq!(iso_channel("head.acc.local.x", Dummy::M50).map(|c| c.code), Some("11HEAD0000H3ACX0".into()));
+        assert!(iso_channel("contact.cushion.pelvis.normal", Dummy::M50).is_none());
+    }
+}

@@ -1,0 +1,89 @@
+//! The ISO-MME export re-read by pyisomme (PyPI), a reader that is not SeatLab's, with the same values.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::root;
+use seatlab::run::{RunOptions, run_scene};
+use seatlab::scene::Scene;
+
+/// A Python that can import pyisomme: the system one, or one with pyisomme installed under `target/pydeps`.
+fn python_with_pyisomme() -> (String, Option<PathBuf>) {
+    let ok = |pythonpath: Option<&Path>| {
+        let mut c = Command::new("python3");
+        c.args(["-c", "import pyisomme"]);
+        if let Some(p) = pythonpath {
+            c.env("PYTHONPATH", p);
+        }
+        c.output().is_ok_and(|o| o.status.success())
+    };
+    if ok(None) {
+        return ("python3".into(), None);
+    }
+    let deps = root().join("target/pydeps");
+    if !ok(Some(&deps)) {
+        let out = Command::new("python3")
+            .args(["-m", "pip", "install", "--quiet", "--target"])
+            .arg(&deps)
+            .arg("pyisomme")
+            .output()
+            .expect("python3 runs");
+        assert!(out.status.success(), "pip install pyisomme failed: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    assert!(ok(Some(&deps)), "pyisomme not importable after install");
+    ("python3".into(), Some(deps))
+}
+
+#[test]
+fn iso_mme_export_reads_back_in_pyisomme_with_the_same_values() {
+    let path = root().join("scenes/frontal_50m_3pt.ron");
+    let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let dir = std::env::temp_dir().join(format!("seatlab-isomme-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mme_dir = dir.join("mme");
+    let opts = RunOptions { out_dir: Some(&dir), iso_mme_dir: Some(&mme_dir) };
+    run_scene(&scene, &path, &opts, |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+
+    let (py, pythonpath) = python_with_pyisomme();
+    let mut cmd = Command::new(py);
+    cmd.arg(root().join("tests/read_iso_mme.py")).arg(mme_dir.join(format!("{}.mme", scene.name)));
+    if let Some(p) = pythonpath {
+        cmd.env("PYTHONPATH", p);
+    }
+    let out = cmd.output().expect("python runs");
+    assert!(out.status.success(), "pyisomme failed: {}", String::from_utf8_lossy(&out.stderr));
+    let read: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json from the reader");
+
+    // Our own values: channels.csv, whose coded columns carry the same codes and signs.
+    let csv = std::fs::read_to_string(dir.join("channels.csv")).expect("csv");
+    let mut lines = csv.lines();
+    let header: Vec<String> =
+        lines.next().expect("header").split(',').map(|h| h.split(" [").next().unwrap_or("").to_owned()).collect();
+    let rows: Vec<Vec<f64>> =
+        lines.map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect()).collect();
+    let obj = read.as_object().expect("object");
+    assert!(obj.len() >= 30, "{} channels read back", obj.len());
+    for code in [
+        "11HEAD0000H3ACX0",
+        "11NECKUP00H3FOZ0",
+        "11NECKUP00H3MOY0",
+        "11CHST0000H3ACR0",
+        "11SEBE0000B3FO00",
+        "11FEMRLE00H3FOZ0",
+    ] {
+        let ch = &obj[code];
+        let k = header.iter().position(|h| h == code).unwrap_or_else(|| panic!("{code} in channels.csv"));
+        let col: Vec<f64> = rows.iter().map(|r| r[k]).collect();
+        assert_eq!(ch["n"].as_u64(), Some(col.len() as u64), "{code}");
+        assert!((ch["dt"].as_f64().unwrap_or(0.0) - 1e-4).abs() < 1e-12, "{code}");
+        let max = col.iter().copied().fold(f64::MIN, f64::max);
+        let min = col.iter().copied().fold(f64::MAX, f64::min);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-5 * b.abs().max(1.0);
+        assert!(close(ch["max"].as_f64().unwrap_or(f64::NAN), max), "{code} max {} vs {max}", ch["max"]);
+        assert!(close(ch["min"].as_f64().unwrap_or(f64::NAN), min), "{code} min");
+        assert!(close(ch["at_500"].as_f64().unwrap_or(f64::NAN), col[500]), "{code} sample 500");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
