@@ -27,29 +27,41 @@ pub struct Exceedance {
 impl Exceedance {
     /// Tabulates T(L) for `x` sampled every `dt_s`.
     pub fn new(x: &[f64], dt_s: f64) -> Self {
-        // Events while sweeping L downward: at a segment's top its slope −dT/dL starts, at its
-        // bottom it stops; a flat segment adds dt at once.
-        let mut events: Vec<(f64, f64, f64)> = Vec::with_capacity(2 * x.len());
-        for w in x.windows(2) {
-            let (lo, hi) = if w[0] < w[1] { (w[0], w[1]) } else { (w[1], w[0]) };
-            if hi > lo {
-                let k = dt_s / (hi - lo);
-                events.push((hi, k, 0.0));
-                events.push((lo, -k, 0.0));
-            } else {
-                events.push((lo, 0.0, dt_s));
-            }
-        }
-        events.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let mut points = Vec::with_capacity(events.len() + 1);
+        // Sweep L downward through the sample values. At a sample that tops a sloped segment the
+        // segment's rate dT/dL = dt/(hi − lo) starts, at one that bottoms it the rate stops; a flat
+        // segment adds dt at its level (booked on its left sample).
+        let n = x.len();
+        let key = |v: f64| {
+            let b = v.to_bits();
+            if b >> 63 == 1 { !b } else { b | (1 << 63) }
+        };
+        let mut order: Vec<(u64, u32)> = x.iter().enumerate().map(|(i, &v)| (key(v), i as u32)).collect();
+        order.sort_unstable_by(|a, b| b.0.cmp(&a.0));
+        let mut points = Vec::with_capacity(n + 1);
         let (mut t, mut slope) = (0.0, 0.0);
-        let mut level = events.first().map_or(0.0, |e| e.0);
+        let mut level = order.first().map_or(0.0, |&(_, i)| x[i as usize]);
         points.push((level, 0.0));
-        for (l, ds, jump) in events {
+        for &(_, i) in &order {
+            let i = i as usize;
+            let l = x[i];
             t += slope * (level - l);
             level = l;
-            slope += ds;
-            t += jump;
+            for (a, b) in [(i.wrapping_sub(1), i), (i, i + 1)] {
+                if a >= n || b >= n {
+                    continue;
+                }
+                let (xa, xb) = (x[a], x[b]);
+                let other = if a == i { xb } else { xa };
+                if xa == xb {
+                    if a == i {
+                        t += dt_s;
+                    }
+                } else if other < l {
+                    slope += dt_s / (l - other);
+                } else {
+                    slope -= dt_s / (other - l);
+                }
+            }
             points.push((l, t));
         }
         Self { points }

@@ -1,8 +1,8 @@
 //! Head Injury Criterion by exact search over every pair of samples whose window is at most W.
 //!
 //! HIC = max (t2 − t1) [ (1/(t2 − t1)) ∫ a dt ]^2.5 with a the resultant in g and t in s; the
-//! integral is the trapezoid rule of the samples. Windows are pruned with the exact upper bound
-//! W · (max a in [t1, t1 + W])^2.5, so the search stays exhaustive.
+//! integral is the trapezoid rule of the samples. Start times are pruned with an exact upper
+//! bound (see `hic`), so the result equals the exhaustive search.
 
 /// A HIC result.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -42,34 +42,56 @@ pub fn hic(a_g: &[f64], dt_s: f64, t0_s: f64, max_window_s: f64) -> Hic {
         }
         window_max[j] = dq.front().map_or(0.0, |&k| a_g[k]);
     }
-    // Start from the windows around the peak for a strong bound, then visit all starts.
-    let w = m as f64 * dt_s;
+    // Upper bound of HIC over the windows starting at i: with I ≤ Δ·a_max, HIC = I^2.5/Δ^1.5 ≤
+    // I·a_max^1.5 ≤ I_max·a_max^1.5, I_max the largest integral from i within W (sliding max of
+    // the cumulative integral). Starts are visited by decreasing bound, so the search can stop
+    // at the first start whose bound cannot beat the best found: the result stays exact.
+    let mut cum_max = vec![0.0; n];
+    dq.clear();
+    for j in (0..n).rev() {
+        while dq.back().is_some_and(|&k| cum[k] <= cum[j]) {
+            dq.pop_back();
+        }
+        dq.push_back(j);
+        while dq.front().is_some_and(|&k| k > j + m) {
+            dq.pop_front();
+        }
+        cum_max[j] = dq.front().map_or(0.0, |&k| cum[k]);
+    }
+    let bound_sq: Vec<f64> = (0..n)
+        .map(|i| {
+            let amax = window_max[i].max(0.0);
+            let imax = (cum_max[i] - cum[i]).max(0.0);
+            (imax * amax.powf(1.5)).powi(2)
+        })
+        .collect();
     let mut order: Vec<usize> = (0..n - 1).collect();
-    order.sort_by(|&x, &y| window_max[y].total_cmp(&window_max[x]));
-    // Compare HIC² = I⁵ / Δ³ to avoid roots in the inner loop.
+    order.sort_by(|&x, &y| bound_sq[y].total_cmp(&bound_sq[x]));
+    // Compare HIC² = I⁵ / Δ³ to avoid roots; 1/Δ³ is tabulated so the inner loop only multiplies.
+    let inv_d3: Vec<f64> = (1..=m).map(|k| 1.0 / (k as f64 * dt_s).powi(3)).collect();
+    let hic_sq = |integral: f64, inv: f64| {
+        let x = integral.max(0.0);
+        let x2 = x * x;
+        x2 * x2 * x * inv
+    };
     let mut best_sq = 0.0f64;
     let mut best_ij = (0, 0);
     for &i in &order {
-        let amax = window_max[i].max(0.0);
-        let bound_sq = (w * amax.powf(2.5)).powi(2);
-        if bound_sq <= best_sq {
+        if bound_sq[i] <= best_sq {
             break; // starts are sorted by bound: no later start can win
         }
         let ci = cum[i];
         let end = (i + m).min(n - 1);
-        for (step, &cj) in cum[i + 1..=end].iter().enumerate() {
-            let integral = cj - ci;
-            if integral <= 0.0 {
-                continue;
-            }
-            let j = i + 1 + step;
-            let d = (j - i) as f64 * dt_s;
-            let i2 = integral * integral;
-            let v = i2 * i2 * integral / (d * d * d);
-            if v > best_sq {
-                best_sq = v;
-                best_ij = (i, j);
-            }
+        let row = &cum[i + 1..=end];
+        let row_max = row
+            .iter()
+            .zip(&inv_d3)
+            .map(|(&cj, &inv)| hic_sq(cj - ci, inv))
+            .fold(0.0f64, |a, v| if v > a { v } else { a });
+        if row_max > best_sq {
+            best_sq = row_max;
+            let k = row.iter().zip(&inv_d3).position(|(&cj, &inv)| hic_sq(cj - ci, inv) == row_max).unwrap_or(0);
+            best_ij = (i, i + 1 + k);
         }
     }
     if best_sq > 0.0 {
