@@ -36,7 +36,7 @@ impl Exceedance {
             if b >> 63 == 1 { !b } else { b | (1 << 63) }
         };
         let mut order: Vec<(u64, u32)> = x.iter().enumerate().map(|(i, &v)| (key(v), i as u32)).collect();
-        order.sort_unstable_by(|a, b| b.0.cmp(&a.0));
+        order.sort_unstable_by_key(|e| std::cmp::Reverse(e.0));
         let mut points = Vec::with_capacity(n + 1);
         let (mut t, mut slope) = (0.0, 0.0);
         let mut level = order.first().map_or(0.0, |&(_, i)| x[i as usize]);
