@@ -98,6 +98,7 @@ pub fn iso_channel(name: &str, dummy: Dummy) -> Option<IsoChannel> {
         }
         ["belt", _, part, "tension"] => {
             let b = match *part {
+                "retractor" => "B1",
                 "shoulder" => "B3",
                 "lap" => "B6",
                 _ => return None,

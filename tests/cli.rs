@@ -59,7 +59,7 @@ fn missing_file_and_bad_belt_point_exit_2() {
     let (out, _) = run_scene_text("belt", &text);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("belts[0].parts[0].path[1]") && err.contains("outside segment `thorax`"), "{err}");
+    assert!(err.contains("belts[0].path[2]") && err.contains("outside segment `thorax`"), "{err}");
 }
 
 #[test]

@@ -2,7 +2,9 @@
 
 use std::path::Path;
 
-use super::{BeltPointDesc, ContactLaw, FrictionDesc, PlateDesc, PulseShape, Scene, SceneError};
+use super::{
+    AnchorPoint, BeltDesc, BeltNodeDesc, ContactLaw, FrictionDesc, PlateDesc, PulseShape, Scene, SceneError, WebbingLaw,
+};
 use crate::anthropometry::SEGMENT_NAMES;
 
 struct Checker<'a> {
@@ -246,51 +248,7 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
     }
 
     for (k, b) in scene.belts.iter().enumerate() {
-        let f = format!("belts[{k}]");
-        if b.occupant >= scene.occupants.len() {
-            return Err(c.err(
-                &format!("{f}.occupant"),
-                b.occupant,
-                &format!("an occupant index below {}", scene.occupants.len()),
-            ));
-        }
-        c.positive(&format!("{f}.stiffness_n_per_strain"), b.stiffness_n_per_strain, 1e8)?;
-        c.range(&format!("{f}.damping_n_s_per_strain"), b.damping_n_s_per_strain, 0.0, 1e6)?;
-        c.range(&format!("{f}.slack_mm"), b.slack_mm, 0.0, 500.0)?;
-        if b.parts.is_empty() {
-            return Err(c.err(&format!("{f}.parts"), "[]", "at least one webbing part"));
-        }
-        for (j, part) in b.parts.iter().enumerate() {
-            let pf = format!("{f}.parts[{j}]");
-            let n = part.path.len();
-            if n < 2
-                || !matches!(part.path[0], BeltPointDesc::Vehicle(_))
-                || !matches!(part.path[n - 1], BeltPointDesc::Vehicle(_))
-            {
-                return Err(c.err(
-                    &format!("{pf}.path"),
-                    format!("{n} points"),
-                    "at least 2 points, the first and last Vehicle(..)",
-                ));
-            }
-            for (q, p) in part.path.iter().enumerate() {
-                let qf = format!("{pf}.path[{q}]");
-                match p {
-                    BeltPointDesc::Vehicle(xyz) => c.point(&qf, *xyz)?,
-                    BeltPointDesc::Body { segment, y_mm, z_mm } => {
-                        if !SEGMENT_NAMES.contains(&segment.as_str()) {
-                            return Err(c.err(
-                                &format!("{qf}.segment"),
-                                format!("{segment:?}"),
-                                &format!("one of {SEGMENT_NAMES:?}"),
-                            ));
-                        }
-                        c.range(&format!("{qf}.y_mm"), *y_mm, -500.0, 500.0)?;
-                        c.range(&format!("{qf}.z_mm"), *z_mm, -500.0, 500.0)?;
-                    }
-                }
-            }
-        }
+        validate_belt(&c, k, b, scene.occupants.len(), &body_names)?;
     }
 
     let (dx, dy, dz) = scene.pulse.direction;
@@ -300,6 +258,10 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
     match &scene.pulse.shape {
         PulseShape::None | PulseShape::Csv(_) => {}
         PulseShape::HalfSine { delta_v_kmh, duration_ms } => {
+            c.range("pulse.shape.delta_v_kmh", *delta_v_kmh, -200.0, 200.0)?;
+            c.positive("pulse.shape.duration_ms", *duration_ms, 2000.0)?;
+        }
+        PulseShape::Parabolic { delta_v_kmh, duration_ms } => {
             c.range("pulse.shape.delta_v_kmh", *delta_v_kmh, -200.0, 200.0)?;
             c.positive("pulse.shape.duration_ms", *duration_ms, 2000.0)?;
         }
@@ -343,5 +305,156 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
     c.positive("simulation.settling.kinetic_energy_threshold_j", st.kinetic_energy_threshold_j, 1e3)?;
     c.range("simulation.settling.min_duration_ms", st.min_duration_ms, 0.0, 60_000.0)?;
     c.range("simulation.settling.max_duration_ms", st.max_duration_ms, st.min_duration_ms, 60_000.0)?;
+    Ok(())
+}
+
+fn anchor(c: &Checker<'_>, field: &str, a: &AnchorPoint) -> Result<(), SceneError> {
+    match a {
+        AnchorPoint::Vehicle(p) | AnchorPoint::Seat(p) => c.point(field, *p),
+    }
+}
+
+fn curve(c: &Checker<'_>, field: &str, pts: &[(f64, f64)], x_max: f64, y_max: f64) -> Result<(), SceneError> {
+    if pts.len() < 2 || pts[0] != (0.0, 0.0) {
+        return Err(c.err(field, format!("{} points", pts.len()), "at least 2 points starting at (0.0, 0.0)"));
+    }
+    let mut prev = (-1.0, -1.0);
+    for (i, &(x, y)) in pts.iter().enumerate() {
+        c.range(&format!("{field}[{i}].0"), x, 0.0, x_max)?;
+        c.range(&format!("{field}[{i}].1"), y, 0.0, y_max)?;
+        if x <= prev.0 || y < prev.1 {
+            return Err(c.err(
+                &format!("{field}[{i}]"),
+                format!("({x}, {y})"),
+                "x strictly increasing, y non-decreasing",
+            ));
+        }
+        prev = (x, y);
+    }
+    Ok(())
+}
+
+fn validate_belt(
+    c: &Checker<'_>,
+    k: usize,
+    b: &BeltDesc,
+    occupants: usize,
+    bodies: &[String],
+) -> Result<(), SceneError> {
+    let f = format!("belts[{k}]");
+    if occupants > 0 && b.occupant >= occupants {
+        return Err(c.err(&format!("{f}.occupant"), b.occupant, &format!("an occupant index below {occupants}")));
+    }
+    let n = b.path.len();
+    let is_end = |node: &BeltNodeDesc| matches!(node, BeltNodeDesc::Anchor(_) | BeltNodeDesc::Retractor(_));
+    if n < 3 || !is_end(&b.path[0]) || !is_end(&b.path[n - 1]) {
+        return Err(c.err(
+            &format!("{f}.path"),
+            format!("{n} nodes"),
+            "at least 3 nodes, the first and last an Anchor(..) or Retractor(..)",
+        ));
+    }
+    let mut retractors = 0;
+    let mut parts = 1;
+    for (q, node) in b.path.iter().enumerate() {
+        let qf = format!("{f}.path[{q}]");
+        match node {
+            BeltNodeDesc::Anchor(a) => anchor(c, &qf, a)?,
+            BeltNodeDesc::Retractor(a) => {
+                retractors += 1;
+                anchor(c, &qf, a)?;
+            }
+            BeltNodeDesc::Ring { at, friction } => {
+                anchor(c, &format!("{qf}.at"), at)?;
+                c.range(&format!("{qf}.friction"), *friction, 0.0, 2.0)?;
+                parts += 1;
+            }
+            BeltNodeDesc::Body { segment, y_mm, z_mm } => {
+                if !bodies.contains(segment) {
+                    return Err(c.err(&format!("{qf}.segment"), format!("{segment:?}"), &format!("one of {bodies:?}")));
+                }
+                c.range(&format!("{qf}.y_mm"), *y_mm, -500.0, 500.0)?;
+                c.range(&format!("{qf}.z_mm"), *z_mm, -500.0, 500.0)?;
+            }
+        }
+        if q > 0 && q + 1 < n && is_end(node) {
+            return Err(c.err(&qf, "an end node inside the path", "Anchor and Retractor only as first or last node"));
+        }
+    }
+    if retractors > 1 {
+        return Err(c.err(&format!("{f}.path"), format!("{retractors} retractors"), "at most one Retractor end"));
+    }
+    if (retractors == 1) != b.retractor.is_some() {
+        return Err(c.err(
+            &format!("{f}.retractor"),
+            if b.retractor.is_some() { "Some(..)" } else { "None" },
+            "a retractor description exactly when the path has a Retractor(..) end",
+        ));
+    }
+    if !b.part_names.is_empty() && b.part_names.len() != parts {
+        return Err(c.err(
+            &format!("{f}.part_names"),
+            b.part_names.len(),
+            &format!("{parts} names (one per part between rings)"),
+        ));
+    }
+    c.positive(&format!("{f}.stiffness_scale"), b.stiffness_scale, 10.0)?;
+    c.range(&format!("{f}.slack_mm"), b.slack_mm, 0.0, 500.0)?;
+    let wf = format!("{f}.webbing");
+    match &b.webbing {
+        WebbingLaw::Linear { stiffness_n_per_strain, damping_n_s_per_strain } => {
+            c.positive(&format!("{wf}.stiffness_n_per_strain"), *stiffness_n_per_strain, 1e8)?;
+            c.range(&format!("{wf}.damping_n_s_per_strain"), *damping_n_s_per_strain, 0.0, 1e6)?;
+        }
+        WebbingLaw::Polynomial { loading, rate_n_s_per_m, unloading } => {
+            for (i, v) in [loading.0, loading.1, loading.2].into_iter().enumerate() {
+                c.range(&format!("{wf}.loading.{i}"), v, -1e12, 1e12)?;
+            }
+            c.positive(&format!("{wf}.loading.0"), loading.0, 1e9)?;
+            c.range(&format!("{wf}.rate_n_s_per_m"), *rate_n_s_per_m, 0.0, 1e7)?;
+            c.range(&format!("{wf}.unloading.0"), unloading.0, -1e12, 1e12)?;
+            c.range(&format!("{wf}.unloading.1"), unloading.1, -1e12, 1e12)?;
+        }
+        WebbingLaw::Table { loading_pct_n, unloading_pct_n, damping_n_s_per_strain } => {
+            curve(c, &format!("{wf}.loading_pct_n"), loading_pct_n, 100.0, 1e6)?;
+            curve(c, &format!("{wf}.unloading_pct_n"), unloading_pct_n, 100.0, 1e6)?;
+            c.range(&format!("{wf}.damping_n_s_per_strain"), *damping_n_s_per_strain, 0.0, 1e6)?;
+        }
+    }
+    if let Some(r) = &b.retractor {
+        let rf = format!("{f}.retractor");
+        if let Some(g) = r.vehicle_lock_g {
+            c.range(&format!("{rf}.vehicle_lock_g"), g, 0.01, 50.0)?;
+        }
+        if let Some(a) = r.webbing_lock_m_per_s2 {
+            c.range(&format!("{rf}.webbing_lock_m_per_s2"), a, 0.1, 1e4)?;
+        }
+        c.range(&format!("{rf}.lock_delay_ms"), r.lock_delay_ms, 0.0, 500.0)?;
+        c.positive(&format!("{rf}.spool_stiffness_n_per_m"), r.spool_stiffness_n_per_m, 1e9)?;
+        c.range(&format!("{rf}.rewind_force_n"), r.rewind_force_n, 0.0, 200.0)?;
+        if let Some(p) = &r.pretensioner {
+            let pf = format!("{rf}.pretensioner");
+            match &p.trigger {
+                crate::scene::PretensionerTrigger::Time(t) => c.range(&format!("{pf}.trigger"), *t, 0.0, 10_000.0)?,
+                crate::scene::PretensionerTrigger::Decel { g, delay_ms } => {
+                    c.range(&format!("{pf}.trigger.g"), *g, 0.01, 100.0)?;
+                    c.range(&format!("{pf}.trigger.delay_ms"), *delay_ms, 0.0, 500.0)?;
+                }
+            }
+            curve(c, &format!("{pf}.pull_in_ms_mm"), &p.pull_in_ms_mm, 1000.0, 1000.0)?;
+            c.positive(&format!("{pf}.force_limit_n"), p.force_limit_n, 1e6)?;
+        }
+        for (i, st) in r.load_limiter.iter().enumerate() {
+            let sf = format!("{rf}.load_limiter[{i}]");
+            c.positive(&format!("{sf}.force_n"), st.force_n, 1e6)?;
+            if let Some(u) = st.until_payout_mm {
+                c.positive(&format!("{sf}.until_payout_mm"), u, 2000.0)?;
+            }
+        }
+        if let Some(cf) = &r.constant_force {
+            c.positive(&format!("{rf}.constant_force.force_n"), cf.force_n, 1e6)?;
+            c.range(&format!("{rf}.constant_force.ramp_ms"), cf.ramp_ms, 0.0, 1000.0)?;
+        }
+    }
     Ok(())
 }

@@ -20,6 +20,7 @@ pub struct Pulse {
 enum Shape {
     None,
     HalfSine { peak_g: f64, duration_s: f64 },
+    Parabolic { a_g_per_s2: f64, duration_s: f64 },
     Table(Vec<(f64, f64)>),
 }
 
@@ -35,6 +36,10 @@ impl Pulse {
                 let dv = delta_v_kmh / 3.6;
                 let t = ms(*duration_ms);
                 Shape::HalfSine { peak_g: dv * PI / (2.0 * t) / G0, duration_s: t }
+            }
+            PulseShape::Parabolic { delta_v_kmh, duration_ms } => {
+                let t = ms(*duration_ms);
+                Shape::Parabolic { a_g_per_s2: 6.0 * delta_v_kmh / 3.6 / t.powi(3) / G0, duration_s: t }
             }
             PulseShape::Constant { decel_g, duration_ms } => {
                 let t = ms(*duration_ms);
@@ -71,6 +76,13 @@ impl Pulse {
             Shape::HalfSine { peak_g, duration_s } => {
                 if t_s <= *duration_s {
                     peak_g * (PI * t_s / duration_s).sin()
+                } else {
+                    0.0
+                }
+            }
+            Shape::Parabolic { a_g_per_s2, duration_s } => {
+                if t_s <= *duration_s {
+                    a_g_per_s2 * t_s * (duration_s - t_s)
                 } else {
                     0.0
                 }
@@ -170,6 +182,18 @@ mod tests {
         assert!((dv - 56.0 / 3.6).abs() < 1e-4, "{dv}");
         // Reference pulse_generic_frontal_56kmh_halfsine.csv: 35.595 g peak (uses g = 9.80665).
         assert!((peak - 35.595).abs() < 0.01, "{peak}");
+    }
+
+    #[test]
+    fn parabolic_delta_v() {
+        let p = Pulse::from_desc(&PulseDesc {
+            direction: (1.0, 0.0, 0.0),
+            shape: PulseShape::Parabolic { delta_v_kmh: 56.3, duration_ms: 100.0 },
+        })
+        .expect("valid");
+        let (dv, _) = p.delta_v_and_peak(0.12);
+        assert!((dv - 56.3 / 3.6).abs() < 1e-4, "{dv}");
+        assert_eq!(p.decel_g(0.0), 0.0);
     }
 
     #[test]

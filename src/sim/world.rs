@@ -5,6 +5,7 @@ use std::path::Path;
 use glam::{DMat3, DQuat, DVec3, Vec3};
 use rapier3d::prelude::*;
 
+use super::belt::{Belt, NodeKind};
 use super::contact::{
     CapGeometry, ContactState, Plate, cap_geometry, friction_force_n, normal_force_n, pair_penetration,
 };
@@ -12,7 +13,7 @@ use super::positioning;
 use super::pulse::Pulse;
 use super::superellipsoid::Superellipsoid;
 use crate::anthropometry::{AssetError, JointResistance, OccupantModel, SEGMENT_NAMES, segment_index};
-use crate::scene::{BeltPointDesc, ContactLaw, FrictionDesc, Scene, SceneError};
+use crate::scene::{AnchorPoint, BeltNodeDesc, ContactLaw, FrictionDesc, Scene, SceneError};
 
 /// Why a world could not be built or stepped.
 #[derive(Debug, thiserror::Error)]
@@ -50,15 +51,13 @@ pub enum SimError {
     },
     /// A belt point lies outside its segment's cross-section.
     #[error(
-        "{file}: field `belts[{belt}].parts[{part}].path[{point}]`: point (y, z) = ({y_mm}, {z_mm}) mm lies outside segment `{segment}`"
+        "{file}: field `belts[{belt}].path[{point}]`: point (y, z) = ({y_mm}, {z_mm}) mm lies outside segment `{segment}`"
     )]
     BeltPoint {
         /// Scene file.
         file: std::path::PathBuf,
-        /// Indices.
+        /// Belt index.
         belt: usize,
-        /// Part index.
-        part: usize,
         /// Point index.
         point: usize,
         /// Segment.
@@ -149,27 +148,6 @@ struct JointElem {
     torque_world: DVec3,
 }
 
-enum BeltPoint {
-    Vehicle(DVec3),
-    Body { body: usize, local_m: DVec3 },
-}
-
-struct BeltPart {
-    name: String,
-    points: Vec<BeltPoint>,
-    rest_length_m: f64,
-    tension_n: f64,
-    length_m: f64,
-}
-
-struct Belt {
-    name: String,
-    parts: Vec<BeltPart>,
-    stiffness_n_per_strain: f64,
-    damping_n_s_per_strain: f64,
-    slack_m: f64,
-}
-
 struct Tether {
     name: String,
     body: usize,
@@ -218,6 +196,10 @@ pub struct World {
     contact_out: Vec<Vec<(f64, f64)>>,
     pairs: Vec<PairElem>,
     belts: Vec<Belt>,
+    /// Fixed node positions per belt (None for body nodes).
+    belt_fixed: Vec<Vec<Option<DVec3>>>,
+    /// Per belt: (body, |force|) for each body node, latest step.
+    belt_body_force: Vec<Vec<(usize, f64)>>,
     tethers: Vec<Tether>,
     pulse: Pulse,
     gravity: DVec3,
@@ -462,45 +444,60 @@ impl World {
         };
 
         let mut belts = Vec::new();
+        let mut belt_fixed = Vec::new();
+        let seat_origin = scene.seat.as_ref().map_or(DVec3::ZERO, |st| {
+            let y = scene.occupants.first().map_or(0.0, |o| o.y_mm);
+            DVec3::new(st.bight_mm.0, y, st.bight_mm.1) * 1e-3
+        });
+        let fixed = |a: &AnchorPoint| match a {
+            AnchorPoint::Vehicle(p) => v3(*p) * 1e-3,
+            AnchorPoint::Seat(p) => seat_origin + v3(*p) * 1e-3,
+        };
         for (bi, b) in scene.belts.iter().enumerate() {
-            let mut parts = Vec::new();
-            for (pi, part) in b.parts.iter().enumerate() {
-                let mut points = Vec::new();
-                for (qi, p) in part.path.iter().enumerate() {
-                    points.push(match p {
-                        BeltPointDesc::Vehicle(xyz) => BeltPoint::Vehicle(v3(*xyz) * 1e-3),
-                        BeltPointDesc::Body { segment, y_mm, z_mm } => {
-                            let body = body_index(segment).unwrap_or(0);
-                            let (y, z) = (y_mm * 1e-3, z_mm * 1e-3);
-                            let x = bodies[body].shape.front_x(y, z).ok_or_else(|| SimError::BeltPoint {
-                                file: scene_path.to_owned(),
-                                belt: bi,
-                                part: pi,
-                                point: qi,
-                                segment: segment.clone(),
-                                y_mm: *y_mm,
-                                z_mm: *z_mm,
-                            })?;
-                            BeltPoint::Body { body, local_m: DVec3::new(x, y, z) }
-                        }
-                    });
-                }
-                parts.push(BeltPart {
-                    name: part.name.clone(),
-                    points,
-                    rest_length_m: 0.0,
-                    tension_n: 0.0,
-                    length_m: 0.0,
-                });
+            let mut nodes = Vec::new();
+            let mut fixed_pos = Vec::new();
+            for (qi, node) in b.path.iter().enumerate() {
+                let (kind, pos) = match node {
+                    BeltNodeDesc::Anchor(a) | BeltNodeDesc::Retractor(a) => (NodeKind::Fixed, Some(fixed(a))),
+                    BeltNodeDesc::Ring { at, friction } => (NodeKind::Ring(*friction), Some(fixed(at))),
+                    BeltNodeDesc::Body { segment, y_mm, z_mm } => {
+                        let body = body_index(segment).unwrap_or(0);
+                        let (y, z) = (y_mm * 1e-3, z_mm * 1e-3);
+                        let x = bodies[body].shape.front_x(y, z).ok_or_else(|| SimError::BeltPoint {
+                            file: scene_path.to_owned(),
+                            belt: bi,
+                            point: qi,
+                            segment: segment.clone(),
+                            y_mm: *y_mm,
+                            z_mm: *z_mm,
+                        })?;
+                        (NodeKind::Body { body, local_m: DVec3::new(x, y, z) }, None)
+                    }
+                };
+                nodes.push(kind);
+                fixed_pos.push(pos);
             }
-            belts.push(Belt {
-                name: b.name.clone(),
-                parts,
-                stiffness_n_per_strain: b.stiffness_n_per_strain,
-                damping_n_s_per_strain: b.damping_n_s_per_strain,
-                slack_m: b.slack_mm * 1e-3,
-            });
+            let at_start = matches!(b.path.first(), Some(BeltNodeDesc::Retractor(_)));
+            belts.push(Belt::new(
+                b.name.clone(),
+                nodes,
+                &b.part_names,
+                b.webbing.clone(),
+                b.stiffness_scale,
+                b.slack_mm * 1e-3,
+                b.retractor.clone().map(|r| (r, at_start)),
+            ));
+            belt_fixed.push(fixed_pos);
         }
+        let belt_body_force = belts
+            .iter()
+            .map(|b| {
+                b.nodes
+                    .iter()
+                    .filter_map(|n| if let NodeKind::Body { body, .. } = n { Some((*body, 0.0)) } else { None })
+                    .collect()
+            })
+            .collect();
 
         let tethers = scene
             .tethers
@@ -533,6 +530,8 @@ impl World {
             contact_out,
             pairs,
             belts,
+            belt_fixed,
+            belt_body_force,
             tethers,
             pulse: Pulse::from_desc(&scene.pulse)?,
             gravity,
@@ -682,13 +681,8 @@ impl World {
     pub fn start_crash(&mut self) {
         self.read_state();
         for bi in 0..self.belts.len() {
-            for pi in 0..self.belts[bi].parts.len() {
-                let (len, _) = self.belt_part_length(bi, pi);
-                let slack = self.belts[bi].slack_m;
-                let part = &mut self.belts[bi].parts[pi];
-                part.rest_length_m = len + slack;
-                part.length_m = len;
-            }
+            let pos = self.belt_node_positions(bi);
+            self.belts[bi].fit(&pos);
         }
         self.phase = Phase::Crash;
         self.time_s = 0.0;
@@ -840,34 +834,21 @@ impl World {
         }
         // Belts (fitted at t = 0).
         if crash {
+            let decel = self.pulse.decel_g(self.time_s);
             for bi in 0..self.belts.len() {
-                for pi in 0..self.belts[bi].parts.len() {
-                    let (len, rate) = self.belt_part_length(bi, pi);
-                    let belt = &self.belts[bi];
-                    let part = &belt.parts[pi];
-                    let strain = (len - part.rest_length_m) / part.rest_length_m;
-                    let tension = if strain > 0.0 {
-                        (belt.stiffness_n_per_strain * strain + belt.damping_n_s_per_strain * rate / part.rest_length_m)
-                            .max(0.0)
-                    } else {
-                        0.0
-                    };
-                    let pts: Vec<DVec3> = part.points.iter().map(|p| self.belt_point(p).0).collect();
-                    for (k, p) in part.points.iter().enumerate() {
-                        if let BeltPoint::Body { body, .. } = p {
-                            let mut dir = DVec3::ZERO;
-                            if k > 0 {
-                                dir += (pts[k - 1] - pts[k]).normalize_or_zero();
-                            }
-                            if k + 1 < pts.len() {
-                                dir += (pts[k + 1] - pts[k]).normalize_or_zero();
-                            }
-                            self.bodies[*body].apply(tension * dir, pts[k]);
+                let pos = self.belt_node_positions(bi);
+                self.belts[bi].update(self.time_s, self.dt_crash_s, decel, &pos);
+                let forces = self.belts[bi].node_forces(&pos);
+                for slot in &mut self.belt_body_force[bi] {
+                    slot.1 = 0.0;
+                }
+                for (node, force) in forces {
+                    if let NodeKind::Body { body, .. } = self.belts[bi].nodes[node] {
+                        self.bodies[body].apply(force, pos[node]);
+                        if let Some(slot) = self.belt_body_force[bi].iter_mut().find(|s| s.0 == body) {
+                            slot.1 += force.length();
                         }
                     }
-                    let part = &mut self.belts[bi].parts[pi];
-                    part.tension_n = tension;
-                    part.length_m = len;
                 }
             }
         }
@@ -905,31 +886,21 @@ impl World {
         }
     }
 
-    /// World position and velocity of a belt point.
-    fn belt_point(&self, p: &BeltPoint) -> (DVec3, DVec3) {
-        match p {
-            BeltPoint::Vehicle(x) => (*x, DVec3::ZERO),
-            BeltPoint::Body { body, local_m } => {
-                let b = &self.bodies[*body];
-                let x = b.pos + b.rot * *local_m;
-                (x, b.point_velocity(x))
-            }
-        }
-    }
-
-    /// Length and rate of lengthening of a belt part.
-    fn belt_part_length(&self, bi: usize, pi: usize) -> (f64, f64) {
-        let part = &self.belts[bi].parts[pi];
-        let mut len = 0.0;
-        let mut rate = 0.0;
-        for w in part.points.windows(2) {
-            let (x0, v0) = self.belt_point(&w[0]);
-            let (x1, v1) = self.belt_point(&w[1]);
-            let u = (x1 - x0).normalize_or_zero();
-            len += (x1 - x0).length();
-            rate += u.dot(v1 - v0);
-        }
-        (len, rate)
+    /// World positions of a belt's nodes.
+    fn belt_node_positions(&self, bi: usize) -> Vec<DVec3> {
+        self.belts[bi]
+            .nodes
+            .iter()
+            .zip(&self.belt_fixed[bi])
+            .map(|(n, fixed)| match (n, fixed) {
+                (NodeKind::Body { body, local_m }, _) => {
+                    let b = &self.bodies[*body];
+                    b.pos + b.rot * *local_m
+                }
+                (_, Some(p)) => *p,
+                (_, None) => DVec3::ZERO,
+            })
+            .collect()
     }
 
     /// Joint loads by free-body balance, leaves to root: force and moment (about the joint centre)
@@ -1044,11 +1015,21 @@ impl World {
                 s.push(|| format!("{name}.acc.vehicle.{ax}"), "m/s^2", v);
             }
         }
-        for belt in &self.belts {
+        for (bi, belt) in self.belts.iter().enumerate() {
+            let bn = &belt.name;
             for part in &belt.parts {
-                let (bn, pn) = (&belt.name, &part.name);
+                let pn = &part.name;
                 s.push(|| format!("belt.{bn}.{pn}.tension"), "N", part.tension_n);
                 s.push(|| format!("belt.{bn}.{pn}.length"), "m", part.length_m);
+            }
+            if let Some(r) = &belt.retractor {
+                s.push(|| format!("belt.{bn}.payout"), "m", r.payout_m);
+                s.push(|| format!("belt.{bn}.retractor_state"), "code", r.state.code());
+                s.push(|| format!("belt.{bn}.pretensioner_stroke"), "m", r.stroke_m);
+            }
+            for &(body, f) in &self.belt_body_force[bi] {
+                let seg = &self.bodies[body].name;
+                s.push(|| format!("belt.{bn}.force.{seg}"), "N", f);
             }
         }
         for t in &self.tethers {

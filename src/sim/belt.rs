@@ -1,0 +1,525 @@
+//! Belts: one continuous webbing along anchors, slip rings (capstan friction) and body points, a
+//! retractor (lock sensors, film spool, pretensioner, load limiter, or an ideal constant-force
+//! actuator) and a webbing law per belt.
+//!
+//! Model: rings split the webbing into parts, each with its own unstretched length L0. Body points
+//! are frictionless within a part (the webbing slides over the segment), so a part carries one
+//! tension. The webbing is massless: every step the retractor and the rings are balanced
+//! quasi-statically on the static (loading) branch of the law — a ring lets webbing through when
+//! the tension ratio across it exceeds e^(μθ), θ the wrap angle — then each part's tension is
+//! evaluated with the full law (rate terms, unloading branches).
+
+use glam::DVec3;
+
+use crate::scene::{PretensionerTrigger, RetractorDesc, WebbingLaw};
+
+/// What a belt node is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NodeKind {
+    /// A fixed end or the retractor outlet.
+    Fixed,
+    /// A slip ring with friction μ.
+    Ring(f64),
+    /// A point on a body, local coordinates.
+    Body {
+        /// Body index in the world.
+        body: usize,
+        /// Point in the body frame.
+        local_m: DVec3,
+    },
+}
+
+/// One webbing part between rings (or ends).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Part {
+    /// Name in channels.
+    pub name: String,
+    /// First node index.
+    pub first: usize,
+    /// Last node index.
+    pub last: usize,
+    /// Unstretched length.
+    pub l0_m: f64,
+    /// Current length.
+    pub length_m: f64,
+    /// Current tension.
+    pub tension_n: f64,
+    strain_prev: f64,
+    max_strain: f64,
+}
+
+/// Retractor state, as reported in channels (numeric code in brackets).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RetractorState {
+    /// Free, held by the rewind spring (0).
+    Unlocked,
+    /// Locked on the film spool (1).
+    Locked,
+    /// Load limiter paying out (2).
+    Limiting,
+    /// Pretensioner pulling in (3).
+    Pretensioning,
+    /// Ideal constant-force actuator (4).
+    ConstantForce,
+}
+
+impl RetractorState {
+    /// Numeric code for channels.
+    pub fn code(self) -> f64 {
+        match self {
+            Self::Unlocked => 0.0,
+            Self::Locked => 1.0,
+            Self::Limiting => 2.0,
+            Self::Pretensioning => 3.0,
+            Self::ConstantForce => 4.0,
+        }
+    }
+}
+
+/// A retractor and its devices.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Retractor {
+    desc: RetractorDesc,
+    /// Whether it sits at the path's start (else its end).
+    pub at_start: bool,
+    /// State.
+    pub state: RetractorState,
+    /// Webbing paid out since fitting (negative: pulled in).
+    pub payout_m: f64,
+    payout_hist: [f64; 2],
+    sensed_at: Option<f64>,
+    /// Time the spool locked.
+    pub locked_at: Option<f64>,
+    spool_zero_m: f64,
+    decel_seen_at: Option<f64>,
+    /// Time the pretensioner fired.
+    pub fired_at: Option<f64>,
+    payout_at_fire: f64,
+    /// Pretensioner stroke (webbing pulled in by it).
+    pub stroke_m: f64,
+    limiter_payout_m: f64,
+    stage: usize,
+}
+
+/// A belt ready to simulate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Belt {
+    /// Name in channels.
+    pub name: String,
+    /// Nodes along the path.
+    pub nodes: Vec<NodeKind>,
+    /// Parts between rings.
+    pub parts: Vec<Part>,
+    law: WebbingLaw,
+    scale: f64,
+    slack_m: f64,
+    /// Retractor, if any.
+    pub retractor: Option<Retractor>,
+    fitted: bool,
+}
+
+fn table(pts: &[(f64, f64)], x: f64) -> f64 {
+    if x <= 0.0 || pts.len() < 2 {
+        return 0.0;
+    }
+    let k = pts.partition_point(|p| p.0 <= x).clamp(1, pts.len() - 1);
+    let (x0, y0) = pts[k - 1];
+    let (x1, y1) = pts[k];
+    y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+}
+
+fn bisect(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64) -> f64 {
+    // f decreasing on [lo, hi]; returns the root (or the nearer end).
+    if f(lo) <= 0.0 {
+        return lo;
+    }
+    if f(hi) >= 0.0 {
+        return hi;
+    }
+    for _ in 0..60 {
+        let m = 0.5 * (lo + hi);
+        if f(m) > 0.0 {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+impl Belt {
+    /// Builds a belt from resolved nodes; `retractor` sits at the start when `at_start`.
+    pub fn new(
+        name: String,
+        nodes: Vec<NodeKind>,
+        part_names: &[String],
+        law: WebbingLaw,
+        scale: f64,
+        slack_m: f64,
+        retractor: Option<(RetractorDesc, bool)>,
+    ) -> Self {
+        let mut parts = Vec::new();
+        let mut first = 0;
+        for (i, n) in nodes.iter().enumerate().skip(1) {
+            if matches!(n, NodeKind::Ring(_)) || i == nodes.len() - 1 {
+                let k = parts.len();
+                parts.push(Part {
+                    name: part_names.get(k).cloned().unwrap_or_else(|| format!("part{k}")),
+                    first,
+                    last: i,
+                    l0_m: 0.0,
+                    length_m: 0.0,
+                    tension_n: 0.0,
+                    strain_prev: 0.0,
+                    max_strain: 0.0,
+                });
+                first = i;
+            }
+        }
+        let retractor = retractor.map(|(desc, at_start)| Retractor {
+            state: if desc.constant_force.is_some() { RetractorState::ConstantForce } else { RetractorState::Unlocked },
+            desc,
+            at_start,
+            payout_m: 0.0,
+            payout_hist: [0.0; 2],
+            sensed_at: None,
+            locked_at: None,
+            spool_zero_m: 0.0,
+            decel_seen_at: None,
+            fired_at: None,
+            payout_at_fire: 0.0,
+            stroke_m: 0.0,
+            limiter_payout_m: 0.0,
+            stage: 0,
+        });
+        Self { name, nodes, parts, law, scale, slack_m, retractor, fitted: false }
+    }
+
+    fn part_length(&self, k: usize, pos: &[DVec3]) -> f64 {
+        let p = &self.parts[k];
+        (p.first..p.last).map(|i| (pos[i + 1] - pos[i]).length()).sum()
+    }
+
+    fn retractor_part(&self) -> Option<usize> {
+        self.retractor.as_ref().map(|r| if r.at_start { 0 } else { self.parts.len() - 1 })
+    }
+
+    /// Fits the webbing at the current node positions: L0 = length, slack added to the
+    /// retractor's part (or the first part).
+    pub fn fit(&mut self, pos: &[DVec3]) {
+        for k in 0..self.parts.len() {
+            let len = self.part_length(k, pos);
+            let p = &mut self.parts[k];
+            p.length_m = len;
+            p.l0_m = len;
+        }
+        let k = self.retractor_part().unwrap_or(0);
+        self.parts[k].l0_m += self.slack_m;
+        self.fitted = true;
+        // Balance at the rewind force before t = 0, so the first step shows no jump.
+        for _ in 0..3 {
+            if let Some(rk) = self.retractor_part() {
+                self.retractor_step(rk, 0.0, 1.0, 0.0, false);
+            }
+            self.ring_slips(pos);
+        }
+        for p in &mut self.parts {
+            p.strain_prev = (p.length_m - p.l0_m) / p.l0_m;
+            p.max_strain = p.strain_prev.max(0.0);
+        }
+        if let Some(r) = &mut self.retractor {
+            // Payout counts from the fitted, balanced belt.
+            r.payout_m = 0.0;
+            r.payout_hist = [0.0; 2];
+        }
+    }
+
+    /// Static (loading-branch, rate-free) tension of part `k` at length `len` with L0 `l0`.
+    fn static_tension(&self, len: f64, l0: f64) -> f64 {
+        let d = len - l0;
+        if d <= 0.0 || l0 <= 0.0 {
+            return 0.0;
+        }
+        let e = d / l0;
+        self.scale
+            * match &self.law {
+                WebbingLaw::Linear { stiffness_n_per_strain, .. } => stiffness_n_per_strain * e,
+                WebbingLaw::Polynomial { loading: (k1, k2, k3), .. } => (k1 * d + k2 * d * d + k3 * d * d * d).max(0.0),
+                WebbingLaw::Table { loading_pct_n, .. } => table(loading_pct_n, e * 100.0),
+            }
+    }
+
+    /// L0 that gives static tension `target` on part `k` (tension decreases with L0).
+    fn l0_for(&self, k: usize, target: f64) -> f64 {
+        let len = self.parts[k].length_m;
+        if target <= 0.0 {
+            return len;
+        }
+        bisect(0.3 * len, len, |l0| self.static_tension(len, l0) - target)
+    }
+
+    /// Full-law tension of part `k` (rate and unloading), updating its state.
+    fn full_tension(&mut self, k: usize, dt: f64) -> f64 {
+        let (len, l0, e_prev, e_max) = {
+            let p = &self.parts[k];
+            (p.length_m, p.l0_m, p.strain_prev, p.max_strain)
+        };
+        let d = len - l0;
+        let e = d / l0;
+        let rate = (e - e_prev) / dt;
+        let f = match &self.law {
+            WebbingLaw::Linear { stiffness_n_per_strain, damping_n_s_per_strain } => {
+                stiffness_n_per_strain * e + damping_n_s_per_strain * rate
+            }
+            WebbingLaw::Polynomial { loading: (k1, k2, k3), rate_n_s_per_m, unloading: (u1, u2) } => {
+                let d_rate = rate * l0;
+                if d_rate >= 0.0 {
+                    k1 * d + k2 * d * d + k3 * d * d * d + rate_n_s_per_m * d_rate
+                } else {
+                    u1 * d + u2 * d * d
+                }
+            }
+            WebbingLaw::Table { loading_pct_n, unloading_pct_n, damping_n_s_per_strain } => {
+                let elastic = if e >= e_max {
+                    table(loading_pct_n, e * 100.0)
+                } else {
+                    let u_peak = table(unloading_pct_n, e_max * 100.0);
+                    let peak = table(loading_pct_n, e_max * 100.0);
+                    if u_peak > 0.0 { peak * table(unloading_pct_n, e * 100.0) / u_peak } else { 0.0 }
+                };
+                elastic + damping_n_s_per_strain * rate
+            }
+        };
+        let p = &mut self.parts[k];
+        p.strain_prev = e;
+        p.max_strain = e_max.max(e);
+        if d <= 0.0 { 0.0 } else { (self.scale * f).max(0.0) }
+    }
+
+    /// Advances the retractor devices and the ring slips to time `t_s`, then sets every part's tension.
+    pub fn update(&mut self, t_s: f64, dt_s: f64, decel_g: f64, pos: &[DVec3]) {
+        if !self.fitted {
+            return;
+        }
+        for k in 0..self.parts.len() {
+            self.parts[k].length_m = self.part_length(k, pos);
+        }
+        let payout_before = self.retractor.as_ref().map_or(0.0, |r| r.payout_m);
+        for sweep in 0..3 {
+            if let Some(rk) = self.retractor_part() {
+                self.retractor_step(rk, t_s, dt_s, decel_g, sweep == 0);
+            }
+            self.ring_slips(pos);
+        }
+        for k in 0..self.parts.len() {
+            let t = self.full_tension(k, dt_s);
+            self.parts[k].tension_n = t;
+        }
+        if let Some(r) = &mut self.retractor {
+            r.payout_hist = [r.payout_hist[1], payout_before];
+        }
+    }
+
+    /// Webbing acceleration out of the retractor: second difference of the payouts of the last
+    /// three steps.
+    fn payout_acc(r: &Retractor, dt: f64) -> f64 {
+        (r.payout_m - 2.0 * r.payout_hist[1] + r.payout_hist[0]) / (dt * dt)
+    }
+
+    fn retractor_step(&mut self, rk: usize, t: f64, dt: f64, decel_g: f64, first_sweep: bool) {
+        let Some(mut r) = self.retractor.take() else { return };
+        let len = self.parts[rk].length_m;
+        let l0 = self.parts[rk].l0_m;
+        let tension_at = |belt: &Self, payout: f64| belt.static_tension(len, l0 + payout - r.payout_m);
+        let k_spool = r.desc.spool_stiffness_n_per_m;
+        if first_sweep && r.state != RetractorState::ConstantForce {
+            // Pretensioner trigger.
+            if let Some(pt) = &r.desc.pretensioner {
+                if r.fired_at.is_none() {
+                    let fire = match pt.trigger {
+                        PretensionerTrigger::Time(ms) => (t >= ms * 1e-3).then_some(t),
+                        PretensionerTrigger::Decel { g, delay_ms } => {
+                            if r.decel_seen_at.is_none() && decel_g >= g {
+                                r.decel_seen_at = Some(t);
+                            }
+                            r.decel_seen_at.filter(|s| t >= s + delay_ms * 1e-3).map(|_| t)
+                        }
+                    };
+                    if let Some(tf) = fire {
+                        r.fired_at = Some(tf);
+                        r.payout_at_fire = r.payout_m;
+                        r.state = RetractorState::Pretensioning;
+                    }
+                }
+            }
+            // Lock sensors.
+            if r.state == RetractorState::Unlocked {
+                let vehicle = r.desc.vehicle_lock_g.is_some_and(|g| decel_g >= g);
+                let webbing = r.desc.webbing_lock_m_per_s2.is_some_and(|a| Self::payout_acc(&r, dt) >= a);
+                if r.sensed_at.is_none() && (vehicle || webbing) {
+                    r.sensed_at = Some(t);
+                }
+                if r.sensed_at.is_some_and(|s| t >= s + r.desc.lock_delay_ms * 1e-3) {
+                    r.state = RetractorState::Locked;
+                    r.locked_at = Some(t);
+                    r.spool_zero_m = r.payout_m;
+                }
+            }
+        }
+        let new_payout = match r.state {
+            RetractorState::ConstantForce => {
+                let cf = r
+                    .desc
+                    .constant_force
+                    .clone()
+                    .unwrap_or(crate::scene::ConstantForceDesc { force_n: 0.0, ramp_ms: 0.0 });
+                let ramp = if cf.ramp_ms > 0.0 { (t / (cf.ramp_ms * 1e-3)).min(1.0) } else { 1.0 };
+                let l0_new = self.l0_for(rk, cf.force_n * ramp);
+                r.payout_m + (l0_new - l0)
+            }
+            RetractorState::Unlocked => {
+                let l0_new = self.l0_for(rk, r.desc.rewind_force_n);
+                r.payout_m + (l0_new - l0)
+            }
+            RetractorState::Pretensioning => {
+                let pt = r.desc.pretensioner.clone();
+                let fired = r.fired_at.unwrap_or(t);
+                match pt {
+                    Some(pt) if t - fired <= pt.pull_in_ms_mm.last().map_or(0.0, |p| p.0) * 1e-3 => {
+                        let target = r.payout_at_fire - table(&pt.pull_in_ms_mm, (t - fired) * 1e3) * 1e-3;
+                        let at_limit = if tension_at(self, target) <= pt.force_limit_n {
+                            target
+                        } else {
+                            r.payout_m + (self.l0_for(rk, pt.force_limit_n) - l0)
+                        };
+                        // A pretensioner only pulls in.
+                        at_limit.max(target).min(r.payout_m)
+                    }
+                    _ => {
+                        // Stroke complete: locked at the reached position, continuously.
+                        let tension = tension_at(self, r.payout_m);
+                        r.state = RetractorState::Locked;
+                        r.locked_at.get_or_insert(t);
+                        r.spool_zero_m = r.payout_m - tension / k_spool;
+                        r.payout_m
+                    }
+                }
+            }
+            RetractorState::Locked | RetractorState::Limiting => {
+                let zero = r.spool_zero_m;
+                // Film spool: tension = k (payout − zero).
+                let t_max = tension_at(self, zero).max(0.0);
+                let p = bisect(zero, zero + t_max / k_spool + 1e-9, |p| tension_at(self, p) - k_spool * (p - zero));
+                let stage_force = r.desc.load_limiter.get(r.stage).map(|s| s.force_n);
+                match stage_force {
+                    Some(f) if k_spool * (p - zero) > f => {
+                        let p_ll = r.payout_m + (self.l0_for(rk, f) - l0);
+                        let p_ll = p_ll.max(r.payout_m);
+                        let new_zero = p_ll - f / k_spool;
+                        r.limiter_payout_m += new_zero - zero;
+                        r.spool_zero_m = new_zero;
+                        r.state = RetractorState::Limiting;
+                        if let Some(until) = r.desc.load_limiter.get(r.stage).and_then(|s| s.until_payout_mm) {
+                            if r.limiter_payout_m >= until * 1e-3 && r.stage + 1 < r.desc.load_limiter.len() {
+                                r.stage += 1;
+                            }
+                        }
+                        p_ll
+                    }
+                    _ => {
+                        if r.state == RetractorState::Limiting && first_sweep {
+                            r.state = RetractorState::Locked;
+                        }
+                        p
+                    }
+                }
+            }
+        };
+        self.parts[rk].l0_m = l0 + (new_payout - r.payout_m);
+        r.payout_m = new_payout;
+        if r.fired_at.is_some() {
+            r.stroke_m = (r.payout_at_fire - r.payout_m).max(r.stroke_m);
+        }
+        self.retractor = Some(r);
+    }
+
+    /// Balances every ring: webbing moves through where the tension ratio exceeds e^(μθ).
+    fn ring_slips(&mut self, pos: &[DVec3]) {
+        for a in 0..self.parts.len().saturating_sub(1) {
+            let ring = self.parts[a].last;
+            let NodeKind::Ring(mu) = self.nodes[ring] else { continue };
+            let u_in = (pos[ring] - pos[ring - 1]).normalize_or_zero();
+            let u_out = (pos[ring + 1] - pos[ring]).normalize_or_zero();
+            let theta = u_in.dot(u_out).clamp(-1.0, 1.0).acos();
+            let e = (mu * theta).exp();
+            let (la, lb) = (self.parts[a].length_m, self.parts[a + 1].length_m);
+            let (l0a, l0b) = (self.parts[a].l0_m, self.parts[a + 1].l0_m);
+            let ta = self.static_tension(la, l0a);
+            let tb = self.static_tension(lb, l0b);
+            let delta = if ta > e * tb * (1.0 + 1e-12) {
+                // Webbing pulled from b into a.
+                bisect(0.0, (l0b - 0.3 * lb).max(0.0), |d| {
+                    self.static_tension(la, l0a + d) - e * self.static_tension(lb, l0b - d)
+                })
+            } else if tb > e * ta * (1.0 + 1e-12) {
+                -bisect(0.0, (l0a - 0.3 * la).max(0.0), |d| {
+                    self.static_tension(lb, l0b + d) - e * self.static_tension(la, l0a - d)
+                })
+            } else {
+                0.0
+            };
+            self.parts[a].l0_m += delta;
+            self.parts[a + 1].l0_m -= delta;
+        }
+    }
+
+    /// Forces on body nodes: (node index, force) — the part's tension along both neighbours.
+    pub fn node_forces(&self, pos: &[DVec3]) -> Vec<(usize, DVec3)> {
+        let mut out = Vec::new();
+        for p in &self.parts {
+            for i in p.first + 1..p.last {
+                if matches!(self.nodes[i], NodeKind::Body { .. }) {
+                    let dir = (pos[i - 1] - pos[i]).normalize_or_zero() + (pos[i + 1] - pos[i]).normalize_or_zero();
+                    out.push((i, p.tension_n * dir));
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether the belt has been fitted.
+    pub fn fitted(&self) -> bool {
+        self.fitted
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn linear(k: f64) -> WebbingLaw {
+        WebbingLaw::Linear { stiffness_n_per_strain: k, damping_n_s_per_strain: 0.0 }
+    }
+
+    /// Anchor – ring – anchor with the ring moved to load the belt: frictionless ring → equal tensions.
+    #[test]
+    fn frictionless_ring_equalises_tension_and_capstan_ratio_with_friction() {
+        for mu in [0.0, 0.3] {
+            let nodes = vec![NodeKind::Fixed, NodeKind::Ring(mu), NodeKind::Fixed];
+            let mut b = Belt::new("b".into(), nodes, &[], linear(1e5), 1.0, 0.0, None);
+            // 90° wrap at the ring: part a horizontal, part b vertical.
+            let mut pos = vec![DVec3::new(-0.5, 0.0, 1.0), DVec3::new(0.0, 0.0, 1.0), DVec3::new(0.0, 0.0, 0.3)];
+            b.fit(&pos);
+            // Pull the lower end down 20 mm: part b stretches, webbing slides from a if μθ allows.
+            pos[2].z -= 0.02;
+            b.update(0.0, 1e-4, 0.0, &pos);
+            let (ta, tb) = (b.parts[0].tension_n, b.parts[1].tension_n);
+            let ratio = tb / ta;
+            let expected = (mu * std::f64::consts::FRAC_PI_2).exp();
+            assert!((ratio - expected).abs() < 0.01 * expected, "μ = {mu}: {tb} / {ta} = {ratio} vs {expected}");
+            // Conservation of webbing: total stretch = ta·la/k + tb·lb/k.
+            let l0 = b.parts[0].l0_m + b.parts[1].l0_m;
+            assert!((l0 - 1.2).abs() < 1e-12, "webbing conserved: {l0}");
+        }
+    }
+}
