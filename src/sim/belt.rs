@@ -4,14 +4,17 @@
 //!
 //! Model: rings split the webbing into parts, each with its own unstretched length L0. Body points
 //! are frictionless within a part (the webbing slides over the segment), so a part carries one
-//! tension. The webbing is massless: every step the retractor and the rings are balanced
-//! quasi-statically on the static (loading) branch of the law — a ring lets webbing through when
-//! the tension ratio across it exceeds e^(μθ), θ the wrap angle — then each part's tension is
-//! evaluated with the full law (rate terms, unloading branches).
+//! tension. The webbing is massless: every step the retractor and the rings are balanced with the
+//! full law (rate terms against the previous step, unloading branches) — a ring lets webbing
+//! through when the tension ratio across it exceeds e^(μθ), θ the wrap angle — and the balanced
+//! tensions are the ones applied.
 
 use glam::DVec3;
 
 use crate::scene::{PretensionerTrigger, RetractorDesc, WebbingLaw};
+
+/// Retractor–ring balance sweeps per step.
+const SWEEPS: usize = 4;
 
 /// What a belt node is.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,6 +48,7 @@ pub struct Part {
     /// Current tension.
     pub tension_n: f64,
     strain_prev: f64,
+    elongation_prev: f64,
     max_strain: f64,
 }
 
@@ -171,6 +175,7 @@ impl Belt {
                     length_m: 0.0,
                     tension_n: 0.0,
                     strain_prev: 0.0,
+                    elongation_prev: 0.0,
                     max_strain: 0.0,
                 });
                 first = i;
@@ -221,10 +226,11 @@ impl Belt {
             if let Some(rk) = self.retractor_part() {
                 self.retractor_step(rk, 0.0, 1.0, 0.0, false);
             }
-            self.ring_slips(pos);
+            self.ring_slips(pos, 1.0);
         }
         for p in &mut self.parts {
             p.strain_prev = (p.length_m - p.l0_m) / p.l0_m;
+            p.elongation_prev = p.length_m - p.l0_m;
             p.max_strain = p.strain_prev.max(0.0);
         }
         if let Some(r) = &mut self.retractor {
@@ -234,45 +240,23 @@ impl Belt {
         }
     }
 
-    /// Static (loading-branch, rate-free) tension of part `k` at length `len` with L0 `l0`.
-    fn static_tension(&self, len: f64, l0: f64) -> f64 {
+    /// Tension of part `k` by the full law (rate from the part's previous step, unloading
+    /// branches) if its length were `len` with L0 `l0`; pure, so the balances can search L0.
+    fn tension_at(&self, k: usize, len: f64, l0: f64, dt: f64) -> f64 {
+        let p = &self.parts[k];
         let d = len - l0;
         if d <= 0.0 || l0 <= 0.0 {
             return 0.0;
         }
         let e = d / l0;
-        self.scale
-            * match &self.law {
-                WebbingLaw::Linear { stiffness_n_per_strain, .. } => stiffness_n_per_strain * e,
-                WebbingLaw::Polynomial { loading: (k1, k2, k3), .. } => (k1 * d + k2 * d * d + k3 * d * d * d).max(0.0),
-                WebbingLaw::Table { loading_pct_n, .. } => table(loading_pct_n, e * 100.0),
-            }
-    }
-
-    /// L0 that gives static tension `target` on part `k` (tension decreases with L0).
-    fn l0_for(&self, k: usize, target: f64) -> f64 {
-        let len = self.parts[k].length_m;
-        if target <= 0.0 {
-            return len;
-        }
-        bisect(0.3 * len, len, |l0| self.static_tension(len, l0) - target)
-    }
-
-    /// Full-law tension of part `k` (rate and unloading), updating its state.
-    fn full_tension(&mut self, k: usize, dt: f64) -> f64 {
-        let (len, l0, e_prev, e_max) = {
-            let p = &self.parts[k];
-            (p.length_m, p.l0_m, p.strain_prev, p.max_strain)
-        };
-        let d = len - l0;
-        let e = d / l0;
-        let rate = (e - e_prev) / dt;
+        let rate = (e - p.strain_prev) / dt;
         let f = match &self.law {
             WebbingLaw::Linear { stiffness_n_per_strain, damping_n_s_per_strain } => {
                 stiffness_n_per_strain * e + damping_n_s_per_strain * rate
             }
             WebbingLaw::Polynomial { loading: (k1, k2, k3), rate_n_s_per_m, unloading: (u1, u2) } => {
-                let d_rate = rate * l0;
+                // The seed's law is in elongation d = L − L0 and its rate.
+                let d_rate = (d - p.elongation_prev) / dt;
                 if d_rate >= 0.0 {
                     k1 * d + k2 * d * d + k3 * d * d * d + rate_n_s_per_m * d_rate
                 } else {
@@ -280,20 +264,38 @@ impl Belt {
                 }
             }
             WebbingLaw::Table { loading_pct_n, unloading_pct_n, damping_n_s_per_strain } => {
-                let elastic = if e >= e_max {
+                let elastic = if e >= p.max_strain {
                     table(loading_pct_n, e * 100.0)
                 } else {
-                    let u_peak = table(unloading_pct_n, e_max * 100.0);
-                    let peak = table(loading_pct_n, e_max * 100.0);
+                    let u_peak = table(unloading_pct_n, p.max_strain * 100.0);
+                    let peak = table(loading_pct_n, p.max_strain * 100.0);
                     if u_peak > 0.0 { peak * table(unloading_pct_n, e * 100.0) / u_peak } else { 0.0 }
                 };
                 elastic + damping_n_s_per_strain * rate
             }
         };
+        (self.scale * f).max(0.0)
+    }
+
+    /// L0 of part `k` that gives tension `target` (tension decreases with L0).
+    fn l0_for(&self, k: usize, target: f64, dt: f64) -> f64 {
+        let len = self.parts[k].length_m;
+        if target <= 0.0 {
+            return len;
+        }
+        bisect(0.3 * len, len, |l0| self.tension_at(k, len, l0, dt) - target)
+    }
+
+    /// Tension of part `k` now, committing its law state (strain history, peak strain).
+    fn full_tension(&mut self, k: usize, dt: f64) -> f64 {
+        let (len, l0) = (self.parts[k].length_m, self.parts[k].l0_m);
+        let t = self.tension_at(k, len, l0, dt);
         let p = &mut self.parts[k];
-        p.strain_prev = e;
-        p.max_strain = e_max.max(e);
-        if d <= 0.0 { 0.0 } else { (self.scale * f).max(0.0) }
+        let d = len - l0;
+        p.strain_prev = d / l0;
+        p.elongation_prev = d;
+        p.max_strain = p.max_strain.max(d / l0);
+        t
     }
 
     /// Advances the retractor devices and the ring slips to time `t_s`, then sets every part's tension.
@@ -305,15 +307,27 @@ impl Belt {
             self.parts[k].length_m = self.part_length(k, pos);
         }
         let payout_before = self.retractor.as_ref().map_or(0.0, |r| r.payout_m);
-        for sweep in 0..3 {
+        // Gauss–Seidel over the retractor and the rings, ending on the retractor so its law
+        // (rewind force, spool, limiter plateau, actuator force) holds exactly.
+        for sweep in 0..SWEEPS {
             if let Some(rk) = self.retractor_part() {
                 self.retractor_step(rk, t_s, dt_s, decel_g, sweep == 0);
             }
-            self.ring_slips(pos);
+            self.ring_slips(pos, dt_s);
+        }
+        if let Some(rk) = self.retractor_part() {
+            self.retractor_step(rk, t_s, dt_s, decel_g, false);
         }
         for k in 0..self.parts.len() {
             let t = self.full_tension(k, dt_s);
             self.parts[k].tension_n = t;
+        }
+        // The ideal actuator prescribes its part's tension; the law only sets the payout it needs.
+        if let (Some(rk), Some(cf)) =
+            (self.retractor_part(), self.retractor.as_ref().and_then(|r| r.desc.constant_force.as_ref()))
+        {
+            let ramp = if cf.ramp_ms > 0.0 { (t_s / (cf.ramp_ms * 1e-3)).min(1.0) } else { 1.0 };
+            self.parts[rk].tension_n = cf.force_n * ramp.max(0.0);
         }
         if let Some(r) = &mut self.retractor {
             r.payout_hist = [r.payout_hist[1], payout_before];
@@ -330,7 +344,7 @@ impl Belt {
         let Some(mut r) = self.retractor.take() else { return };
         let len = self.parts[rk].length_m;
         let l0 = self.parts[rk].l0_m;
-        let tension_at = |belt: &Self, payout: f64| belt.static_tension(len, l0 + payout - r.payout_m);
+        let tension_at = |belt: &Self, payout: f64| belt.tension_at(rk, len, l0 + payout - r.payout_m, dt);
         let k_spool = r.desc.spool_stiffness_n_per_m;
         if first_sweep && r.state != RetractorState::ConstantForce {
             // Pretensioner trigger.
@@ -374,11 +388,11 @@ impl Belt {
                     .clone()
                     .unwrap_or(crate::scene::ConstantForceDesc { force_n: 0.0, ramp_ms: 0.0 });
                 let ramp = if cf.ramp_ms > 0.0 { (t / (cf.ramp_ms * 1e-3)).min(1.0) } else { 1.0 };
-                let l0_new = self.l0_for(rk, cf.force_n * ramp);
+                let l0_new = self.l0_for(rk, cf.force_n * ramp, dt);
                 r.payout_m + (l0_new - l0)
             }
             RetractorState::Unlocked => {
-                let l0_new = self.l0_for(rk, r.desc.rewind_force_n);
+                let l0_new = self.l0_for(rk, r.desc.rewind_force_n, dt);
                 r.payout_m + (l0_new - l0)
             }
             RetractorState::Pretensioning => {
@@ -390,7 +404,7 @@ impl Belt {
                         let at_limit = if tension_at(self, target) <= pt.force_limit_n {
                             target
                         } else {
-                            r.payout_m + (self.l0_for(rk, pt.force_limit_n) - l0)
+                            r.payout_m + (self.l0_for(rk, pt.force_limit_n, dt) - l0)
                         };
                         // A pretensioner only pulls in.
                         at_limit.max(target).min(r.payout_m)
@@ -413,7 +427,7 @@ impl Belt {
                 let stage_force = r.desc.load_limiter.get(r.stage).map(|s| s.force_n);
                 match stage_force {
                     Some(f) if k_spool * (p - zero) > f => {
-                        let p_ll = r.payout_m + (self.l0_for(rk, f) - l0);
+                        let p_ll = r.payout_m + (self.l0_for(rk, f, dt) - l0);
                         let p_ll = p_ll.max(r.payout_m);
                         let new_zero = p_ll - f / k_spool;
                         r.limiter_payout_m += new_zero - zero;
@@ -444,7 +458,7 @@ impl Belt {
     }
 
     /// Balances every ring: webbing moves through where the tension ratio exceeds e^(μθ).
-    fn ring_slips(&mut self, pos: &[DVec3]) {
+    fn ring_slips(&mut self, pos: &[DVec3], dt: f64) {
         for a in 0..self.parts.len().saturating_sub(1) {
             let ring = self.parts[a].last;
             let NodeKind::Ring(mu) = self.nodes[ring] else { continue };
@@ -454,16 +468,16 @@ impl Belt {
             let e = (mu * theta).exp();
             let (la, lb) = (self.parts[a].length_m, self.parts[a + 1].length_m);
             let (l0a, l0b) = (self.parts[a].l0_m, self.parts[a + 1].l0_m);
-            let ta = self.static_tension(la, l0a);
-            let tb = self.static_tension(lb, l0b);
+            let ta = self.tension_at(a, la, l0a, dt);
+            let tb = self.tension_at(a + 1, lb, l0b, dt);
             let delta = if ta > e * tb * (1.0 + 1e-12) {
                 // Webbing pulled from b into a.
                 bisect(0.0, (l0b - 0.3 * lb).max(0.0), |d| {
-                    self.static_tension(la, l0a + d) - e * self.static_tension(lb, l0b - d)
+                    self.tension_at(a, la, l0a + d, dt) - e * self.tension_at(a + 1, lb, l0b - d, dt)
                 })
             } else if tb > e * ta * (1.0 + 1e-12) {
                 -bisect(0.0, (l0a - 0.3 * la).max(0.0), |d| {
-                    self.static_tension(lb, l0b + d) - e * self.static_tension(la, l0a - d)
+                    self.tension_at(a + 1, lb, l0b + d, dt) - e * self.tension_at(a, la, l0a - d, dt)
                 })
             } else {
                 0.0
