@@ -155,3 +155,19 @@ fn load_limiter_holds_its_plateau_while_paying_out() {
     let (a, b) = (limiting[0], *limiting.last().unwrap_or(&0));
     assert!(payout[b] - payout[a] > 0.05, "paid out {} m at the plateau", payout[b] - payout[a]);
 }
+
+#[test]
+fn two_stage_load_limiter_steps_down_after_its_payout() {
+    // 4 kN until 30 mm of limiter payout, then 2.5 kN.
+    let r = "(vehicle_lock_g: Some(0.45), spool_stiffness_n_per_m: 200000.0,
+        load_limiter: [(force_n: 4000.0, until_payout_mm: Some(30.0)), (force_n: 2500.0)])";
+    let text = belt_scene(60.0, &retractor_belt(r), "Constant(decel_g: 15.0, duration_ms: 200.0)", 100.0, 0.0, "");
+    let (names, _, rows) = run(&scene(&text));
+    let state = column(&names, &rows, "belt.b.retractor_state");
+    let tension = column(&names, &rows, "belt.b.part0.tension");
+    let limiting: Vec<usize> = (0..rows.len()).filter(|&k| state[k] == 2.0).collect();
+    let first = tension[limiting[5]];
+    let last = tension[*limiting.last().unwrap_or(&0)];
+    assert!(rel(first, 4000.0) < 0.02, "first stage {first} N");
+    assert!(rel(last, 2500.0) < 0.02, "second stage {last} N");
+}

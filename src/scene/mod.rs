@@ -350,6 +350,18 @@ pub enum BeltNodeDesc {
         /// Friction coefficient μ.
         friction: f64,
     },
+    /// A slip ring riding on a segment's front surface (a buckle tongue on the pelvis, the centre
+    /// buckle of a four-point belt); splits parts like `Ring`.
+    BodyRing {
+        /// Segment or rigid-body name.
+        segment: String,
+        /// Local lateral offset.
+        y_mm: f64,
+        /// Local vertical offset.
+        z_mm: f64,
+        /// Friction coefficient μ.
+        friction: f64,
+    },
     /// A point on the front surface (+x) of an occupant segment or a rigid body at local (y, z)
     /// from its centre; the webbing slides over it freely within its part.
     Body {
@@ -492,8 +504,11 @@ pub struct BeltDesc {
     /// Names of the parts between rings, in path order (default part0, part1, …).
     #[serde(default)]
     pub part_names: Vec<String>,
-    /// Webbing law.
+    /// Webbing law of every part.
     pub webbing: WebbingLaw,
+    /// Per-part laws overriding `webbing`, in part order (empty: all parts use `webbing`).
+    #[serde(default)]
+    pub part_webbing: Vec<WebbingLaw>,
     /// Multiplies the webbing force (seed 001's 50–150 % study).
     #[serde(default = "default_scale")]
     pub stiffness_scale: f64,

@@ -369,7 +369,11 @@ fn validate_belt(
                 c.range(&format!("{qf}.friction"), *friction, 0.0, 2.0)?;
                 parts += 1;
             }
-            BeltNodeDesc::Body { segment, y_mm, z_mm } => {
+            BeltNodeDesc::Body { segment, y_mm, z_mm } | BeltNodeDesc::BodyRing { segment, y_mm, z_mm, .. } => {
+                if let BeltNodeDesc::BodyRing { friction, .. } = node {
+                    c.range(&format!("{qf}.friction"), *friction, 0.0, 2.0)?;
+                    parts += 1;
+                }
                 if !bodies.contains(segment) {
                     return Err(c.err(&format!("{qf}.segment"), format!("{segment:?}"), &format!("one of {bodies:?}")));
                 }
@@ -400,26 +404,16 @@ fn validate_belt(
     }
     c.positive(&format!("{f}.stiffness_scale"), b.stiffness_scale, 10.0)?;
     c.range(&format!("{f}.slack_mm"), b.slack_mm, 0.0, 500.0)?;
-    let wf = format!("{f}.webbing");
-    match &b.webbing {
-        WebbingLaw::Linear { stiffness_n_per_strain, damping_n_s_per_strain } => {
-            c.positive(&format!("{wf}.stiffness_n_per_strain"), *stiffness_n_per_strain, 1e8)?;
-            c.range(&format!("{wf}.damping_n_s_per_strain"), *damping_n_s_per_strain, 0.0, 1e6)?;
-        }
-        WebbingLaw::Polynomial { loading, rate_n_s_per_m, unloading } => {
-            for (i, v) in [loading.0, loading.1, loading.2].into_iter().enumerate() {
-                c.range(&format!("{wf}.loading.{i}"), v, -1e12, 1e12)?;
-            }
-            c.positive(&format!("{wf}.loading.0"), loading.0, 1e9)?;
-            c.range(&format!("{wf}.rate_n_s_per_m"), *rate_n_s_per_m, 0.0, 1e7)?;
-            c.range(&format!("{wf}.unloading.0"), unloading.0, -1e12, 1e12)?;
-            c.range(&format!("{wf}.unloading.1"), unloading.1, -1e12, 1e12)?;
-        }
-        WebbingLaw::Table { loading_pct_n, unloading_pct_n, damping_n_s_per_strain } => {
-            curve(c, &format!("{wf}.loading_pct_n"), loading_pct_n, 100.0, 1e6)?;
-            curve(c, &format!("{wf}.unloading_pct_n"), unloading_pct_n, 100.0, 1e6)?;
-            c.range(&format!("{wf}.damping_n_s_per_strain"), *damping_n_s_per_strain, 0.0, 1e6)?;
-        }
+    webbing(c, &format!("{f}.webbing"), &b.webbing)?;
+    if !b.part_webbing.is_empty() && b.part_webbing.len() != parts {
+        return Err(c.err(
+            &format!("{f}.part_webbing"),
+            b.part_webbing.len(),
+            &format!("{parts} laws (one per part) or none"),
+        ));
+    }
+    for (i, law) in b.part_webbing.iter().enumerate() {
+        webbing(c, &format!("{f}.part_webbing[{i}]"), law)?;
     }
     if let Some(r) = &b.retractor {
         let rf = format!("{f}.retractor");
@@ -454,6 +448,30 @@ fn validate_belt(
         if let Some(cf) = &r.constant_force {
             c.positive(&format!("{rf}.constant_force.force_n"), cf.force_n, 1e6)?;
             c.range(&format!("{rf}.constant_force.ramp_ms"), cf.ramp_ms, 0.0, 1000.0)?;
+        }
+    }
+    Ok(())
+}
+
+fn webbing(c: &Checker<'_>, wf: &str, law: &WebbingLaw) -> Result<(), SceneError> {
+    match law {
+        WebbingLaw::Linear { stiffness_n_per_strain, damping_n_s_per_strain } => {
+            c.positive(&format!("{wf}.stiffness_n_per_strain"), *stiffness_n_per_strain, 1e8)?;
+            c.range(&format!("{wf}.damping_n_s_per_strain"), *damping_n_s_per_strain, 0.0, 1e6)?;
+        }
+        WebbingLaw::Polynomial { loading, rate_n_s_per_m, unloading } => {
+            for (i, v) in [loading.0, loading.1, loading.2].into_iter().enumerate() {
+                c.range(&format!("{wf}.loading.{i}"), v, -1e12, 1e12)?;
+            }
+            c.positive(&format!("{wf}.loading.0"), loading.0, 1e9)?;
+            c.range(&format!("{wf}.rate_n_s_per_m"), *rate_n_s_per_m, 0.0, 1e7)?;
+            c.range(&format!("{wf}.unloading.0"), unloading.0, -1e12, 1e12)?;
+            c.range(&format!("{wf}.unloading.1"), unloading.1, -1e12, 1e12)?;
+        }
+        WebbingLaw::Table { loading_pct_n, unloading_pct_n, damping_n_s_per_strain } => {
+            curve(c, &format!("{wf}.loading_pct_n"), loading_pct_n, 100.0, 1e6)?;
+            curve(c, &format!("{wf}.unloading_pct_n"), unloading_pct_n, 100.0, 1e6)?;
+            c.range(&format!("{wf}.damping_n_s_per_strain"), *damping_n_s_per_strain, 0.0, 1e6)?;
         }
     }
     Ok(())

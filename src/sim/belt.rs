@@ -21,8 +21,8 @@ const SWEEPS: usize = 4;
 pub enum NodeKind {
     /// A fixed end or the retractor outlet.
     Fixed,
-    /// A slip ring with friction μ.
-    Ring(f64),
+    /// A slip ring with friction μ, fixed or riding on a body (body index, local point).
+    Ring(f64, Option<(usize, DVec3)>),
     /// A point on a body, local coordinates.
     Body {
         /// Body index in the world.
@@ -114,7 +114,7 @@ pub struct Belt {
     pub nodes: Vec<NodeKind>,
     /// Parts between rings.
     pub parts: Vec<Part>,
-    law: WebbingLaw,
+    laws: Vec<WebbingLaw>,
     scale: f64,
     slack_m: f64,
     /// Retractor, if any.
@@ -158,6 +158,7 @@ impl Belt {
         nodes: Vec<NodeKind>,
         part_names: &[String],
         law: WebbingLaw,
+        part_laws: &[WebbingLaw],
         scale: f64,
         slack_m: f64,
         retractor: Option<(RetractorDesc, bool)>,
@@ -165,7 +166,7 @@ impl Belt {
         let mut parts = Vec::new();
         let mut first = 0;
         for (i, n) in nodes.iter().enumerate().skip(1) {
-            if matches!(n, NodeKind::Ring(_)) || i == nodes.len() - 1 {
+            if matches!(n, NodeKind::Ring(..)) || i == nodes.len() - 1 {
                 let k = parts.len();
                 parts.push(Part {
                     name: part_names.get(k).cloned().unwrap_or_else(|| format!("part{k}")),
@@ -197,7 +198,8 @@ impl Belt {
             limiter_payout_m: 0.0,
             stage: 0,
         });
-        Self { name, nodes, parts, law, scale, slack_m, retractor, fitted: false }
+        let laws = (0..parts.len()).map(|k| part_laws.get(k).cloned().unwrap_or_else(|| law.clone())).collect();
+        Self { name, nodes, parts, laws, scale, slack_m, retractor, fitted: false }
     }
 
     fn part_length(&self, k: usize, pos: &[DVec3]) -> f64 {
@@ -250,7 +252,7 @@ impl Belt {
         }
         let e = d / l0;
         let rate = (e - p.strain_prev) / dt;
-        let f = match &self.law {
+        let f = match &self.laws[k] {
             WebbingLaw::Linear { stiffness_n_per_strain, damping_n_s_per_strain } => {
                 stiffness_n_per_strain * e + damping_n_s_per_strain * rate
             }
@@ -461,7 +463,7 @@ impl Belt {
     fn ring_slips(&mut self, pos: &[DVec3], dt: f64) {
         for a in 0..self.parts.len().saturating_sub(1) {
             let ring = self.parts[a].last;
-            let NodeKind::Ring(mu) = self.nodes[ring] else { continue };
+            let NodeKind::Ring(mu, _) = self.nodes[ring] else { continue };
             let u_in = (pos[ring] - pos[ring - 1]).normalize_or_zero();
             let u_out = (pos[ring + 1] - pos[ring]).normalize_or_zero();
             let theta = u_in.dot(u_out).clamp(-1.0, 1.0).acos();
@@ -487,7 +489,8 @@ impl Belt {
         }
     }
 
-    /// Forces on body nodes: (node index, force) — the part's tension along both neighbours.
+    /// Forces on body nodes and body-mounted rings: (node index, force) — each adjacent part's
+    /// tension along the webbing towards its neighbour node.
     pub fn node_forces(&self, pos: &[DVec3]) -> Vec<(usize, DVec3)> {
         let mut out = Vec::new();
         for p in &self.parts {
@@ -496,6 +499,14 @@ impl Belt {
                     let dir = (pos[i - 1] - pos[i]).normalize_or_zero() + (pos[i + 1] - pos[i]).normalize_or_zero();
                     out.push((i, p.tension_n * dir));
                 }
+            }
+        }
+        for a in 0..self.parts.len().saturating_sub(1) {
+            let ring = self.parts[a].last;
+            if let NodeKind::Ring(_, Some(_)) = self.nodes[ring] {
+                let f = self.parts[a].tension_n * (pos[ring - 1] - pos[ring]).normalize_or_zero()
+                    + self.parts[a + 1].tension_n * (pos[ring + 1] - pos[ring]).normalize_or_zero();
+                out.push((ring, f));
             }
         }
         out
@@ -519,8 +530,8 @@ mod tests {
     #[test]
     fn frictionless_ring_equalises_tension_and_capstan_ratio_with_friction() {
         for mu in [0.0, 0.3] {
-            let nodes = vec![NodeKind::Fixed, NodeKind::Ring(mu), NodeKind::Fixed];
-            let mut b = Belt::new("b".into(), nodes, &[], linear(1e5), 1.0, 0.0, None);
+            let nodes = vec![NodeKind::Fixed, NodeKind::Ring(mu, None), NodeKind::Fixed];
+            let mut b = Belt::new("b".into(), nodes, &[], linear(1e5), &[], 1.0, 0.0, None);
             // 90° wrap at the ring: part a horizontal, part b vertical.
             let mut pos = vec![DVec3::new(-0.5, 0.0, 1.0), DVec3::new(0.0, 0.0, 1.0), DVec3::new(0.0, 0.0, 0.3)];
             b.fit(&pos);

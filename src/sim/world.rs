@@ -178,6 +178,9 @@ const SEGMENT_PAIRS: [(&str, &str); 7] = [
     ("L_shank", "R_shank"),
 ];
 
+/// Belt fitting: segments into which the webbing between two points on one segment is laid.
+const SURFACE_POINTS: usize = 4;
+
 /// Kinetic energy must stay under the settling threshold this long.
 const SETTLE_WINDOW_S: f64 = 0.05;
 
@@ -454,26 +457,52 @@ impl World {
             AnchorPoint::Seat(p) => seat_origin + v3(*p) * 1e-3,
         };
         for (bi, b) in scene.belts.iter().enumerate() {
-            let mut nodes = Vec::new();
-            let mut fixed_pos = Vec::new();
+            let mut nodes: Vec<NodeKind> = Vec::new();
+            let mut fixed_pos: Vec<Option<DVec3>> = Vec::new();
+            let surface_point = |qi: usize, segment: &str, y_mm: f64, z_mm: f64| {
+                let body = body_index(segment).unwrap_or(0);
+                let (y, z) = (y_mm * 1e-3, z_mm * 1e-3);
+                bodies[body].shape.front_x(y, z).map(|x| (body, DVec3::new(x, y, z))).ok_or_else(|| {
+                    SimError::BeltPoint {
+                        file: scene_path.to_owned(),
+                        belt: bi,
+                        point: qi,
+                        segment: segment.to_owned(),
+                        y_mm,
+                        z_mm,
+                    }
+                })
+            };
+            let mut prev_body_point: Option<(usize, f64, f64)> = None;
             for (qi, node) in b.path.iter().enumerate() {
                 let (kind, pos) = match node {
                     BeltNodeDesc::Anchor(a) | BeltNodeDesc::Retractor(a) => (NodeKind::Fixed, Some(fixed(a))),
-                    BeltNodeDesc::Ring { at, friction } => (NodeKind::Ring(*friction), Some(fixed(at))),
+                    BeltNodeDesc::Ring { at, friction } => (NodeKind::Ring(*friction, None), Some(fixed(at))),
+                    BeltNodeDesc::BodyRing { segment, y_mm, z_mm, friction } => {
+                        let (body, local) = surface_point(qi, segment, *y_mm, *z_mm)?;
+                        (NodeKind::Ring(*friction, Some((body, local))), None)
+                    }
                     BeltNodeDesc::Body { segment, y_mm, z_mm } => {
-                        let body = body_index(segment).unwrap_or(0);
-                        let (y, z) = (y_mm * 1e-3, z_mm * 1e-3);
-                        let x = bodies[body].shape.front_x(y, z).ok_or_else(|| SimError::BeltPoint {
-                            file: scene_path.to_owned(),
-                            belt: bi,
-                            point: qi,
-                            segment: segment.clone(),
-                            y_mm: *y_mm,
-                            z_mm: *z_mm,
-                        })?;
-                        (NodeKind::Body { body, local_m: DVec3::new(x, y, z) }, None)
+                        let (body, local) = surface_point(qi, segment, *y_mm, *z_mm)?;
+                        // Belt fitting: between two points on the same segment the webbing is laid
+                        // on the surface through intermediate surface points.
+                        if let Some((_, py, pz)) = prev_body_point.filter(|p| p.0 == body) {
+                            for s in 1..SURFACE_POINTS {
+                                let f = s as f64 / SURFACE_POINTS as f64;
+                                let (y, z) = (py + f * (y_mm - py), pz + f * (z_mm - pz));
+                                if let Ok((_, l)) = surface_point(qi, segment, y, z) {
+                                    nodes.push(NodeKind::Body { body, local_m: l });
+                                    fixed_pos.push(None);
+                                }
+                            }
+                        }
+                        prev_body_point = Some((body, *y_mm, *z_mm));
+                        nodes.push(NodeKind::Body { body, local_m: local });
+                        fixed_pos.push(None);
+                        continue;
                     }
                 };
+                prev_body_point = None;
                 nodes.push(kind);
                 fixed_pos.push(pos);
             }
@@ -483,6 +512,7 @@ impl World {
                 nodes,
                 &b.part_names,
                 b.webbing.clone(),
+                &b.part_webbing,
                 b.stiffness_scale,
                 b.slack_mm * 1e-3,
                 b.retractor.clone().map(|r| (r, at_start)),
@@ -494,8 +524,16 @@ impl World {
             .map(|b| {
                 b.nodes
                     .iter()
-                    .filter_map(|n| if let NodeKind::Body { body, .. } = n { Some((*body, 0.0)) } else { None })
-                    .collect()
+                    .filter_map(|n| match n {
+                        NodeKind::Body { body, .. } | NodeKind::Ring(_, Some((body, _))) => Some((*body, 0.0)),
+                        _ => None,
+                    })
+                    .fold(Vec::new(), |mut acc: Vec<(usize, f64)>, e| {
+                        if !acc.iter().any(|a| a.0 == e.0) {
+                            acc.push(e);
+                        }
+                        acc
+                    })
             })
             .collect();
 
@@ -843,7 +881,8 @@ impl World {
                     slot.1 = 0.0;
                 }
                 for (node, force) in forces {
-                    if let NodeKind::Body { body, .. } = self.belts[bi].nodes[node] {
+                    if let NodeKind::Body { body, .. } | NodeKind::Ring(_, Some((body, _))) = self.belts[bi].nodes[node]
+                    {
                         self.bodies[body].apply(force, pos[node]);
                         if let Some(slot) = self.belt_body_force[bi].iter_mut().find(|s| s.0 == body) {
                             slot.1 += force.length();
@@ -893,7 +932,7 @@ impl World {
             .iter()
             .zip(&self.belt_fixed[bi])
             .map(|(n, fixed)| match (n, fixed) {
-                (NodeKind::Body { body, local_m }, _) => {
+                (NodeKind::Body { body, local_m } | NodeKind::Ring(_, Some((body, local_m))), _) => {
                     let b = &self.bodies[*body];
                     b.pos + b.rot * *local_m
                 }
