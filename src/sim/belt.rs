@@ -11,7 +11,7 @@
 
 use glam::DVec3;
 
-use crate::scene::{PretensionerTrigger, RetractorDesc, WebbingLaw};
+use crate::scene::{BeltDesc, BeltNodeDesc, PretensionerTrigger, RetractorDesc, WebbingLaw};
 
 /// Retractor–ring balance sweeps per step.
 const SWEEPS: usize = 4;
@@ -152,17 +152,12 @@ fn bisect(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64) -> f64 {
 }
 
 impl Belt {
-    /// Builds a belt from resolved nodes; `retractor` sits at the start when `at_start`.
-    pub fn new(
-        name: String,
-        nodes: Vec<NodeKind>,
-        part_names: &[String],
-        law: WebbingLaw,
-        part_laws: &[WebbingLaw],
-        scale: f64,
-        slack_m: f64,
-        retractor: Option<(RetractorDesc, bool)>,
-    ) -> Self {
+    /// Builds a belt from its description and its resolved nodes (same order as `desc.path`,
+    /// with any surface points the fitting inserted).
+    pub fn new(desc: &BeltDesc, nodes: Vec<NodeKind>) -> Self {
+        let part_names = &desc.part_names;
+        let at_start = matches!(desc.path.first(), Some(BeltNodeDesc::Retractor(_)));
+        let retractor = desc.retractor.clone().map(|r| (r, at_start));
         let mut parts = Vec::new();
         let mut first = 0;
         for (i, n) in nodes.iter().enumerate().skip(1) {
@@ -198,8 +193,19 @@ impl Belt {
             limiter_payout_m: 0.0,
             stage: 0,
         });
-        let laws = (0..parts.len()).map(|k| part_laws.get(k).cloned().unwrap_or_else(|| law.clone())).collect();
-        Self { name, nodes, parts, laws, scale, slack_m, retractor, fitted: false }
+        let laws = (0..parts.len())
+            .map(|k| desc.part_webbing.get(k).cloned().unwrap_or_else(|| desc.webbing.clone()))
+            .collect();
+        Self {
+            name: desc.name.clone(),
+            nodes,
+            parts,
+            laws,
+            scale: desc.stiffness_scale,
+            slack_m: desc.slack_mm * 1e-3,
+            retractor,
+            fitted: false,
+        }
     }
 
     fn part_length(&self, k: usize, pos: &[DVec3]) -> f64 {
@@ -531,7 +537,23 @@ mod tests {
     fn frictionless_ring_equalises_tension_and_capstan_ratio_with_friction() {
         for mu in [0.0, 0.3] {
             let nodes = vec![NodeKind::Fixed, NodeKind::Ring(mu, None), NodeKind::Fixed];
-            let mut b = Belt::new("b".into(), nodes, &[], linear(1e5), &[], 1.0, 0.0, None);
+            let anchor = |x: f64| BeltNodeDesc::Anchor(crate::scene::AnchorPoint::Vehicle((x, 0.0, 0.0)));
+            let desc = BeltDesc {
+                name: "b".into(),
+                occupant: 0,
+                path: vec![
+                    anchor(0.0),
+                    BeltNodeDesc::Ring { at: crate::scene::AnchorPoint::Vehicle((0.0, 0.0, 0.0)), friction: mu },
+                    anchor(1.0),
+                ],
+                part_names: Vec::new(),
+                webbing: linear(1e5),
+                part_webbing: Vec::new(),
+                stiffness_scale: 1.0,
+                slack_mm: 0.0,
+                retractor: None,
+            };
+            let mut b = Belt::new(&desc, nodes);
             // 90° wrap at the ring: part a horizontal, part b vertical.
             let mut pos = vec![DVec3::new(-0.5, 0.0, 1.0), DVec3::new(0.0, 0.0, 1.0), DVec3::new(0.0, 0.0, 0.3)];
             b.fit(&pos);

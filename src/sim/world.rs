@@ -506,17 +506,7 @@ impl World {
                 nodes.push(kind);
                 fixed_pos.push(pos);
             }
-            let at_start = matches!(b.path.first(), Some(BeltNodeDesc::Retractor(_)));
-            belts.push(Belt::new(
-                b.name.clone(),
-                nodes,
-                &b.part_names,
-                b.webbing.clone(),
-                &b.part_webbing,
-                b.stiffness_scale,
-                b.slack_mm * 1e-3,
-                b.retractor.clone().map(|r| (r, at_start)),
-            ));
+            belts.push(Belt::new(b, nodes));
             belt_fixed.push(fixed_pos);
         }
         let belt_body_force = belts
