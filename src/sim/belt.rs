@@ -132,23 +132,44 @@ fn table(pts: &[(f64, f64)], x: f64) -> f64 {
     y0 + (y1 - y0) * (x - x0) / (x1 - x0)
 }
 
-fn bisect(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64) -> f64 {
-    // f decreasing on [lo, hi]; returns the root (or the nearer end).
-    if f(lo) <= 0.0 {
-        return lo;
+/// Root of `f`, decreasing on [lo, hi], by the Illinois variant of regula falsi (bracketed,
+/// superlinear); returns the nearer end when the root lies outside.
+fn bisect(lo: f64, hi: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let (mut a, mut b) = (lo, hi);
+    let (mut fa, mut fb) = (f(a), f(b));
+    if fa <= 0.0 {
+        return a;
     }
-    if f(hi) >= 0.0 {
-        return hi;
+    if fb >= 0.0 {
+        return b;
     }
-    for _ in 0..60 {
-        let m = 0.5 * (lo + hi);
-        if f(m) > 0.0 {
-            lo = m;
+    let mut side = 0;
+    for _ in 0..100 {
+        let c = (a * fb - b * fa) / (fb - fa);
+        let fc = f(c);
+        if fc == 0.0 || (b - a).abs() < 1e-12 * (1.0 + a.abs()) {
+            return c;
+        }
+        if fc > 0.0 {
+            a = c;
+            fa = fc;
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
         } else {
-            hi = m;
+            b = c;
+            fb = fc;
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        }
+        if (b - a).abs() < 1e-12 * (1.0 + a.abs()) {
+            break;
         }
     }
-    0.5 * (lo + hi)
+    0.5 * (a + b)
 }
 
 impl Belt {
@@ -234,7 +255,7 @@ impl Belt {
             if let Some(rk) = self.retractor_part() {
                 self.retractor_step(rk, 0.0, 1.0, 0.0, false);
             }
-            self.ring_slips(pos, 1.0);
+            let _ = self.ring_slips(pos, 1.0);
         }
         for p in &mut self.parts {
             p.strain_prev = (p.length_m - p.l0_m) / p.l0_m;
@@ -321,7 +342,9 @@ impl Belt {
             if let Some(rk) = self.retractor_part() {
                 self.retractor_step(rk, t_s, dt_s, decel_g, sweep == 0);
             }
-            self.ring_slips(pos, dt_s);
+            if self.ring_slips(pos, dt_s) < 1e-9 && sweep > 0 {
+                break;
+            }
         }
         if let Some(rk) = self.retractor_part() {
             self.retractor_step(rk, t_s, dt_s, decel_g, false);
@@ -466,7 +489,8 @@ impl Belt {
     }
 
     /// Balances every ring: webbing moves through where the tension ratio exceeds e^(μθ).
-    fn ring_slips(&mut self, pos: &[DVec3], dt: f64) {
+    fn ring_slips(&mut self, pos: &[DVec3], dt: f64) -> f64 {
+        let mut moved: f64 = 0.0;
         for a in 0..self.parts.len().saturating_sub(1) {
             let ring = self.parts[a].last;
             let NodeKind::Ring(mu, _) = self.nodes[ring] else { continue };
@@ -492,7 +516,9 @@ impl Belt {
             };
             self.parts[a].l0_m += delta;
             self.parts[a + 1].l0_m -= delta;
+            moved = moved.max(delta.abs());
         }
+        moved
     }
 
     /// Forces on body nodes and body-mounted rings: (node index, force) — each adjacent part's
