@@ -17,7 +17,10 @@
 
 pub mod anthropometry;
 pub mod criteria;
+pub mod frame;
 pub mod iso_mme;
+pub mod render;
+pub mod render_cli;
 pub mod run;
 pub mod scene;
 pub mod sim;

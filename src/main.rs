@@ -30,6 +30,29 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Render frames off-screen: one at `--at`, or a storyboard with `--sheet start:end:step`.
+    Render {
+        /// Scene file (RON).
+        scene: PathBuf,
+        /// Time of the frame, e.g. 80ms.
+        #[arg(long, default_value = "0ms")]
+        at: String,
+        /// Storyboard times, e.g. 0:200:40ms.
+        #[arg(long)]
+        sheet: Option<String>,
+        /// side, front, top or iso.
+        #[arg(long, default_value = "side")]
+        view: String,
+        /// Image size of one frame.
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+        /// Output PNG.
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+        /// Force MSAA x4 (default: x4 on a hardware adapter, off on a software one).
+        #[arg(long)]
+        msaa: bool,
+    },
     /// Parse and validate a scene, print it back.
     Check {
         /// Scene file (RON).
@@ -40,6 +63,35 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Render { scene, at, sheet, view, size, output, msaa } => {
+            let bad = |msg: String| {
+                eprintln!("error: {msg}");
+                ExitCode::from(2)
+            };
+            let s = match Scene::load(&scene) {
+                Ok(s) => s,
+                Err(e) => return bad(e.to_string()),
+            };
+            let times = match &sheet {
+                Some(spec) => seatlab::render_cli::parse_sheet(spec),
+                None => seatlab::render_cli::parse_time_s(&at).map(|t| vec![t]),
+            };
+            let (times, view, size) = match (times, view.parse(), seatlab::render_cli::parse_size(&size)) {
+                (Ok(t), Ok(v), Ok(sz)) => (t, v, sz),
+                (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => return bad(e),
+            };
+            let msaa = if msaa { seatlab::render::Msaa::X4 } else { seatlab::render::Msaa::Auto };
+            match seatlab::render_cli::render_to_png(&s, &scene, &times, view, size, msaa, &output) {
+                Ok(adapter) => {
+                    println!("rendered {} frame(s) on {adapter} to {}", times.len(), output.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         Command::Check { scene } => match Scene::load(&scene) {
             Ok(s) => {
                 println!("{}", s.to_ron_string());

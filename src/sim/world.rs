@@ -634,6 +634,64 @@ impl World {
         self.bodies.iter().map(|b| (b.name.clone(), b.pos, b.rot, b.shape.semi_axes_m, b.shape.exponent)).collect()
     }
 
+    /// The current instant as plain data for the renderer.
+    pub fn frame(&self) -> crate::frame::Frame {
+        use crate::frame::{BeltPartPath, BodyShape, ContactArrow, Frame, PlateShape};
+        let f3 = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
+        let bodies = self
+            .bodies
+            .iter()
+            .map(|b| BodyShape {
+                name: b.name.clone(),
+                center_m: f3(b.pos),
+                rotation_xyzw: [b.rot.x as f32, b.rot.y as f32, b.rot.z as f32, b.rot.w as f32],
+                semi_axes_m: f3(b.shape.semi_axes_m),
+                exponent: b.shape.exponent as f32,
+            })
+            .collect();
+        let plates = self
+            .plates
+            .iter()
+            .map(|p| PlateShape {
+                name: p.name.clone(),
+                center_m: f3(p.center_m),
+                normal: f3(p.normal),
+                u: f3(p.u),
+                w: f3(p.w),
+                half_length_m: p.half_length_m as f32,
+                half_width_m: p.half_width_m as f32,
+                thickness_m: p.thickness_m.min(0.05) as f32,
+            })
+            .collect();
+        let mut belts = Vec::new();
+        for (bi, belt) in self.belts.iter().enumerate() {
+            let pos = self.belt_node_positions(bi);
+            for part in &belt.parts {
+                belts.push(BeltPartPath {
+                    name: format!("{}.{}", belt.name, part.name),
+                    points_m: pos[part.first..=part.last].iter().map(|p| f3(*p)).collect(),
+                    tension_n: if belt.fitted() { part.tension_n as f32 } else { 0.0 },
+                });
+            }
+        }
+        let mut contacts = Vec::new();
+        for (pi, plate) in self.plates.iter().enumerate() {
+            for (bi, b) in self.bodies.iter().enumerate() {
+                let (fn_, _) = self.contact_out[pi][bi];
+                if fn_ > 0.0 {
+                    let r = b.rot_m;
+                    if let Some((depth, p)) = plate.penetration(&b.shape, &r, b.pos) {
+                        contacts.push(ContactArrow {
+                            point_m: f3(p + depth * plate.normal),
+                            force_n: f3(fn_ * plate.normal),
+                        });
+                    }
+                }
+            }
+        }
+        Frame { time_s: self.time_s as f32, bodies, plates, belts, contacts, head_trail_m: Vec::new() }
+    }
+
     /// The contact plates (seat parts, interior, scene plates).
     pub fn plates(&self) -> &[Plate] {
         &self.plates

@@ -1,0 +1,246 @@
+//! CPU geometry for a `Frame`: superellipsoid meshes with normals from the implicit surface,
+//! plate boxes, belt ribbons coloured by tension, and line overlays.
+
+use glam::{Quat, Vec3};
+
+use crate::frame::Frame;
+
+/// One vertex: position, normal, colour (linear RGBA).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Vertex {
+    /// Position, m.
+    pub pos: [f32; 3],
+    /// Unit normal.
+    pub normal: [f32; 3],
+    /// Linear colour.
+    pub color: [f32; 4],
+}
+
+impl Vertex {
+    /// Bytes of a vertex slice for upload.
+    pub fn bytes(v: &[Vertex]) -> Vec<u8> {
+        let mut out = Vec::with_capacity(v.len() * 40);
+        for x in v {
+            for f in x.pos.iter().chain(&x.normal).chain(&x.color) {
+                out.extend_from_slice(&f.to_le_bytes());
+            }
+        }
+        out
+    }
+}
+
+/// Triangles and lines of one frame.
+#[derive(Clone, Debug, Default)]
+pub struct Geometry {
+    /// Vertices of the lit triangles.
+    pub triangles: Vec<Vertex>,
+    /// Triangle list indices into `triangles`.
+    pub indices: Vec<u32>,
+    /// Line list (unlit).
+    pub lines: Vec<Vertex>,
+}
+
+/// Tension at the top of the colour scale, N.
+pub const TENSION_SCALE_N: f32 = 10_000.0;
+
+/// Colour of the tension scale at `t` in [0, 1]: blue, cyan, green, yellow, red.
+pub fn tension_color(t: f32) -> [f32; 4] {
+    let stops = [[0.1, 0.2, 0.9], [0.0, 0.7, 0.9], [0.1, 0.8, 0.2], [0.95, 0.85, 0.1], [0.9, 0.1, 0.05]];
+    let x = t.clamp(0.0, 1.0) * 4.0;
+    let k = (x.floor() as usize).min(3);
+    let f = x - k as f32;
+    let (a, b) = (stops[k], stops[k + 1]);
+    [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f, a[2] + (b[2] - a[2]) * f, 1.0]
+}
+
+/// Colour of a body by name (the head is the distinct yellow that tests look for).
+pub fn body_color(name: &str) -> [f32; 4] {
+    match name {
+        "head" => HEAD_COLOR,
+        "thorax" | "abdomen" | "pelvis" => [0.25, 0.42, 0.68, 1.0],
+        "lower_neck" | "upper_neck" => [0.55, 0.55, 0.6, 1.0],
+        n if n.ends_with("thigh") || n.ends_with("shank") || n.ends_with("foot") => [0.2, 0.3, 0.5, 1.0],
+        n if n.contains("arm") || n.ends_with("hand") || n.ends_with("clavicle") => [0.45, 0.58, 0.78, 1.0],
+        _ => [0.75, 0.45, 0.2, 1.0],
+    }
+}
+
+/// The head's colour.
+pub const HEAD_COLOR: [f32; 4] = [0.95, 0.78, 0.15, 1.0];
+
+fn spow(x: f32, e: f32) -> f32 {
+    x.signum() * x.abs().powf(e)
+}
+
+fn superellipsoid(g: &mut Geometry, c: Vec3, q: Quat, a: Vec3, n: f32, color: [f32; 4]) {
+    const NU: usize = 20;
+    const NV: usize = 32;
+    let e = 2.0 / n;
+    let base = g.triangles.len() as u32;
+    for i in 0..=NU {
+        let eta = -std::f32::consts::FRAC_PI_2 + std::f32::consts::PI * i as f32 / NU as f32;
+        let (ce, se) = (eta.cos(), eta.sin());
+        for j in 0..=NV {
+            let om = -std::f32::consts::PI + 2.0 * std::f32::consts::PI * j as f32 / NV as f32;
+            let (co, so) = (om.cos(), om.sin());
+            let p = Vec3::new(a.x * spow(ce, e) * spow(co, e), a.y * spow(ce, e) * spow(so, e), a.z * spow(se, e));
+            // Normal: gradient of |x/a|^n + |y/b|^n + |z/c|^n.
+            let grad = Vec3::new(
+                spow(p.x / a.x, n - 1.0) / a.x,
+                spow(p.y / a.y, n - 1.0) / a.y,
+                spow(p.z / a.z, n - 1.0) / a.z,
+            );
+            let normal = grad.try_normalize().unwrap_or(if se >= 0.0 { Vec3::Z } else { -Vec3::Z });
+            g.triangles.push(Vertex { pos: (c + q * p).to_array(), normal: (q * normal).to_array(), color });
+        }
+    }
+    let idx = |i: usize, j: usize| base + (i * (NV + 1) + j) as u32;
+    for i in 0..NU {
+        for j in 0..NV {
+            g.indices.extend_from_slice(&[
+                idx(i, j),
+                idx(i, j + 1),
+                idx(i + 1, j + 1),
+                idx(i, j),
+                idx(i + 1, j + 1),
+                idx(i + 1, j),
+            ]);
+        }
+    }
+}
+
+fn quad(g: &mut Geometry, p: [Vec3; 4], normal: Vec3, color: [f32; 4]) {
+    let base = g.triangles.len() as u32;
+    for x in p {
+        g.triangles.push(Vertex { pos: x.to_array(), normal: normal.to_array(), color });
+    }
+    g.indices.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+}
+
+fn boxed(out: &mut Geometry, c: Vec3, axes: [Vec3; 3], half: Vec3, color: [f32; 4]) {
+    let corner = |sx: f32, sy: f32, sz: f32| c + axes[0] * half.x * sx + axes[1] * half.y * sy + axes[2] * half.z * sz;
+    for (k, s) in [(0usize, 1.0f32), (0, -1.0), (1, 1.0), (1, -1.0), (2, 1.0), (2, -1.0)] {
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let mut pts = [Vec3::ZERO; 4];
+        for (m, (a, b)) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].into_iter().enumerate() {
+            let mut sv = [0.0f32; 3];
+            sv[k] = s;
+            sv[i] = a;
+            sv[j] = b;
+            pts[m] = corner(sv[0], sv[1], sv[2]);
+        }
+        quad(out, pts, axes[k] * s, color);
+    }
+}
+
+fn line(out: &mut Vec<Vertex>, a: Vec3, b: Vec3, color: [f32; 4]) {
+    let v = |x: Vec3| Vertex { pos: x.to_array(), normal: [0.0, 0.0, 1.0], color };
+    out.push(v(a));
+    out.push(v(b));
+}
+
+/// Which overlays to draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Overlays {
+    /// Floor grid.
+    pub grid: bool,
+    /// Contact-force arrows.
+    pub contact_forces: bool,
+    /// Head trail.
+    pub head_trail: bool,
+    /// Vehicle axes at the origin.
+    pub axes: bool,
+}
+
+impl Default for Overlays {
+    fn default() -> Self {
+        Self { grid: true, contact_forces: true, head_trail: true, axes: false }
+    }
+}
+
+/// Builds the geometry of `frame`.
+pub fn build(frame: &Frame, overlays: Overlays) -> Geometry {
+    let mut g = Geometry::default();
+    let v3 = |a: [f32; 3]| Vec3::from_array(a);
+    for b in &frame.bodies {
+        let [x, y, z, w] = b.rotation_xyzw;
+        let q = Quat::from_xyzw(x, y, z, w).normalize();
+        superellipsoid(&mut g, v3(b.center_m), q, v3(b.semi_axes_m), b.exponent.max(2.0), body_color(&b.name));
+    }
+    for p in &frame.plates {
+        let n = v3(p.normal);
+        let c = v3(p.center_m) - n * (0.5 * p.thickness_m);
+        let color = match p.name.as_str() {
+            "cushion" | "backrest" => [0.32, 0.32, 0.34, 1.0],
+            "headrest" => [0.42, 0.36, 0.32, 1.0],
+            _ => [0.6, 0.6, 0.58, 1.0],
+        };
+        boxed(&mut g, c, [v3(p.u), v3(p.w), n], Vec3::new(p.half_length_m, p.half_width_m, 0.5 * p.thickness_m), color);
+    }
+    for part in &frame.belts {
+        let color = tension_color(part.tension_n / TENSION_SCALE_N);
+        let half_width = 0.024;
+        for s in part.points_m.windows(2) {
+            let (a, b) = (v3(s[0]), v3(s[1]));
+            let dir = (b - a).normalize_or_zero();
+            let side = dir.cross(Vec3::Y).try_normalize().unwrap_or(Vec3::Z) * half_width;
+            let normal = dir.cross(side).normalize_or_zero();
+            quad(&mut g, [a - side, b - side, b + side, a + side], normal, color);
+        }
+    }
+    if overlays.grid {
+        let c = [0.55, 0.55, 0.55, 1.0];
+        for k in -10..=20 {
+            let x = k as f32 * 0.1;
+            line(&mut g.lines, Vec3::new(x, -0.6, 0.0), Vec3::new(x, 0.6, 0.0), c);
+        }
+        for k in -6..=6 {
+            let y = k as f32 * 0.1;
+            line(&mut g.lines, Vec3::new(-1.0, y, 0.0), Vec3::new(2.0, y, 0.0), c);
+        }
+    }
+    if overlays.axes {
+        line(&mut g.lines, Vec3::ZERO, Vec3::X * 0.2, [1.0, 0.0, 0.0, 1.0]);
+        line(&mut g.lines, Vec3::ZERO, Vec3::Y * 0.2, [0.0, 1.0, 0.0, 1.0]);
+        line(&mut g.lines, Vec3::ZERO, Vec3::Z * 0.2, [0.0, 0.0, 1.0, 1.0]);
+    }
+    if overlays.contact_forces {
+        for c in &frame.contacts {
+            let p = v3(c.point_m);
+            // 1 mm per 10 N.
+            line(&mut g.lines, p, p + v3(c.force_n) * 1e-4, [0.85, 0.1, 0.1, 1.0]);
+        }
+    }
+    if overlays.head_trail {
+        for s in frame.head_trail_m.windows(2) {
+            line(&mut g.lines, v3(s[0]), v3(s[1]), [0.9, 0.6, 0.0, 1.0]);
+        }
+    }
+    g
+}
+
+/// Axis-aligned bounds of the bodies and plates of a frame.
+pub fn bounds(frame: &Frame) -> (Vec3, Vec3) {
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    for b in &frame.bodies {
+        let c = Vec3::from_array(b.center_m);
+        let r = Vec3::splat(Vec3::from_array(b.semi_axes_m).max_element());
+        lo = lo.min(c - r);
+        hi = hi.max(c + r);
+    }
+    for p in &frame.plates {
+        for (su, sw) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            let x = Vec3::from_array(p.center_m)
+                + Vec3::from_array(p.u) * p.half_length_m * su
+                + Vec3::from_array(p.w) * p.half_width_m * sw;
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+    }
+    if !lo.is_finite() {
+        return (Vec3::splat(-0.5), Vec3::splat(0.5));
+    }
+    (lo, hi)
+}

@@ -1,0 +1,642 @@
+//! The wgpu renderer: draws a [`Frame`](crate::frame::Frame) off-screen (any adapter, including
+//! Mesa llvmpipe through GL or Vulkan) into an RGBA image; storyboard sheets compose several.
+//!
+//! Passes: a depth-only shadow pass from the key light, then lit triangles (hemisphere ambient +
+//! key light with the shadow map) and unlit lines, with MSAA ×4 where the adapter allows it.
+//! Labels and the tension legend are drawn into the read-back image.
+
+pub mod mesh;
+pub mod text;
+
+use glam::{Mat4, Vec3, Vec4};
+
+use crate::frame::Frame;
+use mesh::{Overlays, TENSION_SCALE_N, Vertex, tension_color};
+use text::Image;
+
+/// Why rendering failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No adapter.
+    #[error(
+        "no graphics adapter found ({0}); on a machine without a GPU install Mesa (llvmpipe is used through GL, \
+         or `apt-get install mesa-vulkan-drivers` for lavapipe), or set WGPU_BACKEND=gl"
+    )]
+    NoAdapter(String),
+    /// Device creation failed.
+    #[error("could not open the graphics device: {0}")]
+    Device(String),
+    /// Read-back failed.
+    #[error("could not read the rendered image back: {0}")]
+    Readback(String),
+}
+
+/// Multisampling choice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Msaa {
+    /// ×4 on a hardware adapter, off on a software one (where ×4 costs 2.3× the frame time).
+    Auto,
+    /// Off (also the deterministic mode tests use).
+    Off,
+    /// ×4 wherever the adapter supports it.
+    X4,
+}
+
+/// A standard camera view.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum View {
+    /// From the occupant's right (−y), x to the right: the view crash engineers read.
+    Side,
+    /// From the front (+x).
+    Front,
+    /// From above.
+    Top,
+    /// Isometric, front-right-above.
+    Iso,
+}
+
+impl std::str::FromStr for View {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "side" => Ok(Self::Side),
+            "front" => Ok(Self::Front),
+            "top" => Ok(Self::Top),
+            "iso" => Ok(Self::Iso),
+            other => Err(format!("view `{other}`: allowed side, front, top, iso")),
+        }
+    }
+}
+
+impl View {
+    /// Unit vector from the target to the eye, and the up vector.
+    fn eye_dir_up(self) -> (Vec3, Vec3) {
+        match self {
+            Self::Side => (-Vec3::Y, Vec3::Z),
+            Self::Front => (Vec3::X, Vec3::Z),
+            Self::Top => (Vec3::Z, Vec3::X),
+            Self::Iso => (Vec3::new(1.0, -1.0, 0.8).normalize(), Vec3::Z),
+        }
+    }
+}
+
+/// Camera: a view and the region to fit (axis-aligned bounds, m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// View.
+    pub view: View,
+    /// Lower bounds of the region to show.
+    pub lo: Vec3,
+    /// Upper bounds.
+    pub hi: Vec3,
+}
+
+fn look_at(eye: Vec3, target: Vec3, up: Vec3) -> Mat4 {
+    let f = (target - eye).normalize();
+    let s = f.cross(up).normalize();
+    let u = s.cross(f);
+    Mat4::from_cols(
+        Vec4::new(s.x, u.x, -f.x, 0.0),
+        Vec4::new(s.y, u.y, -f.y, 0.0),
+        Vec4::new(s.z, u.z, -f.z, 0.0),
+        Vec4::new(-s.dot(eye), -u.dot(eye), f.dot(eye), 1.0),
+    )
+}
+
+/// Right-handed orthographic projection with depth 0..1 (wgpu).
+fn ortho(half_w: f32, half_h: f32, near: f32, far: f32) -> Mat4 {
+    Mat4::from_cols(
+        Vec4::new(1.0 / half_w, 0.0, 0.0, 0.0),
+        Vec4::new(0.0, 1.0 / half_h, 0.0, 0.0),
+        Vec4::new(0.0, 0.0, -1.0 / (far - near), 0.0),
+        Vec4::new(0.0, 0.0, -near / (far - near), 1.0),
+    )
+}
+
+impl Camera {
+    /// A camera fitted to a frame.
+    pub fn fit(view: View, frame: &Frame) -> Self {
+        let (lo, hi) = mesh::bounds(frame);
+        Self { view, lo, hi }
+    }
+
+    /// Widens the region to include another frame (storyboards keep one camera).
+    pub fn include(&mut self, frame: &Frame) {
+        let (lo, hi) = mesh::bounds(frame);
+        self.lo = self.lo.min(lo);
+        self.hi = self.hi.max(hi);
+    }
+
+    /// View-projection matrix for an image of `aspect` = width / height.
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        let (dir, up) = self.view.eye_dir_up();
+        let center = 0.5 * (self.lo + self.hi);
+        let radius = (0.5 * (self.hi - self.lo)).length().max(0.1);
+        let eye = center + dir * (radius * 3.0);
+        let view = look_at(eye, center, up);
+        // Half extents of the region on the screen axes.
+        let (mut hw, mut hh) = (0.0f32, 0.0f32);
+        for i in 0..8 {
+            let c = Vec3::new(
+                if i & 1 == 0 { self.lo.x } else { self.hi.x },
+                if i & 2 == 0 { self.lo.y } else { self.hi.y },
+                if i & 4 == 0 { self.lo.z } else { self.hi.z },
+            );
+            let p = view.transform_point3(c);
+            hw = hw.max(p.x.abs());
+            hh = hh.max(p.y.abs());
+        }
+        let (mut hw, mut hh) = (hw * 1.08, hh * 1.08);
+        if hw / hh < aspect {
+            hw = hh * aspect;
+        } else {
+            hh = hw / aspect;
+        }
+        ortho(hw, hh, radius * 0.5, radius * 6.0) * view
+    }
+
+    /// Projects a point to pixel coordinates of a `width` × `height` image.
+    pub fn project(&self, p: Vec3, width: u32, height: u32) -> (f32, f32) {
+        let clip = self.view_proj(width as f32 / height as f32) * p.extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        ((ndc.x * 0.5 + 0.5) * width as f32, (0.5 - ndc.y * 0.5) * height as f32)
+    }
+}
+
+/// Render settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Image width, px.
+    pub width: u32,
+    /// Image height, px.
+    pub height: u32,
+    /// Overlays.
+    pub overlays: Overlays,
+    /// Draw the time label and the tension legend.
+    pub labels: bool,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        Self { width: 1280, height: 720, overlays: Overlays::default(), labels: true }
+    }
+}
+
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+const SHADOW_SIZE: u32 = 1024;
+const GLOBALS_SIZE: u64 = 64 * 2 + 16 * 2;
+
+/// Long-lived GPU state: device, pipelines, shadow map.
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+    samples: u32,
+    scene_pipeline: wgpu::RenderPipeline,
+    lines_pipeline: wgpu::RenderPipeline,
+    shadow_pipeline: wgpu::RenderPipeline,
+    globals: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    shadow_bind_group: wgpu::BindGroup,
+    shadow_view: wgpu::TextureView,
+}
+
+fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
+    const ATTRS: [wgpu::VertexAttribute; 3] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
+    wgpu::VertexBufferLayout { array_stride: 40, step_mode: wgpu::VertexStepMode::Vertex, attributes: &ATTRS }
+}
+
+impl Renderer {
+    /// Opens an adapter without a window (honours `WGPU_BACKEND`).
+    pub fn new_headless(msaa: Msaa) -> Result<Self, RenderError> {
+        Self::with_instance(wgpu::InstanceDescriptor::new_without_display_handle_from_env(), msaa)
+    }
+
+    /// Opens an adapter of the given backends only: the deterministic mode tests use (one backend,
+    /// bit-identical run to run).
+    pub fn new_headless_on(backends: wgpu::Backends, msaa: Msaa) -> Result<Self, RenderError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = backends;
+        Self::with_instance(desc, msaa)
+    }
+
+    fn with_instance(desc: wgpu::InstanceDescriptor, msaa: Msaa) -> Result<Self, RenderError> {
+        let instance = wgpu::Instance::new(desc);
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+            .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+        let info = adapter.get_info();
+        let flags = adapter.get_texture_format_features(COLOR_FORMAT).flags;
+        let want = match msaa {
+            Msaa::Off => false,
+            Msaa::X4 => true,
+            Msaa::Auto => info.device_type != wgpu::DeviceType::Cpu,
+        };
+        let samples = if want && flags.sample_count_supported(4) { 4 } else { 1 };
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("seatlab"),
+            required_features: wgpu::Features::empty(),
+            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .map_err(|e| RenderError::Device(e.to_string()))?;
+        let shader = |name: &str, src: &str| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(name),
+                source: wgpu::ShaderSource::Wgsl(src.into()),
+            })
+        };
+        let scene_sm = shader("scene", include_str!("../../shaders/scene.wgsl"));
+        let lines_sm = shader("lines", include_str!("../../shaders/lines.wgsl"));
+        let shadow_sm = shader("shadow", include_str!("../../shaders/shadow.wgsl"));
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("globals"),
+            size: GLOBALS_SIZE,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let uniform_entry = wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene"),
+            entries: &[
+                uniform_entry,
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
+            ],
+        });
+        let shadow_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow"),
+            entries: &[uniform_entry],
+        });
+        let shadow_tex = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow map"),
+            size: wgpu::Extent3d { width: SHADOW_SIZE, height: SHADOW_SIZE, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let shadow_view = shadow_tex.create_view(&wgpu::TextureViewDescriptor::default());
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene"),
+            layout: &layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&shadow_view) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&sampler) },
+            ],
+        });
+        let shadow_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow"),
+            layout: &shadow_layout,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() }],
+        });
+        let pl = |l: &wgpu::BindGroupLayout| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: None,
+                bind_group_layouts: &[Some(l)],
+                immediate_size: 0,
+            })
+        };
+        let scene_pl = pl(&layout);
+        let shadow_pl = pl(&shadow_layout);
+        let depth = |bias: bool| wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: wgpu::StencilState::default(),
+            bias: if bias {
+                wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 }
+            } else {
+                wgpu::DepthBiasState::default()
+            },
+        };
+        let color_target = [Some(wgpu::ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let ms = wgpu::MultisampleState { count: samples, mask: !0, alpha_to_coverage_enabled: false };
+        let scene_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("scene"),
+            layout: Some(&scene_pl),
+            vertex: wgpu::VertexState {
+                module: &scene_sm,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout())],
+            },
+            primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleList, ..Default::default() },
+            depth_stencil: Some(depth(false)),
+            multisample: ms,
+            fragment: Some(wgpu::FragmentState {
+                module: &scene_sm,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &color_target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let lines_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("lines"),
+            layout: Some(&scene_pl),
+            vertex: wgpu::VertexState {
+                module: &lines_sm,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout())],
+            },
+            primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::LineList, ..Default::default() },
+            depth_stencil: Some(depth(false)),
+            multisample: ms,
+            fragment: Some(wgpu::FragmentState {
+                module: &lines_sm,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &color_target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let shadow_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow"),
+            layout: Some(&shadow_pl),
+            vertex: wgpu::VertexState {
+                module: &shadow_sm,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout())],
+            },
+            primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleList, ..Default::default() },
+            depth_stencil: Some(depth(true)),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+        Ok(Self {
+            device,
+            queue,
+            info,
+            samples,
+            scene_pipeline,
+            lines_pipeline,
+            shadow_pipeline,
+            globals,
+            bind_group,
+            shadow_bind_group,
+            shadow_view,
+        })
+    }
+
+    /// The adapter in use, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Gl)`.
+    pub fn adapter(&self) -> String {
+        format!("{} ({:?})", self.info.name, self.info.backend)
+    }
+
+    /// MSAA sample count in use.
+    pub fn samples(&self) -> u32 {
+        self.samples
+    }
+
+    fn buffer(&self, bytes: &[u8], usage: wgpu::BufferUsages) -> Option<wgpu::Buffer> {
+        if bytes.is_empty() {
+            return None;
+        }
+        let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size: bytes.len() as u64,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.queue.write_buffer(&buf, 0, bytes);
+        Some(buf)
+    }
+
+    /// Renders one frame with `camera` into an image.
+    pub fn render(&self, frame: &Frame, camera: &Camera, opts: &RenderOptions) -> Result<Image, RenderError> {
+        let (w, h) = (opts.width.max(16), opts.height.max(16));
+        let geometry = mesh::build(frame, opts.overlays);
+        let view_proj = camera.view_proj(w as f32 / h as f32);
+        // Key light from front-left-above, fitted to the region.
+        let center = 0.5 * (camera.lo + camera.hi);
+        let radius = (0.5 * (camera.hi - camera.lo)).length().max(0.1) * 1.3;
+        let light_dir = Vec3::new(-0.45, 0.35, -0.82).normalize();
+        let light_view = look_at(center - light_dir * radius * 3.0, center, Vec3::X);
+        let light_vp = ortho(radius, radius, radius, radius * 5.0) * light_view;
+        let mut globals = Vec::with_capacity(GLOBALS_SIZE as usize);
+        for f in view_proj.to_cols_array().iter().chain(&light_vp.to_cols_array()) {
+            globals.extend_from_slice(&f.to_le_bytes());
+        }
+        for f in [light_dir.x, light_dir.y, light_dir.z, 0.0, 0.0015, 1.0, 0.0, 0.0] {
+            globals.extend_from_slice(&f32::to_le_bytes(f));
+        }
+        self.queue.write_buffer(&self.globals, 0, &globals);
+        let tri = self.buffer(&Vertex::bytes(&geometry.triangles), wgpu::BufferUsages::VERTEX);
+        let idx_bytes: Vec<u8> = geometry.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+        let idx = self.buffer(&idx_bytes, wgpu::BufferUsages::INDEX);
+        let n_idx = geometry.indices.len() as u32;
+        let lines = self.buffer(&Vertex::bytes(&geometry.lines), wgpu::BufferUsages::VERTEX);
+
+        let tex = |samples: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: None,
+                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let resolved = tex(1, COLOR_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC);
+        let msaa = (self.samples > 1).then(|| tex(self.samples, COLOR_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT));
+        let depth = tex(self.samples, DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
+        let resolved_view = resolved.create_view(&wgpu::TextureViewDescriptor::default());
+        let msaa_view = msaa.as_ref().map(|t| t.create_view(&wgpu::TextureViewDescriptor::default()));
+        let depth_view = depth.create_view(&wgpu::TextureViewDescriptor::default());
+
+        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shadow"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.shadow_view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                ..Default::default()
+            });
+            if let (Some(b), Some(i)) = (&tri, &idx) {
+                pass.set_pipeline(&self.shadow_pipeline);
+                pass.set_bind_group(0, &self.shadow_bind_group, &[]);
+                pass.set_vertex_buffer(0, b.slice(..));
+                pass.set_index_buffer(i.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..n_idx, 0, 0..1);
+            }
+        }
+        {
+            let (view, resolve) = match &msaa_view {
+                Some(m) => (m, Some(&resolved_view)),
+                None => (&resolved_view, None),
+            };
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: resolve,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.93, g: 0.94, b: 0.96, a: 1.0 }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+                    stencil_ops: None,
+                }),
+                ..Default::default()
+            });
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            if let (Some(b), Some(i)) = (&tri, &idx) {
+                pass.set_pipeline(&self.scene_pipeline);
+                pass.set_vertex_buffer(0, b.slice(..));
+                pass.set_index_buffer(i.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..n_idx, 0, 0..1);
+            }
+            if let Some(b) = &lines {
+                pass.set_pipeline(&self.lines_pipeline);
+                pass.set_vertex_buffer(0, b.slice(..));
+                pass.draw(0..geometry.lines.len() as u32, 0..1);
+            }
+        }
+        let row = (w * 4).div_ceil(256) * 256;
+        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: u64::from(row * h),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &resolved,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(row), rows_per_image: Some(h) },
+            },
+            wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        );
+        self.queue.submit([enc.finish()]);
+        let slice = readback.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let mut rgba = Vec::with_capacity((w * h * 4) as usize);
+        {
+            let data = slice.get_mapped_range().map_err(|e| RenderError::Readback(e.to_string()))?;
+            for y in 0..h {
+                let start = (y * row) as usize;
+                rgba.extend_from_slice(&data[start..start + (w * 4) as usize]);
+            }
+        }
+        readback.unmap();
+        let mut img = Image { width: w, height: h, rgba };
+        if opts.labels {
+            draw_labels(&mut img, frame);
+        }
+        Ok(img)
+    }
+
+    /// Renders frames side by side (a storyboard) with one camera fitted to all of them.
+    pub fn sheet(
+        &self,
+        frames: &[Frame],
+        view: View,
+        opts: &RenderOptions,
+        columns: usize,
+    ) -> Result<Image, RenderError> {
+        let Some(first) = frames.first() else {
+            return Ok(Image::new(opts.width, opts.height, [255; 4]));
+        };
+        let mut cam = Camera::fit(view, first);
+        for f in frames {
+            cam.include(f);
+        }
+        let cols = columns.clamp(1, frames.len());
+        let rows = frames.len().div_ceil(cols);
+        let mut sheet = Image::new(opts.width * cols as u32, opts.height * rows as u32, [255, 255, 255, 255]);
+        for (k, f) in frames.iter().enumerate() {
+            let img = self.render(f, &cam, opts)?;
+            let (cx, cy) = ((k % cols) as u32 * opts.width, (k / cols) as u32 * opts.height);
+            sheet.blit(&img, i64::from(cx), i64::from(cy));
+        }
+        Ok(sheet)
+    }
+}
+
+/// Time label and tension legend.
+fn draw_labels(img: &mut Image, frame: &Frame) {
+    let scale = i64::from((img.height / 240).max(1));
+    let ink = [20, 20, 30, 255];
+    img.text(8 * scale, 8 * scale, &format!("t = {:.1} ms", frame.time_s * 1e3), 2 * scale, ink);
+    if frame.belts.is_empty() {
+        return;
+    }
+    let (bw, bh) = (120 * scale, 8 * scale);
+    let x0 = i64::from(img.width) - bw - 16 * scale;
+    let y0 = i64::from(img.height) - 30 * scale;
+    for i in 0..bw {
+        let c = tension_color(i as f32 / bw as f32);
+        let srgb = |v: f32| (v.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0) as u8;
+        img.fill(x0 + i, y0, 1, bh, [srgb(c[0]), srgb(c[1]), srgb(c[2]), 255]);
+    }
+    img.text(x0, y0 + bh + 3 * scale, "0", scale, ink);
+    let top = format!("{:.0} kN", TENSION_SCALE_N / 1000.0);
+    img.text(x0 + bw - 6 * scale * top.len() as i64, y0 + bh + 3 * scale, &top, scale, ink);
+    img.text(x0, y0 - 10 * scale, "belt tension", scale, ink);
+}
