@@ -72,4 +72,6 @@ pub struct Frame {
     pub contacts: Vec<ContactArrow>,
     /// Head centre positions so far (trail), m.
     pub head_trail_m: Vec<[f32; 3]>,
+    /// Label lines drawn under the time (criteria so far, a run name).
+    pub caption: Vec<String>,
 }

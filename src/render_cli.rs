@@ -64,6 +64,15 @@ pub fn frames_at(scene: &Scene, path: &Path, times_s: &[f64]) -> Result<Vec<Fram
     let last = times_s.iter().copied().fold(0.0, f64::max).min(world.duration_s());
     let steps = (last / dt).round() as usize;
     let head = world.body_names().iter().position(|n| *n == "head");
+    let head_acc = world.channels().iter().position(|c| c.name == "head.acc.vehicle.res");
+    let belt_channels: Vec<usize> = world
+        .channels()
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.name.starts_with("belt.") && c.name.ends_with(".tension"))
+        .map(|(i, _)| i)
+        .collect();
+    let (mut head_peak, mut belt_peak) = (0.0f64, 0.0f64);
     let mut trail = Vec::new();
     let mut out: Vec<(usize, Frame)> = Vec::new();
     let wanted: Vec<usize> = times_s.iter().map(|t| ((t.min(last)) / dt).round() as usize).collect();
@@ -76,11 +85,22 @@ pub fn frames_at(scene: &Scene, path: &Path, times_s: &[f64]) -> Result<Vec<Fram
             if w == k {
                 let mut f = frame.clone();
                 f.head_trail_m = trail.clone();
+                if k > 0 {
+                    f.caption.push(format!("head peak {:.1} g", head_peak / crate::sim::pulse::G0));
+                    f.caption.push(format!("belt peak {:.2} kn", belt_peak * 1e-3));
+                }
                 out.push((i, f));
             }
         }
         if k < steps {
             world.step()?;
+            let sample = world.sample();
+            if let Some(i) = head_acc {
+                head_peak = head_peak.max(sample[i]);
+            }
+            for &i in &belt_channels {
+                belt_peak = belt_peak.max(sample[i]);
+            }
         }
     }
     out.sort_by_key(|(i, _)| *i);

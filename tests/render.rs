@@ -121,3 +121,30 @@ fn belt_under_higher_tension_is_drawn_redder() {
     let redness = |p: [u8; 4]| i32::from(p[0]) - i32::from(p[2]);
     assert!(redness(high) > redness(low) + 60, "8 kN {high:?} vs 1 kN {low:?}");
 }
+
+#[test]
+fn camera_zoom_orbit_and_pan() {
+    let frame = Frame::default();
+    let mut cam = Camera::fit(View::Side, &frame);
+    cam.lo = glam::Vec3::splat(-0.5);
+    cam.hi = glam::Vec3::splat(0.5);
+    let (w, h) = (400, 300);
+    let d = |c: &Camera| {
+        let (a, _) = c.project(glam::Vec3::new(-0.2, 0.0, 0.0), w, h);
+        let (b, _) = c.project(glam::Vec3::new(0.2, 0.0, 0.0), w, h);
+        b - a
+    };
+    let d1 = d(&cam);
+    assert!(d1 > 0.0, "side view: +x to the right");
+    let mut z = cam;
+    z.zoom_by(2.0);
+    assert!((d(&z) - 2.0 * d1).abs() < 1e-3 * d1.abs());
+    let mut o = cam;
+    o.orbit(std::f32::consts::PI, 0.0);
+    assert!((d(&o) + d1).abs() < 1e-3 * d1.abs(), "half an orbit mirrors x");
+    let mut p = cam;
+    p.pan_by(0.5, 0.0);
+    let (x0, _) = cam.project(glam::Vec3::ZERO, w, h);
+    let (x1, _) = p.project(glam::Vec3::ZERO, w, h);
+    assert!(x1 < x0, "panning right moves the scene left");
+}

@@ -80,7 +80,8 @@ impl View {
     }
 }
 
-/// Camera: a view and the region to fit (axis-aligned bounds, m).
+/// Camera: a view and the region to fit (axis-aligned bounds, m), plus the app's orbit, pan
+/// and zoom on top of the standard view.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     /// View.
@@ -89,6 +90,14 @@ pub struct Camera {
     pub lo: Vec3,
     /// Upper bounds.
     pub hi: Vec3,
+    /// Orbit about the vertical axis, rad.
+    pub yaw_rad: f32,
+    /// Orbit up/down, rad.
+    pub pitch_rad: f32,
+    /// Zoom factor (> 1: closer).
+    pub zoom: f32,
+    /// Pan of the target in screen units of the fitted half-height.
+    pub pan: (f32, f32),
 }
 
 fn look_at(eye: Vec3, target: Vec3, up: Vec3) -> Mat4 {
@@ -117,7 +126,23 @@ impl Camera {
     /// A camera fitted to a frame.
     pub fn fit(view: View, frame: &Frame) -> Self {
         let (lo, hi) = mesh::bounds(frame);
-        Self { view, lo, hi }
+        Self { view, lo, hi, yaw_rad: 0.0, pitch_rad: 0.0, zoom: 1.0, pan: (0.0, 0.0) }
+    }
+
+    /// Orbits the eye about the target.
+    pub fn orbit(&mut self, d_yaw_rad: f32, d_pitch_rad: f32) {
+        self.yaw_rad += d_yaw_rad;
+        self.pitch_rad = (self.pitch_rad + d_pitch_rad).clamp(-1.5, 1.5);
+    }
+
+    /// Zooms by a factor (> 1: closer).
+    pub fn zoom_by(&mut self, factor: f32) {
+        self.zoom = (self.zoom * factor).clamp(0.05, 50.0);
+    }
+
+    /// Pans the target in screen units.
+    pub fn pan_by(&mut self, dx: f32, dy: f32) {
+        self.pan = (self.pan.0 + dx, self.pan.1 + dy);
     }
 
     /// Widens the region to include another frame (storyboards keep one camera).
@@ -129,7 +154,10 @@ impl Camera {
 
     /// View-projection matrix for an image of `aspect` = width / height.
     pub fn view_proj(&self, aspect: f32) -> Mat4 {
-        let (dir, up) = self.view.eye_dir_up();
+        let (dir0, up) = self.view.eye_dir_up();
+        let side = dir0.cross(up).normalize_or_zero();
+        let dir =
+            glam::Quat::from_axis_angle(up, self.yaw_rad) * (glam::Quat::from_axis_angle(side, self.pitch_rad) * dir0);
         let center = 0.5 * (self.lo + self.hi);
         let radius = (0.5 * (self.hi - self.lo)).length().max(0.1);
         let eye = center + dir * (radius * 3.0);
@@ -146,13 +174,14 @@ impl Camera {
             hw = hw.max(p.x.abs());
             hh = hh.max(p.y.abs());
         }
-        let (mut hw, mut hh) = (hw * 1.08, hh * 1.08);
+        let (mut hw, mut hh) = (hw * 1.08 / self.zoom, hh * 1.08 / self.zoom);
         if hw / hh < aspect {
             hw = hh * aspect;
         } else {
             hh = hw / aspect;
         }
-        ortho(hw, hh, radius * 0.5, radius * 6.0) * view
+        let pan = Mat4::from_translation(Vec3::new(-self.pan.0 * hh, -self.pan.1 * hh, 0.0));
+        ortho(hw, hh, radius * 0.5, radius * 6.0) * pan * view
     }
 
     /// Projects a point to pixel coordinates of a `width` × `height` image.
@@ -172,7 +201,7 @@ pub struct RenderOptions {
     pub height: u32,
     /// Overlays.
     pub overlays: Overlays,
-    /// Draw the time label and the tension legend.
+    /// Draw the time label, the caption and the tension legend.
     pub labels: bool,
 }
 
@@ -624,6 +653,9 @@ fn draw_labels(img: &mut Image, frame: &Frame) {
     let scale = i64::from((img.height / 240).max(1));
     let ink = [20, 20, 30, 255];
     img.text(8 * scale, 8 * scale, &format!("t = {:.1} ms", frame.time_s * 1e3), 2 * scale, ink);
+    for (k, line) in frame.caption.iter().enumerate() {
+        img.text(8 * scale, (28 + 10 * k as i64) * scale, line, scale, ink);
+    }
     if frame.belts.is_empty() {
         return;
     }

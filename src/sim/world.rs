@@ -689,7 +689,15 @@ impl World {
                 }
             }
         }
-        Frame { time_s: self.time_s as f32, bodies, plates, belts, contacts, head_trail_m: Vec::new() }
+        Frame {
+            time_s: self.time_s as f32,
+            bodies,
+            plates,
+            belts,
+            contacts,
+            head_trail_m: Vec::new(),
+            caption: Vec::new(),
+        }
     }
 
     /// The contact plates (seat parts, interior, scene plates).
