@@ -53,6 +53,14 @@ enum Command {
         #[arg(long)]
         msaa: bool,
     },
+    /// Play a run in a window (space pauses, arrows step, 1–4 views, drag orbits, wheel zooms).
+    View {
+        /// Scene file (RON).
+        scene: PathBuf,
+        /// Close after this many drawn frames (smoke tests).
+        #[arg(long)]
+        exit_after_frames: Option<u32>,
+    },
     /// Parse and validate a scene, print it back.
     Check {
         /// Scene file (RON).
@@ -63,6 +71,33 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::View { scene, exit_after_frames } => {
+            let s = match Scene::load(&scene) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            let times: Vec<f64> = (0..=(s.simulation.duration_ms.round() as usize)).map(|k| k as f64 * 1e-3).collect();
+            let frames = match seatlab::render_cli::frames_at(&s, &scene, &times) {
+                Ok(f) => f,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::FAILURE;
+                }
+            };
+            match seatlab::render::window::play(frames, &format!("SeatLab — {}", s.name), exit_after_frames) {
+                Ok(n) => {
+                    println!("drew {n} frames");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         Command::Render { scene, at, sheet, view, size, output, msaa } => {
             let bad = |msg: String| {
                 eprintln!("error: {msg}");

@@ -7,6 +7,7 @@
 
 pub mod mesh;
 pub mod text;
+pub mod window;
 
 use glam::{Mat4, Vec3, Vec4};
 
@@ -211,6 +212,7 @@ impl Default for RenderOptions {
     }
 }
 
+/// Colour format of off-screen images.
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 const SHADOW_SIZE: u32 = 1024;
@@ -222,6 +224,7 @@ pub struct Renderer {
     queue: wgpu::Queue,
     info: wgpu::AdapterInfo,
     samples: u32,
+    color_format: wgpu::TextureFormat,
     scene_pipeline: wgpu::RenderPipeline,
     lines_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
@@ -254,8 +257,18 @@ impl Renderer {
         let instance = wgpu::Instance::new(desc);
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
             .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+        Self::for_adapter(&adapter, COLOR_FORMAT, msaa)
+    }
+
+    /// Opens a device on `adapter` drawing into `color_format` targets (a window surface's, or
+    /// the off-screen RGBA format).
+    pub fn for_adapter(
+        adapter: &wgpu::Adapter,
+        color_format: wgpu::TextureFormat,
+        msaa: Msaa,
+    ) -> Result<Self, RenderError> {
         let info = adapter.get_info();
-        let flags = adapter.get_texture_format_features(COLOR_FORMAT).flags;
+        let flags = adapter.get_texture_format_features(color_format).flags;
         let want = match msaa {
             Msaa::Off => false,
             Msaa::X4 => true,
@@ -373,7 +386,7 @@ impl Renderer {
             },
         };
         let color_target = [Some(wgpu::ColorTargetState {
-            format: COLOR_FORMAT,
+            format: color_format,
             blend: Some(wgpu::BlendState::ALPHA_BLENDING),
             write_mask: wgpu::ColorWrites::ALL,
         })];
@@ -441,6 +454,7 @@ impl Renderer {
             queue,
             info,
             samples,
+            color_format,
             scene_pipeline,
             lines_pipeline,
             shadow_pipeline,
@@ -475,9 +489,26 @@ impl Renderer {
         Some(buf)
     }
 
-    /// Renders one frame with `camera` into an image.
-    pub fn render(&self, frame: &Frame, camera: &Camera, opts: &RenderOptions) -> Result<Image, RenderError> {
-        let (w, h) = (opts.width.max(16), opts.height.max(16));
+    /// The device (to configure a window surface with).
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// The queue (to present with).
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
+    /// Encodes the passes that draw `frame` into `target` (a `color_format` view of `w` × `h`).
+    pub fn encode(
+        &self,
+        frame: &Frame,
+        camera: &Camera,
+        opts: &RenderOptions,
+        target: &wgpu::TextureView,
+        w: u32,
+        h: u32,
+    ) -> wgpu::CommandEncoder {
         let geometry = mesh::build(frame, opts.overlays);
         let view_proj = camera.view_proj(w as f32 / h as f32);
         // Key light from front-left-above, fitted to the region.
@@ -512,10 +543,10 @@ impl Renderer {
                 view_formats: &[],
             })
         };
-        let resolved = tex(1, COLOR_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC);
-        let msaa = (self.samples > 1).then(|| tex(self.samples, COLOR_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT));
+        let msaa =
+            (self.samples > 1).then(|| tex(self.samples, self.color_format, wgpu::TextureUsages::RENDER_ATTACHMENT));
         let depth = tex(self.samples, DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
-        let resolved_view = resolved.create_view(&wgpu::TextureViewDescriptor::default());
+        let resolved_view = target;
         let msaa_view = msaa.as_ref().map(|t| t.create_view(&wgpu::TextureViewDescriptor::default()));
         let depth_view = depth.create_view(&wgpu::TextureViewDescriptor::default());
 
@@ -541,8 +572,8 @@ impl Renderer {
         }
         {
             let (view, resolve) = match &msaa_view {
-                Some(m) => (m, Some(&resolved_view)),
-                None => (&resolved_view, None),
+                Some(m) => (m, Some(resolved_view)),
+                None => (resolved_view, None),
             };
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("scene"),
@@ -575,6 +606,24 @@ impl Renderer {
                 pass.draw(0..geometry.lines.len() as u32, 0..1);
             }
         }
+        enc
+    }
+
+    /// Renders one frame with `camera` into an image.
+    pub fn render(&self, frame: &Frame, camera: &Camera, opts: &RenderOptions) -> Result<Image, RenderError> {
+        let (w, h) = (opts.width.max(16), opts.height.max(16));
+        let resolved = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("image"),
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: self.color_format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let resolved_view = resolved.create_view(&wgpu::TextureViewDescriptor::default());
+        let mut enc = self.encode(frame, camera, opts, &resolved_view, w, h);
         let row = (w * 4).div_ceil(256) * 256;
         let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
