@@ -68,6 +68,16 @@ enum Command {
     },
 }
 
+/// Prints to stdout; a closed pipe (`| head`) is not an error worth a panic.
+fn say(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes());
+    if !text.ends_with('\n') {
+        let _ = out.write_all(b"\n");
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -89,7 +99,7 @@ fn main() -> ExitCode {
             };
             match seatlab::render::window::play(frames, &format!("SeatLab — {}", s.name), exit_after_frames) {
                 Ok(n) => {
-                    println!("drew {n} frames");
+                    say(&format!("drew {n} frames"));
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
@@ -118,7 +128,7 @@ fn main() -> ExitCode {
             let msaa = if msaa { seatlab::render::Msaa::X4 } else { seatlab::render::Msaa::Auto };
             match seatlab::render_cli::render_to_png(&s, &scene, &times, view, size, msaa, &output) {
                 Ok(adapter) => {
-                    println!("rendered {} frame(s) on {adapter} to {}", times.len(), output.display());
+                    say(&format!("rendered {} frame(s) on {adapter} to {}", times.len(), output.display()));
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
@@ -129,7 +139,7 @@ fn main() -> ExitCode {
         }
         Command::Check { scene } => match Scene::load(&scene) {
             Ok(s) => {
-                println!("{}", s.to_ron_string());
+                say(&s.to_ron_string());
                 ExitCode::SUCCESS
             }
             Err(e) => {
@@ -165,12 +175,11 @@ fn main() -> ExitCode {
             }
             match result {
                 Ok(report) => {
-                    print!("{}", seatlab::run::headline_table(&report));
+                    say(&seatlab::run::headline_table(&report));
                     if let Some(c) = &report.criteria {
-                        println!();
-                        print!("{}", c.table());
+                        say(&c.table());
                     }
-                    println!("wrote {}/channels.csv and {}/report.json", out.display(), out.display());
+                    say(&format!("wrote {}/channels.csv and {}/report.json", out.display(), out.display()));
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
