@@ -90,7 +90,18 @@ fn head_centroid_x(img: &Image) -> f64 {
 #[test]
 fn side_view_head_moves_forward_to_peak_excursion() {
     let r = renderer();
-    let frames = default_frames(&[0.0, 0.075]);
+    // Time of peak head excursion from the run's report.
+    let path = root().join("scenes/frontal_50m_3pt.ron");
+    let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let report = seatlab::run::run_scene(&scene, &path, &seatlab::run::RunOptions::default(), |_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    let t_peak = report
+        .criteria
+        .as_ref()
+        .and_then(|c| c.rows.iter().find(|r| r.criterion == "head_excursion_forward"))
+        .and_then(|r| r.t_s)
+        .expect("head excursion in the report");
+    let frames = default_frames(&[0.0, t_peak]);
     let mut cam = Camera::fit(View::Side, &frames[0]);
     cam.include(&frames[1]);
     let opts = RenderOptions { width: 480, height: 270, labels: false, ..RenderOptions::default() };
