@@ -171,3 +171,27 @@ fn two_stage_load_limiter_steps_down_after_its_payout() {
     assert!(rel(first, 4000.0) < 0.02, "first stage {first} N");
     assert!(rel(last, 2500.0) < 0.02, "second stage {last} N");
 }
+
+#[test]
+fn ring_riding_on_a_body_carries_it_with_equal_tensions_when_frictionless() {
+    // Anchor – ring on the ball – anchor: the ball hangs from a ring it carries (a buckle tongue).
+    let belt = format!(
+        r#"(name: "b", path: [
+            Anchor(Vehicle((-300.0, 0.0, 1000.0))),
+            BodyRing(segment: "ball", y_mm: 0.0, z_mm: 49.9, friction: 0.0),
+            Anchor(Vehicle((300.0, 0.0, 1000.0))),
+        ], part_names: ["left", "right"],
+        webbing: Linear(stiffness_n_per_strain: {K}, damping_n_s_per_strain: 300.0))"#
+    );
+    let m = 10.0;
+    let text = belt_scene(m, &belt, "None", 1500.0, 9.81, "");
+    let (names, _, rows) = run(&scene(&text));
+    let tl = column(&names, &rows, "belt.b.left.tension");
+    let tr = column(&names, &rows, "belt.b.right.tension");
+    let force = column(&names, &rows, "belt.b.force.ball");
+    let n = rows.len() - 1;
+    let last = n - 5000..=n;
+    let mean = |c: &[f64]| last.clone().map(|k| c[k]).sum::<f64>() / 5001.0;
+    assert!(rel(mean(&tl), mean(&tr)) < 0.01, "{} vs {}", mean(&tl), mean(&tr));
+    assert!(rel(mean(&force), m * 9.81) < 0.01, "ring carries the weight: {} N", mean(&force));
+}

@@ -741,6 +741,18 @@ mod tests {
     }
 
     #[test]
+    fn belt_errors_name_the_field() {
+        let mut s = default_scene();
+        s.belts[0].part_webbing = vec![s.belts[0].webbing.clone()];
+        let e = validate(&s, Path::new("x.ron")).expect_err("one law for three parts").to_string();
+        assert!(e.contains("belts[0].part_webbing") && e.contains("3 laws"), "{e}");
+        let mut s = default_scene();
+        s.belts[0].retractor = None;
+        let e = validate(&s, Path::new("x.ron")).expect_err("retractor end without description").to_string();
+        assert!(e.contains("belts[0].retractor"), "{e}");
+    }
+
+    #[test]
     fn garbage_never_panics() {
         for text in ["", "(", "(name: 3)", "((((((", "(name: \"x\", pulse: (shape: Table([(1.0, 2.0)])))"] {
             assert!(Scene::from_ron_str(text, Path::new("g.ron")).is_err(), "{text}");
