@@ -17,6 +17,37 @@ fn settled_world(scene: &Scene, path: &Path) -> World {
     w
 }
 
+/// Time of `steps` steps of the settled world's bare rapier world (no force elements), with or
+/// without a zero force applied to every body through rapier's API each step.
+fn time_bare(scene: &Scene, path: &Path, steps: usize, iters: u64, force_calls: bool) -> Duration {
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        let w = settled_world(scene, path);
+        let pulse = w.pulse().clone();
+        let dt = w.dt_s();
+        let mut physics = w.into_physics();
+        physics.integration_parameters.dt = dt as f32;
+        let handles: Vec<_> = physics.bodies.iter().map(|(h, _)| h).collect();
+        let t0 = Instant::now();
+        for k in 0..steps {
+            if force_calls {
+                for &h in &handles {
+                    if let Some(rb) = physics.bodies.get_mut(h) {
+                        rb.reset_forces(false);
+                        rb.add_force(glam::Vec3::ZERO, false);
+                    }
+                }
+            }
+            let a = pulse.vehicle_acc_m_per_s2(k as f64 * dt);
+            physics.gravity = glam::Vec3::new(-a.x as f32, -a.y as f32, (-9.81 - a.z) as f32);
+            physics.step();
+        }
+        total += t0.elapsed();
+        std::hint::black_box(&physics.bodies);
+    }
+    total
+}
+
 fn crash_phase(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
     let scene = Scene::load(&path).expect("default scene loads");
@@ -39,56 +70,13 @@ fn crash_phase(c: &mut Criterion) {
         });
     });
     g.bench_function("bare_rapier_same_bodies_joints", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                let w = settled_world(&scene, &path);
-                let pulse = w.pulse().clone();
-                let dt = w.dt_s();
-                let mut physics = w.into_physics();
-                physics.integration_parameters.dt = dt as f32;
-                let t0 = Instant::now();
-                for k in 0..steps {
-                    let a = pulse.vehicle_acc_m_per_s2(k as f64 * dt);
-                    physics.gravity = glam::Vec3::new(-a.x as f32, -a.y as f32, (-9.81 - a.z) as f32);
-                    physics.step();
-                }
-                total += t0.elapsed();
-                std::hint::black_box(&physics.bodies);
-            }
-            total
-        });
+        b.iter_custom(|iters| time_bare(&scene, &path, steps, iters, false));
     });
     // The same bare world, but every body receives a (zero) force through rapier's API each
     // step, as SeatLab's force elements must: rapier treats any mutable body access as a
     // modification and rebuilds its cached joint assembly (rapier3d 0.36 user_changes.rs).
     g.bench_function("bare_rapier_with_user_force_calls", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                let w = settled_world(&scene, &path);
-                let pulse = w.pulse().clone();
-                let dt = w.dt_s();
-                let mut physics = w.into_physics();
-                physics.integration_parameters.dt = dt as f32;
-                let handles: Vec<_> = physics.bodies.iter().map(|(h, _)| h).collect();
-                let t0 = Instant::now();
-                for k in 0..steps {
-                    for &h in &handles {
-                        if let Some(rb) = physics.bodies.get_mut(h) {
-                            rb.reset_forces(false);
-                            rb.add_force(glam::Vec3::ZERO, false);
-                        }
-                    }
-                    let a = pulse.vehicle_acc_m_per_s2(k as f64 * dt);
-                    physics.gravity = glam::Vec3::new(-a.x as f32, -a.y as f32, (-9.81 - a.z) as f32);
-                    physics.step();
-                }
-                total += t0.elapsed();
-                std::hint::black_box(&physics.bodies);
-            }
-            total
-        });
+        b.iter_custom(|iters| time_bare(&scene, &path, steps, iters, true));
     });
     g.finish();
 }

@@ -29,35 +29,13 @@ pub fn hic(a_g: &[f64], dt_s: f64, t0_s: f64, max_window_s: f64) -> Hic {
     for i in 1..n {
         cum.push(cum[i - 1] + 0.5 * (a_g[i - 1] + a_g[i]) * dt_s);
     }
-    // Sliding maximum of a over [i, i + m] (monotone deque) for the pruning bound.
-    let mut window_max = vec![0.0; n];
-    let mut dq: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
-    for j in (0..n).rev() {
-        while dq.back().is_some_and(|&k| a_g[k] <= a_g[j]) {
-            dq.pop_back();
-        }
-        dq.push_back(j);
-        while dq.front().is_some_and(|&k| k > j + m) {
-            dq.pop_front();
-        }
-        window_max[j] = dq.front().map_or(0.0, |&k| a_g[k]);
-    }
+    // Sliding maximum of a over [i, i + m] for the pruning bound.
+    let window_max = forward_window_max(a_g, m);
     // Upper bound of HIC over the windows starting at i: with I ≤ Δ·a_max, HIC = I^2.5/Δ^1.5 ≤
     // I·a_max^1.5 ≤ I_max·a_max^1.5, I_max the largest integral from i within W (sliding max of
     // the cumulative integral). Starts are visited by decreasing bound, so the search can stop
     // at the first start whose bound cannot beat the best found: the result stays exact.
-    let mut cum_max = vec![0.0; n];
-    dq.clear();
-    for j in (0..n).rev() {
-        while dq.back().is_some_and(|&k| cum[k] <= cum[j]) {
-            dq.pop_back();
-        }
-        dq.push_back(j);
-        while dq.front().is_some_and(|&k| k > j + m) {
-            dq.pop_front();
-        }
-        cum_max[j] = dq.front().map_or(0.0, |&k| cum[k]);
-    }
+    let cum_max = forward_window_max(&cum, m);
     let bound_sq: Vec<f64> = (0..n)
         .map(|i| {
             let amax = window_max[i].max(0.0);
@@ -99,6 +77,24 @@ pub fn hic(a_g: &[f64], dt_s: f64, t0_s: f64, max_window_s: f64) -> Hic {
             Hic { value: best_sq.sqrt(), t1_s: t0_s + best_ij.0 as f64 * dt_s, t2_s: t0_s + best_ij.1 as f64 * dt_s };
     }
     best
+}
+
+/// out[j] = max of x[j..=j + m] (clipped at the end), by a monotone deque in O(n).
+fn forward_window_max(x: &[f64], m: usize) -> Vec<f64> {
+    let n = x.len();
+    let mut out = vec![0.0; n];
+    let mut dq: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    for j in (0..n).rev() {
+        while dq.back().is_some_and(|&k| x[k] <= x[j]) {
+            dq.pop_back();
+        }
+        dq.push_back(j);
+        while dq.front().is_some_and(|&k| k > j + m) {
+            dq.pop_front();
+        }
+        out[j] = dq.front().map_or(0.0, |&k| x[k]);
+    }
+    out
 }
 
 #[cfg(test)]
