@@ -75,3 +75,238 @@ pub struct Frame {
     /// Label lines drawn under the time (criteria so far, a run name).
     pub caption: Vec<String>,
 }
+
+/// The parts of a frame that do not change during a run: shapes, plates, belt part names.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FrameStatics {
+    /// Bodies: name, semi-axes (m), superellipsoid degree; in the order of `Snapshot::poses`.
+    pub bodies: Vec<StaticBody>,
+    /// Plates (fixed in the vehicle frame).
+    pub plates: Vec<StaticPlate>,
+    /// Belt part names (`belt.part`), in the order of `Snapshot::belt_points`.
+    pub belt_parts: Vec<String>,
+}
+
+/// A body's fixed shape.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StaticBody {
+    /// Name.
+    pub name: String,
+    /// Semi-axes, m.
+    pub semi_axes_m: [f64; 3],
+    /// Superellipsoid degree.
+    pub exponent: f64,
+}
+
+/// A plate, vehicle frame, m.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StaticPlate {
+    /// Name.
+    pub name: String,
+    /// Face centre.
+    pub center_m: [f64; 3],
+    /// Outward unit normal.
+    pub normal: [f64; 3],
+    /// In-plane axis of the half length.
+    pub u: [f64; 3],
+    /// In-plane axis of the half width.
+    pub w: [f64; 3],
+    /// Half length.
+    pub half_length_m: f64,
+    /// Half width.
+    pub half_width_m: f64,
+    /// Thickness drawn behind the face.
+    pub thickness_m: f64,
+}
+
+/// The moving parts of one instant, at full precision (what a recording stores per step).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Snapshot {
+    /// Crash time, s.
+    pub time_s: f64,
+    /// Body centre (m) and orientation (x, y, z, w; vehicle from body), vehicle frame.
+    pub poses: Vec<([f64; 3], [f64; 4])>,
+    /// Webbing polyline of each belt part, m.
+    pub belt_points: Vec<Vec<[f64; 3]>>,
+    /// Tension of each belt part, N (0 before the belts are fitted).
+    pub belt_tensions_n: Vec<f64>,
+    /// Contact arrows: application point (m) and force on the body (N).
+    pub contacts: Vec<([f64; 3], [f64; 3])>,
+}
+
+fn f3(v: [f64; 3]) -> [f32; 3] {
+    [v[0] as f32, v[1] as f32, v[2] as f32]
+}
+
+impl FrameStatics {
+    /// The renderer's frame for `snap` (no trail, no caption).
+    pub fn frame(&self, snap: &Snapshot) -> Frame {
+        let bodies = self
+            .bodies
+            .iter()
+            .zip(&snap.poses)
+            .map(|(b, (c, q))| BodyShape {
+                name: b.name.clone(),
+                center_m: f3(*c),
+                rotation_xyzw: [q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32],
+                semi_axes_m: f3(b.semi_axes_m),
+                exponent: b.exponent as f32,
+            })
+            .collect();
+        let plates = self
+            .plates
+            .iter()
+            .map(|p| PlateShape {
+                name: p.name.clone(),
+                center_m: f3(p.center_m),
+                normal: f3(p.normal),
+                u: f3(p.u),
+                w: f3(p.w),
+                half_length_m: p.half_length_m as f32,
+                half_width_m: p.half_width_m as f32,
+                thickness_m: p.thickness_m.min(0.05) as f32,
+            })
+            .collect();
+        let belts = self
+            .belt_parts
+            .iter()
+            .zip(&snap.belt_points)
+            .zip(&snap.belt_tensions_n)
+            .map(|((name, pts), t)| BeltPartPath {
+                name: name.clone(),
+                points_m: pts.iter().map(|p| f3(*p)).collect(),
+                tension_n: *t as f32,
+            })
+            .collect();
+        let contacts = snap.contacts.iter().map(|(p, f)| ContactArrow { point_m: f3(*p), force_n: f3(*f) }).collect();
+        Frame {
+            time_s: snap.time_s as f32,
+            bodies,
+            plates,
+            belts,
+            contacts,
+            head_trail_m: Vec::new(),
+            caption: Vec::new(),
+        }
+    }
+}
+
+/// The overlays a player adds to frames as a run goes: the head trail and the running peaks in
+/// the caption. Fed the same way from a live run and from a recording, so both draw the same.
+#[derive(Clone, Debug, Default)]
+pub struct History {
+    head_body: Option<usize>,
+    head_acc_channel: Option<usize>,
+    belt_channels: Vec<usize>,
+    trail_m: Vec<[f32; 3]>,
+    head_peak_m_per_s2: f64,
+    belt_peak_n: f64,
+    samples: usize,
+}
+
+impl History {
+    /// A history for runs with these body and channel names.
+    pub fn new<'a>(body_names: impl IntoIterator<Item = &'a str>, channel_names: &[&str]) -> Self {
+        Self {
+            head_body: body_names.into_iter().position(|n| n == "head"),
+            head_acc_channel: channel_names.iter().position(|c| *c == "head.acc.vehicle.res"),
+            belt_channels: channel_names
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.starts_with("belt.") && c.ends_with(".tension"))
+                .map(|(i, _)| i)
+                .collect(),
+            ..Self::default()
+        }
+    }
+
+    /// Adds the pose of the next instant (call once per step, before its sample).
+    pub fn push_frame(&mut self, frame: &Frame) {
+        if let Some(h) = self.head_body.and_then(|h| frame.bodies.get(h)) {
+            self.trail_m.push(h.center_m);
+        }
+    }
+
+    /// Adds the sample of a step.
+    pub fn push_sample(&mut self, sample: &[f64]) {
+        if let Some(v) = self.head_acc_channel.and_then(|i| sample.get(i)) {
+            self.head_peak_m_per_s2 = self.head_peak_m_per_s2.max(*v);
+        }
+        for v in self.belt_channels.iter().filter_map(|&i| sample.get(i)) {
+            self.belt_peak_n = self.belt_peak_n.max(*v);
+        }
+        self.samples += 1;
+    }
+
+    /// `frame` with the trail so far and, after the first step, the running peaks.
+    pub fn decorate(&self, frame: &Frame) -> Frame {
+        let mut f = frame.clone();
+        f.head_trail_m = self.trail_m.clone();
+        if self.samples > 0 {
+            f.caption.push(format!("head peak {:.1} g", self.head_peak_m_per_s2 / crate::sim::pulse::G0));
+            f.caption.push(format!("belt peak {:.2} kn", self.belt_peak_n * 1e-3));
+        }
+        f
+    }
+}
+
+/// Signed power `sign(x)·|x|^e`.
+fn spow(x: f32, e: f32) -> f32 {
+    x.signum() * x.abs().powf(e)
+}
+
+/// A superellipsoid surface in its body frame: positions (m), unit normals (from the gradient of
+/// the implicit surface) and triangle indices, on an `nu` × `nv` latitude–longitude grid.
+pub fn superellipsoid_mesh(a: [f32; 3], n: f32, nu: usize, nv: usize) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<u32>) {
+    let e = 2.0 / n;
+    let (mut pos, mut nrm, mut idx) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 0..=nu {
+        let eta = -std::f32::consts::FRAC_PI_2 + std::f32::consts::PI * i as f32 / nu as f32;
+        let (ce, se) = (eta.cos(), eta.sin());
+        for j in 0..=nv {
+            let om = -std::f32::consts::PI + 2.0 * std::f32::consts::PI * j as f32 / nv as f32;
+            let (co, so) = (om.cos(), om.sin());
+            let p = [a[0] * spow(ce, e) * spow(co, e), a[1] * spow(ce, e) * spow(so, e), a[2] * spow(se, e)];
+            let g = [0, 1, 2].map(|k| spow(p[k] / a[k], n - 1.0) / a[k]);
+            let len = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+            let normal = if len > 1e-12 && len.is_finite() {
+                g.map(|x| x / len)
+            } else if se >= 0.0 {
+                [0.0, 0.0, 1.0]
+            } else {
+                [0.0, 0.0, -1.0]
+            };
+            pos.push(p);
+            nrm.push(normal);
+        }
+    }
+    let at = |i: usize, j: usize| (i * (nv + 1) + j) as u32;
+    for i in 0..nu {
+        for j in 0..nv {
+            idx.extend_from_slice(&[
+                at(i, j),
+                at(i, j + 1),
+                at(i + 1, j + 1),
+                at(i, j),
+                at(i + 1, j + 1),
+                at(i + 1, j),
+            ]);
+        }
+    }
+    (pos, nrm, idx)
+}
+
+/// Colour of a body by name (the head is the distinct yellow that tests look for).
+pub fn body_color(name: &str) -> [f32; 4] {
+    match name {
+        "head" => HEAD_COLOR,
+        "thorax" | "abdomen" | "pelvis" => [0.25, 0.42, 0.68, 1.0],
+        "lower_neck" | "upper_neck" => [0.55, 0.55, 0.6, 1.0],
+        n if n.ends_with("thigh") || n.ends_with("shank") || n.ends_with("foot") => [0.2, 0.3, 0.5, 1.0],
+        n if n.contains("arm") || n.ends_with("hand") || n.ends_with("clavicle") => [0.45, 0.58, 0.78, 1.0],
+        _ => [0.75, 0.45, 0.2, 1.0],
+    }
+}
+
+/// The head's colour.
+pub const HEAD_COLOR: [f32; 4] = [0.95, 0.78, 0.15, 1.0];

@@ -26,9 +26,48 @@ enum Command {
         /// Also export the coded channels as ISO-MME (ISO/TS 13499) into this folder.
         #[arg(long)]
         iso_mme: Option<PathBuf>,
+        /// Also record the run to this MCAP file (Foxglove schemas; replay with `seatlab replay`).
+        #[arg(long)]
+        record: Option<PathBuf>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Render frames from a recording without re-simulating: `--at` or `--sheet start:end:step`.
+    Replay {
+        /// Recording (MCAP).
+        recording: PathBuf,
+        /// Time of the frame, e.g. 80ms.
+        #[arg(long, default_value = "0ms")]
+        at: String,
+        /// Storyboard times, e.g. 0:150:30ms.
+        #[arg(long)]
+        sheet: Option<String>,
+        /// side, front, top or iso.
+        #[arg(long, default_value = "side")]
+        view: String,
+        /// Image size of one frame.
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+        /// Output PNG.
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+        /// Force MSAA x4.
+        #[arg(long)]
+        msaa: bool,
+    },
+    /// Print a recording's topics, duration, scene, events and report.
+    Inspect {
+        /// Recording (MCAP).
+        recording: PathBuf,
+    },
+    /// Copy every complete chunk of a damaged (e.g. truncated) recording into a valid file.
+    Recover {
+        /// Damaged recording.
+        recording: PathBuf,
+        /// Output MCAP.
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
     },
     /// Render frames off-screen: one at `--at`, or a storyboard with `--sheet start:end:step`.
     Render {
@@ -147,7 +186,75 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Command::Run { scene, out, iso_mme, quiet } => {
+        Command::Inspect { recording } => match seatlab::record::Recording::open(&recording) {
+            Ok(rec) => {
+                say(&seatlab::replay_cli::inspect_text(&rec));
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Command::Recover { recording, output } => match seatlab::record::recover_file(&recording, &output) {
+            Ok(r) => {
+                say(&format!("{r}\nwrote {}", output.display()));
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Command::Replay { recording, at, sheet, view, size, output, msaa } => {
+            let bad = |msg: String| {
+                eprintln!("error: {msg}");
+                ExitCode::from(2)
+            };
+            let times = match &sheet {
+                Some(spec) => seatlab::render_cli::parse_sheet(spec),
+                None => seatlab::render_cli::parse_time_s(&at).map(|t| vec![t]),
+            };
+            let (times, view, size) = match (times, view.parse(), seatlab::render_cli::parse_size(&size)) {
+                (Ok(t), Ok(v), Ok(sz)) => (t, v, sz),
+                (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => return bad(e),
+            };
+            let rec = match seatlab::record::Recording::open(&recording) {
+                Ok(r) => r,
+                Err(e) => return bad(e.to_string()),
+            };
+            if let Some(r) = rec.recovery() {
+                eprintln!("note: {}: {r}", recording.display());
+            }
+            if let Some(t) = times.iter().find(|t| **t > rec.duration_s() + 0.5 * rec.dt_s()) {
+                return bad(format!(
+                    "{}: time {:.1} ms is after the end of the recording ({:.1} ms)",
+                    recording.display(),
+                    t * 1e3,
+                    rec.duration_s() * 1e3
+                ));
+            }
+            let frames = match rec.frames_with_history(&times) {
+                Ok(f) => f,
+                Err(e) => return bad(e.to_string()),
+            };
+            let msaa = if msaa { seatlab::render::Msaa::X4 } else { seatlab::render::Msaa::Auto };
+            match seatlab::render_cli::frames_to_png(&frames, view, size, msaa, &output) {
+                Ok(adapter) => {
+                    say(&format!(
+                        "rendered {} frame(s) from the recording on {adapter} to {}",
+                        times.len(),
+                        output.display()
+                    ));
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Run { scene, out, iso_mme, record, quiet } => {
             let s = match Scene::load(&scene) {
                 Ok(s) => s,
                 Err(e) => {
@@ -163,7 +270,11 @@ fn main() -> ExitCode {
                 );
                 b
             });
-            let opts = seatlab::run::RunOptions { out_dir: Some(&out), iso_mme_dir: iso_mme.as_deref() };
+            let opts = seatlab::run::RunOptions {
+                out_dir: Some(&out),
+                iso_mme_dir: iso_mme.as_deref(),
+                record: record.as_deref(),
+            };
             let result = seatlab::run::run_scene(&s, &scene, &opts, |phase, f| {
                 if let Some(b) = &bar {
                     b.set_message(phase.to_owned());
@@ -180,6 +291,9 @@ fn main() -> ExitCode {
                         say(&c.table());
                     }
                     say(&format!("wrote {}/channels.csv and {}/report.json", out.display(), out.display()));
+                    if let Some((p, bytes)) = &report.recording {
+                        say(&format!("recorded {} ({:.1} MB)", p.display(), *bytes as f64 / 1e6));
+                    }
                     ExitCode::SUCCESS
                 }
                 Err(e) => {

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::frame::Frame;
+use crate::frame::{Frame, History};
 use crate::render::{Camera, Msaa, RenderOptions, Renderer, View};
 use crate::scene::Scene;
 use crate::sim::World;
@@ -63,44 +63,21 @@ pub fn frames_at(scene: &Scene, path: &Path, times_s: &[f64]) -> Result<Vec<Fram
     let dt = world.dt_s();
     let last = times_s.iter().copied().fold(0.0, f64::max).min(world.duration_s());
     let steps = (last / dt).round() as usize;
-    let head = world.body_names().iter().position(|n| *n == "head");
-    let head_acc = world.channels().iter().position(|c| c.name == "head.acc.vehicle.res");
-    let belt_channels: Vec<usize> = world
-        .channels()
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| c.name.starts_with("belt.") && c.name.ends_with(".tension"))
-        .map(|(i, _)| i)
-        .collect();
-    let (mut head_peak, mut belt_peak) = (0.0f64, 0.0f64);
-    let mut trail = Vec::new();
+    let names: Vec<&str> = world.channels().iter().map(|c| c.name.as_str()).collect();
+    let mut history = History::new(world.body_names(), &names);
     let mut out: Vec<(usize, Frame)> = Vec::new();
     let wanted: Vec<usize> = times_s.iter().map(|t| ((t.min(last)) / dt).round() as usize).collect();
     for k in 0..=steps {
         let frame = world.frame();
-        if let Some(h) = head {
-            trail.push(frame.bodies[h].center_m);
-        }
+        history.push_frame(&frame);
         for (i, &w) in wanted.iter().enumerate() {
             if w == k {
-                let mut f = frame.clone();
-                f.head_trail_m = trail.clone();
-                if k > 0 {
-                    f.caption.push(format!("head peak {:.1} g", head_peak / crate::sim::pulse::G0));
-                    f.caption.push(format!("belt peak {:.2} kn", belt_peak * 1e-3));
-                }
-                out.push((i, f));
+                out.push((i, history.decorate(&frame)));
             }
         }
         if k < steps {
             world.step()?;
-            let sample = world.sample();
-            if let Some(i) = head_acc {
-                head_peak = head_peak.max(sample[i]);
-            }
-            for &i in &belt_channels {
-                belt_peak = belt_peak.max(sample[i]);
-            }
+            history.push_sample(world.sample());
         }
     }
     out.sort_by_key(|(i, _)| *i);
@@ -118,13 +95,17 @@ pub fn render_to_png(
     out: &Path,
 ) -> anyhow::Result<String> {
     let frames = frames_at(scene, path, times_s)?;
+    frames_to_png(&frames, view, size, msaa, out)
+}
+
+/// Renders frames (one, or a sheet of several with one camera) to `out`; returns the adapter.
+pub fn frames_to_png(frames: &[Frame], view: View, size: (u32, u32), msaa: Msaa, out: &Path) -> anyhow::Result<String> {
     let renderer = Renderer::new_headless(msaa)?;
     let opts = RenderOptions { width: size.0, height: size.1, ..RenderOptions::default() };
-    let img = if frames.len() == 1 {
-        let cam = Camera::fit(view, &frames[0]);
-        renderer.render(&frames[0], &cam, &opts)?
-    } else {
-        renderer.sheet(&frames, view, &opts, frames.len().min(6))?
+    let img = match frames {
+        [] => anyhow::bail!("no frames to render"),
+        [one] => renderer.render(one, &Camera::fit(view, one), &opts)?,
+        _ => renderer.sheet(frames, view, &opts, frames.len().min(6))?,
     };
     img.write_png(out).map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", out.display()))?;
     Ok(format!("{} (MSAA x{})", renderer.adapter(), renderer.samples()))

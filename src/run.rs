@@ -21,6 +21,8 @@ pub struct RunOptions<'a> {
     pub out_dir: Option<&'a Path>,
     /// Folder for an ISO-MME export of the coded channels.
     pub iso_mme_dir: Option<&'a Path>,
+    /// MCAP recording of the run (poses every step, geometry, channels, events, report).
+    pub record: Option<&'a Path>,
 }
 
 /// The dummy whose limits apply to a scene's first occupant.
@@ -38,6 +40,9 @@ pub enum RunError {
     /// Bad input or divergence.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// The recording could not be written.
+    #[error(transparent)]
+    Record(#[from] crate::record::RecordError),
     /// Output could not be written.
     #[error("{path}: cannot write: {source}")]
     Io {
@@ -99,6 +104,9 @@ pub struct Report {
     pub peaks: Vec<Peak>,
     /// Error that ended the run early, if any.
     pub error: Option<String>,
+    /// The recording written, if any: (path, bytes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recording: Option<(PathBuf, u64)>,
 }
 
 /// Runs a scene: settles, steps the crash, evaluates the criteria; writes what `opts` asks for.
@@ -140,6 +148,24 @@ pub fn run_scene(
         let ip = dir.join("channels_index.csv");
         std::fs::write(&ip, index).map_err(io(&ip))?;
     }
+    let mut recorder = match opts.record {
+        Some(path) => {
+            let (scene_ron, files) = crate::record::writer::embed_scene(scene)?;
+            let info = crate::record::RecordingInfo {
+                scene_name: scene.name.clone(),
+                scene_ron,
+                files,
+                dt_s: world.dt_s(),
+                duration_s: world.duration_s(),
+                settling_duration_s: settle.duration_s,
+                settled_kinetic_energy_j: settle.kinetic_energy_j,
+            };
+            let channels: Vec<(String, String)> =
+                world.channels().iter().map(|c| (c.name.clone(), c.unit.to_owned())).collect();
+            Some(crate::record::Recorder::create(path, info, world.statics(), &channels)?)
+        }
+        None => None,
+    };
     let mut columns: Vec<Vec<f64>> = vec![Vec::new(); world.channels().len()];
     let n = world.channels().len();
     let mut peaks: Vec<(f64, f64, f64, f64)> = vec![(f64::NEG_INFINITY, 0.0, f64::INFINITY, 0.0); n];
@@ -149,9 +175,13 @@ pub fn run_scene(
     let mut done = 0;
     for k in 0..steps {
         let t = world.time_s();
+        let snap = recorder.as_ref().map(|_| world.snapshot());
         if let Err(e) = world.step() {
             error = Some(e);
             break;
+        }
+        if let (Some(r), Some(snap)) = (&mut recorder, snap) {
+            r.step(k as u64, snap, Some(world.sample()))?;
         }
         done += 1;
         for (col, &v) in columns.iter_mut().zip(world.sample()) {
@@ -181,6 +211,9 @@ pub fn run_scene(
     }
     if let Some((w, p)) = &mut csv {
         w.flush().map_err(io(p))?;
+    }
+    if let Some(r) = &mut recorder {
+        r.step(done as u64, world.snapshot(), None)?;
     }
     let (dv, peak_g) = world.pulse().delta_v_and_peak(world.duration_s());
     let peaks: Vec<Peak> = world
@@ -226,7 +259,14 @@ pub fn run_scene(
         criteria,
         peaks,
         error: error.as_ref().map(ToString::to_string),
+        recording: None,
     };
+    let mut report = report;
+    if let (Some(r), Some(path)) = (recorder, opts.record) {
+        let json = serde_json::to_string_pretty(&report).ok();
+        let stats = r.finish(json)?;
+        report.recording = Some((path.to_owned(), stats.bytes));
+    }
     if let Some(dir) = out_dir {
         let p = dir.join("report.json");
         let text = serde_json::to_string_pretty(&report).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));

@@ -2,38 +2,16 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 use common::root;
 use seatlab::run::{RunOptions, run_scene};
 use seatlab::scene::Scene;
 
-/// A Python that can import pyisomme: the system one, or one with pyisomme installed under `target/pydeps`.
+/// A Python that can import pyisomme (installed under `target/pydeps` when missing).
 fn python_with_pyisomme() -> (String, Option<PathBuf>) {
-    let ok = |pythonpath: Option<&Path>| {
-        let mut c = Command::new("python3");
-        c.args(["-c", "import pyisomme"]);
-        if let Some(p) = pythonpath {
-            c.env("PYTHONPATH", p);
-        }
-        c.output().is_ok_and(|o| o.status.success())
-    };
-    if ok(None) {
-        return ("python3".into(), None);
-    }
-    let deps = root().join("target/pydeps");
-    if !ok(Some(&deps)) {
-        let out = Command::new("python3")
-            .args(["-m", "pip", "install", "--quiet", "--target"])
-            .arg(&deps)
-            .arg("pyisomme")
-            .output()
-            .expect("python3 runs");
-        assert!(out.status.success(), "pip install pyisomme failed: {}", String::from_utf8_lossy(&out.stderr));
-    }
-    assert!(ok(Some(&deps)), "pyisomme not importable after install");
-    ("python3".into(), Some(deps))
+    ("python3".into(), common::python_with("pyisomme", &["pyisomme"]))
 }
 
 #[test]
@@ -43,7 +21,7 @@ fn iso_mme_export_reads_back_in_pyisomme_with_the_same_values() {
     let dir = std::env::temp_dir().join(format!("seatlab-isomme-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let mme_dir = dir.join("mme");
-    let opts = RunOptions { out_dir: Some(&dir), iso_mme_dir: Some(&mme_dir) };
+    let opts = RunOptions { out_dir: Some(&dir), iso_mme_dir: Some(&mme_dir), ..RunOptions::default() };
     run_scene(&scene, &path, &opts, |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
 
     let (py, pythonpath) = python_with_pyisomme();

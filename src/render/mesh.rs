@@ -54,60 +54,16 @@ pub fn tension_color(t: f32) -> [f32; 4] {
     [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f, a[2] + (b[2] - a[2]) * f, 1.0]
 }
 
-/// Colour of a body by name (the head is the distinct yellow that tests look for).
-pub fn body_color(name: &str) -> [f32; 4] {
-    match name {
-        "head" => HEAD_COLOR,
-        "thorax" | "abdomen" | "pelvis" => [0.25, 0.42, 0.68, 1.0],
-        "lower_neck" | "upper_neck" => [0.55, 0.55, 0.6, 1.0],
-        n if n.ends_with("thigh") || n.ends_with("shank") || n.ends_with("foot") => [0.2, 0.3, 0.5, 1.0],
-        n if n.contains("arm") || n.ends_with("hand") || n.ends_with("clavicle") => [0.45, 0.58, 0.78, 1.0],
-        _ => [0.75, 0.45, 0.2, 1.0],
-    }
-}
-
-/// The head's colour.
-pub const HEAD_COLOR: [f32; 4] = [0.95, 0.78, 0.15, 1.0];
-
-fn spow(x: f32, e: f32) -> f32 {
-    x.signum() * x.abs().powf(e)
-}
+pub use crate::frame::{HEAD_COLOR, body_color};
 
 fn superellipsoid(g: &mut Geometry, c: Vec3, q: Quat, a: Vec3, n: f32, color: [f32; 4]) {
-    const NU: usize = 20;
-    const NV: usize = 32;
-    let e = 2.0 / n;
     let base = g.triangles.len() as u32;
-    for i in 0..=NU {
-        let eta = -std::f32::consts::FRAC_PI_2 + std::f32::consts::PI * i as f32 / NU as f32;
-        let (ce, se) = (eta.cos(), eta.sin());
-        for j in 0..=NV {
-            let om = -std::f32::consts::PI + 2.0 * std::f32::consts::PI * j as f32 / NV as f32;
-            let (co, so) = (om.cos(), om.sin());
-            let p = Vec3::new(a.x * spow(ce, e) * spow(co, e), a.y * spow(ce, e) * spow(so, e), a.z * spow(se, e));
-            // Normal: gradient of |x/a|^n + |y/b|^n + |z/c|^n.
-            let grad = Vec3::new(
-                spow(p.x / a.x, n - 1.0) / a.x,
-                spow(p.y / a.y, n - 1.0) / a.y,
-                spow(p.z / a.z, n - 1.0) / a.z,
-            );
-            let normal = grad.try_normalize().unwrap_or(if se >= 0.0 { Vec3::Z } else { -Vec3::Z });
-            g.triangles.push(Vertex { pos: (c + q * p).to_array(), normal: (q * normal).to_array(), color });
-        }
+    let (pos, nrm, idx) = crate::frame::superellipsoid_mesh(a.to_array(), n, 20, 32);
+    for (p, nr) in pos.into_iter().zip(nrm) {
+        let normal = q * Vec3::from(nr);
+        g.triangles.push(Vertex { pos: (c + q * Vec3::from(p)).to_array(), normal: normal.to_array(), color });
     }
-    let idx = |i: usize, j: usize| base + (i * (NV + 1) + j) as u32;
-    for i in 0..NU {
-        for j in 0..NV {
-            g.indices.extend_from_slice(&[
-                idx(i, j),
-                idx(i, j + 1),
-                idx(i + 1, j + 1),
-                idx(i, j),
-                idx(i + 1, j + 1),
-                idx(i + 1, j),
-            ]);
-        }
-    }
+    g.indices.extend(idx.into_iter().map(|i| base + i));
 }
 
 fn quad(g: &mut Geometry, p: [Vec3; 4], normal: Vec3, color: [f32; 4]) {

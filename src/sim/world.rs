@@ -636,68 +636,66 @@ impl World {
 
     /// The current instant as plain data for the renderer.
     pub fn frame(&self) -> crate::frame::Frame {
-        use crate::frame::{BeltPartPath, BodyShape, ContactArrow, Frame, PlateShape};
-        let f3 = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
-        let bodies = self
-            .bodies
-            .iter()
-            .map(|b| BodyShape {
-                name: b.name.clone(),
-                center_m: f3(b.pos),
-                rotation_xyzw: [b.rot.x as f32, b.rot.y as f32, b.rot.z as f32, b.rot.w as f32],
-                semi_axes_m: f3(b.shape.semi_axes_m),
-                exponent: b.shape.exponent as f32,
-            })
-            .collect();
-        let plates = self
-            .plates
-            .iter()
-            .map(|p| PlateShape {
-                name: p.name.clone(),
-                center_m: f3(p.center_m),
-                normal: f3(p.normal),
-                u: f3(p.u),
-                w: f3(p.w),
-                half_length_m: p.half_length_m as f32,
-                half_width_m: p.half_width_m as f32,
-                thickness_m: p.thickness_m.min(0.05) as f32,
-            })
-            .collect();
-        let mut belts = Vec::new();
+        self.statics().frame(&self.snapshot())
+    }
+
+    /// What does not change during the run: shapes, plates, belt part names.
+    pub fn statics(&self) -> crate::frame::FrameStatics {
+        use crate::frame::{FrameStatics, StaticBody, StaticPlate};
+        FrameStatics {
+            bodies: self
+                .bodies
+                .iter()
+                .map(|b| StaticBody {
+                    name: b.name.clone(),
+                    semi_axes_m: b.shape.semi_axes_m.to_array(),
+                    exponent: b.shape.exponent,
+                })
+                .collect(),
+            plates: self
+                .plates
+                .iter()
+                .map(|p| StaticPlate {
+                    name: p.name.clone(),
+                    center_m: p.center_m.to_array(),
+                    normal: p.normal.to_array(),
+                    u: p.u.to_array(),
+                    w: p.w.to_array(),
+                    half_length_m: p.half_length_m,
+                    half_width_m: p.half_width_m,
+                    thickness_m: p.thickness_m,
+                })
+                .collect(),
+            belt_parts: self
+                .belts
+                .iter()
+                .flat_map(|b| b.parts.iter().map(move |p| format!("{}.{}", b.name, p.name)))
+                .collect(),
+        }
+    }
+
+    /// The moving state of this instant at full precision: poses, webbing, contact forces.
+    pub fn snapshot(&self) -> crate::frame::Snapshot {
+        let mut snap = crate::frame::Snapshot { time_s: self.time_s, ..Default::default() };
+        snap.poses = self.bodies.iter().map(|b| (b.pos.to_array(), b.rot.to_array())).collect();
         for (bi, belt) in self.belts.iter().enumerate() {
             let pos = self.belt_node_positions(bi);
             for part in &belt.parts {
-                belts.push(BeltPartPath {
-                    name: format!("{}.{}", belt.name, part.name),
-                    points_m: pos[part.first..=part.last].iter().map(|p| f3(*p)).collect(),
-                    tension_n: if belt.fitted() { part.tension_n as f32 } else { 0.0 },
-                });
+                snap.belt_points.push(pos[part.first..=part.last].iter().map(|p| p.to_array()).collect());
+                snap.belt_tensions_n.push(if belt.fitted() { part.tension_n } else { 0.0 });
             }
         }
-        let mut contacts = Vec::new();
         for (pi, plate) in self.plates.iter().enumerate() {
             for (bi, b) in self.bodies.iter().enumerate() {
                 let (fn_, _) = self.contact_out[pi][bi];
                 if fn_ > 0.0 {
-                    let r = b.rot_m;
-                    if let Some((depth, p)) = plate.penetration(&b.shape, &r, b.pos) {
-                        contacts.push(ContactArrow {
-                            point_m: f3(p + depth * plate.normal),
-                            force_n: f3(fn_ * plate.normal),
-                        });
+                    if let Some((depth, p)) = plate.penetration(&b.shape, &b.rot_m, b.pos) {
+                        snap.contacts.push(((p + depth * plate.normal).to_array(), (fn_ * plate.normal).to_array()));
                     }
                 }
             }
         }
-        Frame {
-            time_s: self.time_s as f32,
-            bodies,
-            plates,
-            belts,
-            contacts,
-            head_trail_m: Vec::new(),
-            caption: Vec::new(),
-        }
+        snap
     }
 
     /// The contact plates (seat parts, interior, scene plates).

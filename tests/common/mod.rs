@@ -43,3 +43,32 @@ pub fn root() -> PathBuf {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
+
+/// A Python that can import `module`: the system one, or one with `packages` installed from PyPI
+/// under `target/pydeps` (returned as the PYTHONPATH to use).
+pub fn python_with(module: &str, packages: &[&str]) -> Option<PathBuf> {
+    use std::process::Command;
+    let ok = |pythonpath: Option<&Path>| {
+        let mut c = Command::new("python3");
+        c.args(["-c", &format!("import {module}")]);
+        if let Some(p) = pythonpath {
+            c.env("PYTHONPATH", p);
+        }
+        c.output().is_ok_and(|o| o.status.success())
+    };
+    if ok(None) {
+        return None;
+    }
+    let deps = root().join("target/pydeps");
+    if !ok(Some(&deps)) {
+        let out = Command::new("python3")
+            .args(["-m", "pip", "install", "--quiet", "--target"])
+            .arg(&deps)
+            .args(packages)
+            .output()
+            .expect("python3 runs");
+        assert!(out.status.success(), "pip install {packages:?} failed: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    assert!(ok(Some(&deps)), "{module} not importable after install");
+    Some(deps)
+}

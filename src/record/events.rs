@@ -1,0 +1,122 @@
+//! Events found in the channel stream: retractor state changes, pretensioner fired, contact
+//! start and end — the same list for a live run and a recording.
+
+use serde::Serialize;
+
+/// One event.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Event {
+    /// Crash time, s.
+    pub time_s: f64,
+    /// Kind: `settled`, `retractor`, `pretensioner_fired`, `contact_start`, `contact_end`.
+    pub kind: String,
+    /// What it is about (belt, or `plate/body`).
+    pub subject: String,
+    /// Human-readable text.
+    pub text: String,
+}
+
+enum Watch {
+    Retractor { belt: String },
+    Contact { plate: String, body: String },
+}
+
+/// Turns samples into events by watching state codes and contact forces.
+pub struct EventDetector {
+    watches: Vec<(usize, Watch)>,
+    previous: Vec<f64>,
+    pretensioner_fired: Vec<bool>,
+    first: bool,
+}
+
+fn retractor_state_name(code: f64) -> &'static str {
+    match code.round() as i64 {
+        0 => "unlocked",
+        1 => "locked",
+        2 => "load limiter paying out",
+        3 => "pretensioner pulling in",
+        4 => "constant-force actuator",
+        _ => "unknown state",
+    }
+}
+
+impl EventDetector {
+    /// A detector for a run with these channel names.
+    pub fn new(channels: &[&str]) -> Self {
+        let mut watches = Vec::new();
+        for (i, name) in channels.iter().enumerate() {
+            if let Some(belt) = name.strip_prefix("belt.").and_then(|r| r.strip_suffix(".retractor_state")) {
+                watches.push((i, Watch::Retractor { belt: belt.to_owned() }));
+            } else if let Some(rest) = name.strip_prefix("contact.").and_then(|r| r.strip_suffix(".normal")) {
+                if let Some((plate, body)) = rest.split_once('.') {
+                    watches.push((i, Watch::Contact { plate: plate.to_owned(), body: body.to_owned() }));
+                }
+            }
+        }
+        let n = watches.len();
+        Self { watches, previous: vec![0.0; n], pretensioner_fired: vec![false; n], first: true }
+    }
+
+    /// Events at the sample stamped `time_s`.
+    pub fn push(&mut self, time_s: f64, sample: &[f64], out: &mut Vec<Event>) {
+        for (w, (idx, watch)) in self.watches.iter().enumerate() {
+            let Some(&v) = sample.get(*idx) else { continue };
+            let before = self.previous[w];
+            match watch {
+                Watch::Retractor { belt } => {
+                    if (self.first && v != 0.0) || (!self.first && v != before) {
+                        out.push(Event {
+                            time_s,
+                            kind: "retractor".to_owned(),
+                            subject: belt.clone(),
+                            text: format!("belt {belt}: retractor {}", retractor_state_name(v)),
+                        });
+                    }
+                    if v.round() == 3.0 && !self.pretensioner_fired[w] {
+                        self.pretensioner_fired[w] = true;
+                        out.push(Event {
+                            time_s,
+                            kind: "pretensioner_fired".to_owned(),
+                            subject: belt.clone(),
+                            text: format!("belt {belt}: pretensioner fired"),
+                        });
+                    }
+                }
+                Watch::Contact { plate, body } => {
+                    let (was, is) = (before > 0.0, v > 0.0);
+                    if was != is {
+                        let start = is;
+                        out.push(Event {
+                            time_s,
+                            kind: if start { "contact_start" } else { "contact_end" }.to_owned(),
+                            subject: format!("{plate}/{body}"),
+                            text: format!("{body} {} {plate}", if start { "touches" } else { "leaves" }),
+                        });
+                    }
+                }
+            }
+            self.previous[w] = v;
+        }
+        self.first = false;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn states_and_contacts() {
+        let mut d = EventDetector::new(&["belt.b.retractor_state", "contact.headrest.head.normal", "x"]);
+        let mut ev = Vec::new();
+        d.push(0.0, &[0.0, 0.0, 1.0], &mut ev);
+        assert!(ev.is_empty());
+        d.push(0.001, &[3.0, 0.0, 1.0], &mut ev);
+        d.push(0.002, &[1.0, 5.0, 1.0], &mut ev);
+        d.push(0.003, &[1.0, 0.0, 1.0], &mut ev);
+        let kinds: Vec<&str> = ev.iter().map(|e| e.kind.as_str()).collect();
+        assert_eq!(kinds, ["retractor", "pretensioner_fired", "retractor", "contact_start", "contact_end"]);
+        assert_eq!(ev[3].subject, "headrest/head");
+        assert_eq!(ev[4].time_s, 0.003);
+    }
+}

@@ -1,0 +1,452 @@
+//! `Recording`: opens an MCAP run (recovering a truncated one), lists its topics, seeks to any
+//! time and rebuilds the renderer's `Frame` and the channel values there.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use foxglove::Decode;
+use foxglove::messages::{FrameTransforms, Log, SceneUpdate};
+use mcap::sans_io::indexed_reader::{IndexedReadEvent, IndexedReader, IndexedReaderOptions};
+
+use super::proto::ChannelSchema;
+use super::recover::{Recovery, recover_bytes};
+use super::{RecordError, TOPIC_CHANNELS, TOPIC_DYNAMIC, TOPIC_EVENTS, TOPIC_GEOMETRY, TOPIC_TF, events::Event};
+use crate::criteria::ChannelTable;
+use crate::frame::{Frame, FrameStatics, History, Snapshot};
+
+/// One topic of a recording.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TopicInfo {
+    /// Topic name.
+    pub topic: String,
+    /// Schema name.
+    pub schema: String,
+    /// Message encoding.
+    pub encoding: String,
+    /// Messages on it.
+    pub messages: u64,
+}
+
+/// An opened recording (held in memory).
+pub struct Recording {
+    path: PathBuf,
+    bytes: Vec<u8>,
+    summary: mcap::Summary,
+    metadata: BTreeMap<String, String>,
+    statics: FrameStatics,
+    channel_names: Vec<String>,
+    channel_units: Vec<String>,
+    schema: ChannelSchema,
+    tf: Option<u16>,
+    dynamic: Option<u16>,
+    channels: Option<u16>,
+    dt_ns: u64,
+    last_step: u64,
+    last_sample_step: Option<u64>,
+    recovery: Option<Recovery>,
+}
+
+fn chan_id(summary: &mcap::Summary, topic: &str) -> Option<u16> {
+    summary.channels.values().find(|c| c.topic == topic).map(|c| c.id)
+}
+
+impl Recording {
+    /// Opens a recording file.
+    pub fn open(path: &Path) -> Result<Self, RecordError> {
+        let bytes = std::fs::read(path).map_err(|source| RecordError::Io { path: path.to_owned(), source })?;
+        Self::from_bytes(path, bytes)
+    }
+
+    /// Opens a recording from its bytes (`path` names it in errors). A file without a summary
+    /// (a run killed mid-recording) is recovered from its complete chunks; `recovery` says so.
+    pub fn from_bytes(path: &Path, bytes: Vec<u8>) -> Result<Self, RecordError> {
+        if !bytes.starts_with(mcap::MAGIC) {
+            return Err(RecordError::invalid(path, "not an MCAP file (no MCAP magic at the start)"));
+        }
+        let (bytes, summary, recovery) = match mcap::Summary::read(&bytes) {
+            Ok(Some(s)) if !s.chunk_indexes.is_empty() => (bytes, s, None),
+            _ => {
+                let (fixed, rec) = recover_bytes(path, &bytes)?;
+                let summary = mcap::Summary::read(&fixed)
+                    .ok()
+                    .flatten()
+                    .ok_or_else(|| RecordError::invalid(path, "recovered data has no summary"))?;
+                (fixed, summary, Some(rec))
+            }
+        };
+        let mut metadata = BTreeMap::new();
+        for idx in summary.metadata_indexes.iter().filter(|m| m.name == "seatlab") {
+            if let Ok(m) = mcap::read::metadata(&bytes, idx) {
+                metadata.extend(m.metadata);
+            }
+        }
+        let dt_s: f64 =
+            metadata.get("dt_s").and_then(|v| v.parse().ok()).filter(|v: &f64| v.is_finite() && *v > 0.0).ok_or_else(
+                || RecordError::invalid(path, "not a SeatLab recording (no `seatlab` metadata with dt_s)"),
+            )?;
+        let channels = chan_id(&summary, TOPIC_CHANNELS);
+        let (mut channel_names, mut channel_units) = (Vec::new(), Vec::new());
+        if let Some(index) =
+            channels.and_then(|id| summary.channels.get(&id)).and_then(|c| c.metadata.get("channels").cloned())
+        {
+            let list: Vec<serde_json::Value> =
+                serde_json::from_str(&index).map_err(|e| RecordError::invalid(path, format!("channel index: {e}")))?;
+            for v in list {
+                channel_names.push(v["name"].as_str().unwrap_or_default().to_owned());
+                channel_units.push(v["unit"].as_str().unwrap_or_default().to_owned());
+            }
+        }
+        let schema = ChannelSchema::new(channel_names.iter().map(String::as_str));
+        let mut rec = Self {
+            path: path.to_owned(),
+            bytes,
+            tf: chan_id(&summary, TOPIC_TF),
+            dynamic: chan_id(&summary, TOPIC_DYNAMIC),
+            channels,
+            summary,
+            metadata,
+            statics: FrameStatics::default(),
+            channel_names,
+            channel_units,
+            schema,
+            dt_ns: (dt_s * 1e9).round().max(1.0) as u64,
+            last_step: 0,
+            last_sample_step: None,
+            recovery,
+        };
+        let mut geometry = None;
+        rec.for_each(&[TOPIC_GEOMETRY], 0, u64::MAX, |_, _, data| {
+            geometry = Some(data.to_vec());
+            Ok(false)
+        })?;
+        let geometry = geometry.ok_or_else(|| match &rec.recovery {
+            Some(r) => {
+                RecordError::invalid(path, format!("damaged recording: {r}; no complete chunk holds the geometry"))
+            }
+            None => RecordError::invalid(path, "no /seatlab/geometry message"),
+        })?;
+        rec.statics = serde_json::from_slice(&geometry)
+            .map_err(|e| RecordError::invalid(path, format!("/seatlab/geometry: {e}")))?;
+        let end_of = |id: Option<u16>| {
+            id.and_then(|id| {
+                rec.summary
+                    .chunk_indexes
+                    .iter()
+                    .filter(|c| c.message_index_offsets.contains_key(&id))
+                    .map(|c| c.message_end_time)
+                    .max()
+            })
+        };
+        rec.last_step = end_of(rec.tf).unwrap_or(0) / rec.dt_ns;
+        rec.last_sample_step = end_of(rec.channels).map(|t| t / rec.dt_ns);
+        Ok(rec)
+    }
+
+    /// Calls `f(channel id, log time, data)` for the messages on `topics` in [start, end] ns, in
+    /// log-time order, until it returns false.
+    fn for_each(
+        &self,
+        topics: &[&str],
+        start_ns: u64,
+        end_ns: u64,
+        mut f: impl FnMut(u16, u64, &[u8]) -> Result<bool, RecordError>,
+    ) -> Result<(), RecordError> {
+        let mcap_err = |source| RecordError::Mcap { path: self.path.clone(), source };
+        let opts = IndexedReaderOptions::new()
+            .include_topics(topics.iter().map(|t| (*t).to_owned()))
+            .starting_at(start_ns)
+            .ending_at(end_ns);
+        let mut reader = IndexedReader::new_with_options(&self.summary, opts).map_err(mcap_err)?;
+        while let Some(event) = reader.next_event() {
+            match event.map_err(mcap_err)? {
+                IndexedReadEvent::ReadChunkRequest { offset, length } => {
+                    let end = usize::try_from(offset).ok().and_then(|o| o.checked_add(length));
+                    let chunk = end
+                        .and_then(|e| self.bytes.get(offset as usize..e))
+                        .ok_or_else(|| RecordError::invalid(&self.path, "chunk index points past the end"))?;
+                    reader.insert_chunk_record_data(offset, chunk).map_err(mcap_err)?;
+                }
+                IndexedReadEvent::Message { header, data } => {
+                    if !f(header.channel_id, header.log_time, data)? {
+                        break;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The file this was read from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// How the file was recovered, if it was truncated.
+    pub fn recovery(&self) -> Option<&Recovery> {
+        self.recovery.as_ref()
+    }
+
+    /// The `seatlab` metadata.
+    pub fn metadata(&self) -> &BTreeMap<String, String> {
+        &self.metadata
+    }
+
+    /// Shapes and plates.
+    pub fn statics(&self) -> &FrameStatics {
+        &self.statics
+    }
+
+    /// Channel names and units, in sample order.
+    pub fn channels(&self) -> impl Iterator<Item = (&str, &str)> {
+        self.channel_names.iter().map(String::as_str).zip(self.channel_units.iter().map(String::as_str))
+    }
+
+    /// Crash-phase step, s.
+    pub fn dt_s(&self) -> f64 {
+        self.dt_ns as f64 * 1e-9
+    }
+
+    /// Time of the last recorded pose, s.
+    pub fn duration_s(&self) -> f64 {
+        (self.last_step * self.dt_ns) as f64 * 1e-9
+    }
+
+    /// Steps with a pose (k = 0..=last).
+    pub fn last_step(&self) -> u64 {
+        self.last_step
+    }
+
+    /// Topics with schema, encoding and message count.
+    pub fn topics(&self) -> Vec<TopicInfo> {
+        let counts = self.summary.stats.as_ref().map(|s| s.channel_message_counts.clone()).unwrap_or_default();
+        let mut out: Vec<TopicInfo> = self
+            .summary
+            .channels
+            .values()
+            .map(|c| TopicInfo {
+                topic: c.topic.clone(),
+                schema: c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
+                encoding: c.message_encoding.clone(),
+                messages: counts.get(&c.id).copied().unwrap_or(0),
+            })
+            .collect();
+        out.sort_by(|a, b| a.topic.cmp(&b.topic));
+        out
+    }
+
+    /// An attachment's bytes by name.
+    pub fn attachment(&self, name: &str) -> Option<Vec<u8>> {
+        let idx = self.summary.attachment_indexes.iter().rfind(|a| a.name == name)?;
+        mcap::read::attachment(&self.bytes, idx).ok().map(|a| a.data.into_owned())
+    }
+
+    /// Names of all attachments.
+    pub fn attachment_names(&self) -> Vec<String> {
+        self.summary.attachment_indexes.iter().map(|a| a.name.clone()).collect()
+    }
+
+    /// The embedded scene (RON text).
+    pub fn scene_ron(&self) -> Option<String> {
+        self.attachment(super::SCENE_ATTACHMENT).and_then(|b| String::from_utf8(b).ok())
+    }
+
+    /// The report written at the end of the run (JSON), if the run finished.
+    pub fn report_json(&self) -> Option<String> {
+        self.attachment(super::REPORT_ATTACHMENT).and_then(|b| String::from_utf8(b).ok())
+    }
+
+    /// Writes the embedded scene and the files it names into `dir`; returns the scene's path.
+    pub fn extract_scene(&self, dir: &Path) -> Result<PathBuf, RecordError> {
+        let io = |p: &Path| {
+            let p = p.to_owned();
+            move |source| RecordError::Io { path: p.clone(), source }
+        };
+        let text = self.scene_ron().ok_or_else(|| RecordError::invalid(&self.path, "no scene.ron attachment"))?;
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        for name in self.attachment_names() {
+            if let Some(file) = name.strip_prefix(super::FILE_ATTACHMENT_PREFIX) {
+                let safe = Path::new(file).file_name().map(PathBuf::from).unwrap_or_else(|| PathBuf::from("file"));
+                let p = dir.join(safe);
+                std::fs::write(&p, self.attachment(&name).unwrap_or_default()).map_err(io(&p))?;
+            }
+        }
+        let p = dir.join("scene.ron");
+        std::fs::write(&p, text).map_err(io(&p))?;
+        Ok(p)
+    }
+
+    /// The step nearest to `t_s`, clamped to the recording.
+    pub fn step_at(&self, t_s: f64) -> u64 {
+        let k = (t_s.max(0.0) / self.dt_s()).round();
+        (k as u64).min(self.last_step)
+    }
+
+    /// The full-precision state at the step nearest to `t_s`.
+    pub fn snapshot_at(&self, t_s: f64) -> Result<Snapshot, RecordError> {
+        let t_ns = self.step_at(t_s) * self.dt_ns;
+        let mut snap = Snapshot::default();
+        let (mut got_tf, mut got_dyn) = (false, false);
+        self.for_each(&[TOPIC_TF, TOPIC_DYNAMIC], t_ns, t_ns, |id, _, data| {
+            if Some(id) == self.tf {
+                self.decode_tf(data, &mut snap)?;
+                got_tf = true;
+            } else if Some(id) == self.dynamic {
+                self.decode_dynamic(data, &mut snap)?;
+                got_dyn = true;
+            }
+            Ok(!(got_tf && got_dyn))
+        })?;
+        if !got_tf {
+            return Err(RecordError::invalid(&self.path, format!("no pose at t = {} s", t_ns as f64 * 1e-9)));
+        }
+        Ok(snap)
+    }
+
+    /// The renderer's frame at the step nearest to `t_s` (no trail or caption).
+    pub fn frame_at(&self, t_s: f64) -> Result<Frame, RecordError> {
+        Ok(self.statics.frame(&self.snapshot_at(t_s)?))
+    }
+
+    /// The channel sample stamped at the step nearest to `t_s` (None after the last sample).
+    pub fn sample_at(&self, t_s: f64) -> Result<Option<(f64, Vec<f64>)>, RecordError> {
+        let t_ns = self.step_at(t_s) * self.dt_ns;
+        let mut out = None;
+        self.for_each(&[TOPIC_CHANNELS], t_ns, t_ns, |_, _, data| {
+            out = Some(self.decode_sample(data)?);
+            Ok(false)
+        })?;
+        Ok(out)
+    }
+
+    /// Every channel sample as a table (t0 = 0).
+    pub fn channel_table(&self) -> Result<ChannelTable, RecordError> {
+        let mut columns = vec![Vec::new(); self.channel_names.len()];
+        self.for_each(&[TOPIC_CHANNELS], 0, u64::MAX, |_, _, data| {
+            let (_, values) = self.decode_sample(data)?;
+            for (c, v) in columns.iter_mut().zip(values) {
+                c.push(v);
+            }
+            Ok(true)
+        })?;
+        Ok(ChannelTable { dt_s: self.dt_s(), t0_s: 0.0, names: self.channel_names.clone(), columns })
+    }
+
+    /// The events, in time order.
+    pub fn events(&self) -> Result<Vec<Event>, RecordError> {
+        let mut out = Vec::new();
+        self.for_each(&[TOPIC_EVENTS], 0, u64::MAX, |_, t_ns, data| {
+            let log = Log::decode(data).map_err(|e| RecordError::invalid(&self.path, format!("/events: {e}")))?;
+            let (kind, subject) = log.name.strip_prefix("seatlab.").and_then(|n| n.split_once(':')).unwrap_or(("", ""));
+            out.push(Event {
+                time_s: t_ns as f64 * 1e-9,
+                kind: kind.to_owned(),
+                subject: subject.to_owned(),
+                text: log.message,
+            });
+            Ok(true)
+        })?;
+        Ok(out)
+    }
+
+    /// Frames at `times_s` (nearest steps) with the head trail and running peaks, as a live
+    /// player draws them; one pass over the recording up to the latest time.
+    pub fn frames_with_history(&self, times_s: &[f64]) -> Result<Vec<Frame>, RecordError> {
+        let wanted: Vec<u64> = times_s.iter().map(|t| self.step_at(*t)).collect();
+        let last = wanted.iter().copied().max().unwrap_or(0);
+        let names: Vec<&str> = self.channel_names.iter().map(String::as_str).collect();
+        let mut history = History::new(self.statics.bodies.iter().map(|b| b.name.as_str()), &names);
+        let mut out: Vec<Option<Frame>> = vec![None; wanted.len()];
+        let mut snap = Snapshot::default();
+        let mut pending: Option<(u64, Vec<f64>)> = None;
+        let mut step_of_snap = None;
+        // Messages of step k: pose and dynamics (state at t_k), then the sample stamped t_k,
+        // which belongs to the history only after frame k is taken.
+        let mut finish_step = |k: u64, snap: &Snapshot, history: &mut History, sample: Option<Vec<f64>>| {
+            let frame = self.statics.frame(snap);
+            history.push_frame(&frame);
+            for (slot, _) in out.iter_mut().zip(&wanted).filter(|(_, w)| **w == k) {
+                *slot = Some(history.decorate(&frame));
+            }
+            if let Some(s) = sample {
+                history.push_sample(&s);
+            }
+        };
+        self.for_each(&[TOPIC_TF, TOPIC_DYNAMIC, TOPIC_CHANNELS], 0, last * self.dt_ns, |id, t_ns, data| {
+            let k = t_ns / self.dt_ns;
+            if step_of_snap.is_some_and(|s| s != k) {
+                let s = step_of_snap.unwrap_or(0);
+                let sample = pending.take().filter(|(ps, _)| *ps == s).map(|(_, v)| v);
+                finish_step(s, &snap, &mut history, sample);
+                snap = Snapshot::default();
+            }
+            step_of_snap = Some(k);
+            if Some(id) == self.tf {
+                self.decode_tf(data, &mut snap)?;
+            } else if Some(id) == self.dynamic {
+                self.decode_dynamic(data, &mut snap)?;
+            } else if Some(id) == self.channels {
+                pending = Some((k, self.decode_sample(data)?.1));
+            }
+            Ok(true)
+        })?;
+        if let Some(s) = step_of_snap {
+            let sample = pending.take().filter(|(ps, _)| *ps == s).map(|(_, v)| v);
+            finish_step(s, &snap, &mut history, sample);
+        }
+        out.into_iter()
+            .zip(times_s)
+            .map(|(f, t)| f.ok_or_else(|| RecordError::invalid(&self.path, format!("no frame at t = {t} s"))))
+            .collect()
+    }
+
+    fn decode_tf(&self, data: &[u8], snap: &mut Snapshot) -> Result<(), RecordError> {
+        let tf = FrameTransforms::decode(data).map_err(|e| RecordError::invalid(&self.path, format!("/tf: {e}")))?;
+        snap.poses = tf
+            .transforms
+            .iter()
+            .map(|t| {
+                let c = t.translation.as_ref().map_or([0.0; 3], |v| [v.x, v.y, v.z]);
+                let q = t.rotation.as_ref().map_or([0.0, 0.0, 0.0, 1.0], |q| [q.x, q.y, q.z, q.w]);
+                (c, q)
+            })
+            .collect();
+        Ok(())
+    }
+
+    fn decode_dynamic(&self, data: &[u8], snap: &mut Snapshot) -> Result<(), RecordError> {
+        let bad = |what: &str| RecordError::invalid(&self.path, format!("/scene/dynamic: {what}"));
+        let update = SceneUpdate::decode(data).map_err(|e| bad(&e.to_string()))?;
+        let num = |s: &str| s.parse::<f64>().map_err(|_| bad(&format!("number `{s}`")));
+        for e in &update.entities {
+            if e.id.starts_with("belt/") {
+                let pts =
+                    e.lines.first().map(|l| l.points.iter().map(|p| [p.x, p.y, p.z]).collect()).unwrap_or_default();
+                let t = e.metadata.iter().find(|m| m.key == "tension_n").map(|m| num(&m.value)).transpose()?;
+                snap.belt_points.push(pts);
+                snap.belt_tensions_n.push(t.unwrap_or(0.0));
+            } else if e.id == "contacts" {
+                for m in &e.metadata {
+                    if m.key == "time_s" {
+                        snap.time_s = num(&m.value)?;
+                    } else if m.key.starts_with("contact.") {
+                        let v: Vec<f64> = m.value.split(',').map(num).collect::<Result<_, _>>()?;
+                        if v.len() != 6 {
+                            return Err(bad("contact entry needs 6 numbers"));
+                        }
+                        snap.contacts.push(([v[0], v[1], v[2]], [v[3], v[4], v[5]]));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn decode_sample(&self, data: &[u8]) -> Result<(f64, Vec<f64>), RecordError> {
+        self.schema.decode(data).map_err(|e| RecordError::invalid(&self.path, format!("/channels: {e}")))
+    }
+
+    /// The last step that has a channel sample.
+    pub fn last_sample_step(&self) -> Option<u64> {
+        self.last_sample_step
+    }
+}

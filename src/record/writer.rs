@@ -1,0 +1,528 @@
+//! `Recorder`: writes a run to MCAP on its own thread. The simulation hands over plain data
+//! (a `Snapshot` and the sample) through a bounded queue that blocks rather than drops.
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::thread::JoinHandle;
+
+use foxglove::Encode;
+use foxglove::messages::{
+    ArrowPrimitive, Color, CubePrimitive, FrameTransform, FrameTransforms, KeyValuePair, LinePrimitive, Log, Point3,
+    Pose, Quaternion, SceneEntity, SceneUpdate, Timestamp, TriangleListPrimitive, Vector3,
+};
+use glam::{DMat3, DQuat, DVec3};
+
+use super::events::{Event, EventDetector};
+use super::proto::ChannelSchema;
+use super::{RecordError, TOPIC_CHANNELS, TOPIC_DYNAMIC, TOPIC_EVENTS, TOPIC_GEOMETRY, TOPIC_SCENE, TOPIC_TF};
+use crate::frame::{FrameStatics, Snapshot, superellipsoid_mesh};
+
+/// What a recording says about its run.
+#[derive(Clone, Debug, Default)]
+pub struct RecordingInfo {
+    /// Scene name.
+    pub scene_name: String,
+    /// The scene as RON (with any pulse CSV referred to by file name).
+    pub scene_ron: String,
+    /// Files the scene refers to: (name, bytes).
+    pub files: EmbeddedFiles,
+    /// Crash-phase step, s.
+    pub dt_s: f64,
+    /// Crash-phase duration, s.
+    pub duration_s: f64,
+    /// Settling time before t = 0, s.
+    pub settling_duration_s: f64,
+    /// Kinetic energy at t = 0, J.
+    pub settled_kinetic_energy_j: f64,
+}
+
+/// What was written.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RecordStats {
+    /// Messages written.
+    pub messages: u64,
+    /// File size, bytes.
+    pub bytes: u64,
+    /// Steps recorded.
+    pub steps: u64,
+}
+
+enum Msg {
+    Step { k: u64, snap: Snapshot, sample: Option<Vec<f64>> },
+    Finish { report_json: Option<String> },
+}
+
+/// Records one run. Call `step` for every step k = 0..=n (with the sample of steps 0..n), then
+/// `finish`. Dropping it without `finish` still closes the file properly.
+pub struct Recorder {
+    path: PathBuf,
+    tx: Option<SyncSender<Msg>>,
+    thread: Option<JoinHandle<Result<RecordStats, RecordError>>>,
+}
+
+/// Queue depth between the simulation and the writer thread, in steps.
+const QUEUE_STEPS: usize = 2048;
+/// Uncompressed chunk size target, bytes.
+const CHUNK_BYTES: u64 = 1 << 20;
+
+impl Recorder {
+    /// Creates `path` and starts the writer thread; writes the metadata, attachments and statics.
+    pub fn create(
+        path: &Path,
+        info: RecordingInfo,
+        statics: FrameStatics,
+        channels: &[(String, String)],
+    ) -> Result<Self, RecordError> {
+        let file = File::create(path).map_err(|source| RecordError::Io { path: path.to_owned(), source })?;
+        let mut w = Writer::new(path, file, &info, statics, channels)?;
+        let (tx, rx) = sync_channel::<Msg>(QUEUE_STEPS);
+        let thread = std::thread::Builder::new()
+            .name("seatlab-record".to_owned())
+            .spawn(move || w.run(rx))
+            .map_err(|source| RecordError::Io { path: path.to_owned(), source })?;
+        Ok(Self { path: path.to_owned(), tx: Some(tx), thread: Some(thread) })
+    }
+
+    /// Queues step `k`: the state at t = k·dt and the sample stamped t (None after the last step).
+    pub fn step(&mut self, k: u64, snap: Snapshot, sample: Option<&[f64]>) -> Result<(), RecordError> {
+        let msg = Msg::Step { k, snap, sample: sample.map(<[f64]>::to_vec) };
+        match &self.tx {
+            Some(tx) if tx.send(msg).is_ok() => Ok(()),
+            _ => Err(self.stopped()),
+        }
+    }
+
+    fn stopped(&mut self) -> RecordError {
+        self.tx = None;
+        match self.thread.take().map(JoinHandle::join) {
+            Some(Ok(Err(e))) => e,
+            _ => RecordError::WriterStopped { path: self.path.clone() },
+        }
+    }
+
+    /// Writes the report attachment, the summary and the footer; waits for the writer thread.
+    pub fn finish(mut self, report_json: Option<String>) -> Result<RecordStats, RecordError> {
+        if let Some(tx) = self.tx.take() {
+            let _ = tx.send(Msg::Finish { report_json });
+        }
+        match self.thread.take().map(JoinHandle::join) {
+            Some(Ok(r)) => r,
+            _ => Err(RecordError::WriterStopped { path: self.path.clone() }),
+        }
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        if let Some(tx) = self.tx.take() {
+            let _ = tx.send(Msg::Finish { report_json: None });
+        }
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+struct Ids {
+    tf: u16,
+    dynamic: u16,
+    channels: u16,
+    events: u16,
+}
+
+struct Writer {
+    path: PathBuf,
+    mcap: mcap::Writer<File>,
+    ids: Ids,
+    dt_ns: u64,
+    statics: FrameStatics,
+    schema: ChannelSchema,
+    detector: EventDetector,
+    seq: u32,
+    messages: u64,
+    steps: u64,
+    buf: Vec<u8>,
+    events: Vec<Event>,
+    last_flush: std::time::Instant,
+}
+
+/// Longest wall-clock time between chunk flushes (a slowly played live run loses at most this).
+const FLUSH_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
+
+fn ts(t_ns: u64) -> Timestamp {
+    Timestamp::new((t_ns / 1_000_000_000) as u32, (t_ns % 1_000_000_000) as u32)
+}
+
+fn v3(v: [f64; 3]) -> Vector3 {
+    Vector3 { x: v[0], y: v[1], z: v[2] }
+}
+
+fn p3(v: [f64; 3]) -> Point3 {
+    Point3 { x: v[0], y: v[1], z: v[2] }
+}
+
+fn quat(q: DQuat) -> Quaternion {
+    Quaternion { x: q.x, y: q.y, z: q.z, w: q.w }
+}
+
+fn color(c: [f32; 4]) -> Color {
+    Color { r: f64::from(c[0]), g: f64::from(c[1]), b: f64::from(c[2]), a: f64::from(c[3]) }
+}
+
+/// Colour of a webbing part by tension (blue at 0, red at 10 kN).
+fn tension_color(t_n: f64) -> Color {
+    let x = (t_n / 10_000.0).clamp(0.0, 1.0);
+    Color { r: x, g: 0.3 * (1.0 - x), b: 1.0 - x, a: 1.0 }
+}
+
+fn kv(key: &str, value: String) -> KeyValuePair {
+    KeyValuePair { key: key.to_owned(), value }
+}
+
+impl Writer {
+    fn new(
+        path: &Path,
+        file: File,
+        info: &RecordingInfo,
+        statics: FrameStatics,
+        channels: &[(String, String)],
+    ) -> Result<Self, RecordError> {
+        let err = |source| RecordError::Mcap { path: path.to_owned(), source };
+        let mut mcap = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .chunk_size(Some(CHUNK_BYTES))
+            .profile("")
+            .library(format!("seatlab {}", env!("CARGO_PKG_VERSION")))
+            .create(file)
+            .map_err(err)?;
+        let schema = ChannelSchema::new(channels.iter().map(|(n, _)| n.as_str()));
+        let proto_schema = |s: Option<foxglove::Schema>| s.map(|s| (s.name, s.encoding, s.data.into_owned()));
+        let mut add =
+            |topic: &str, schema: Option<(String, String, Vec<u8>)>, encoding: &str, meta: BTreeMap<String, String>| {
+                let sid = match schema {
+                    Some((name, enc, data)) => mcap.add_schema(&name, &enc, &data)?,
+                    None => 0,
+                };
+                mcap.add_channel(sid, topic, encoding, &meta)
+            };
+        let none = BTreeMap::new;
+        let tf = add(TOPIC_TF, proto_schema(FrameTransforms::get_schema()), "protobuf", none()).map_err(err)?;
+        let scene = add(TOPIC_SCENE, proto_schema(SceneUpdate::get_schema()), "protobuf", none()).map_err(err)?;
+        let dynamic = add(TOPIC_DYNAMIC, proto_schema(SceneUpdate::get_schema()), "protobuf", none()).map_err(err)?;
+        let index: Vec<serde_json::Value> = channels
+            .iter()
+            .zip(&schema.fields)
+            .map(|((name, unit), field)| serde_json::json!({"field": field, "name": name, "unit": unit}))
+            .collect();
+        let mut meta = BTreeMap::new();
+        meta.insert("channels".to_owned(), serde_json::Value::Array(index).to_string());
+        let channels_id = add(
+            TOPIC_CHANNELS,
+            Some((super::proto::MESSAGE_NAME.to_owned(), "protobuf".to_owned(), schema.descriptor_set())),
+            "protobuf",
+            meta,
+        )
+        .map_err(err)?;
+        let events = add(TOPIC_EVENTS, proto_schema(Log::get_schema()), "protobuf", none()).map_err(err)?;
+        let geometry_schema = serde_json::json!({
+            "type": "object",
+            "title": "seatlab.FrameStatics",
+            "properties": {"bodies": {"type": "array"}, "plates": {"type": "array"}, "belt_parts": {"type": "array"}}
+        })
+        .to_string()
+        .into_bytes();
+        let geometry = add(
+            TOPIC_GEOMETRY,
+            Some(("seatlab.FrameStatics".to_owned(), "jsonschema".to_owned(), geometry_schema)),
+            "json",
+            none(),
+        )
+        .map_err(err)?;
+
+        let hash_parts: Vec<&[u8]> =
+            std::iter::once(info.scene_ron.as_bytes()).chain(info.files.iter().map(|(_, b)| b.as_slice())).collect();
+        let mut md = BTreeMap::new();
+        md.insert("seatlab_version".to_owned(), env!("CARGO_PKG_VERSION").to_owned());
+        md.insert("scene_name".to_owned(), info.scene_name.clone());
+        md.insert("scene_hash_fnv1a64".to_owned(), format!("{:016x}", super::fnv1a64(&hash_parts)));
+        md.insert("dt_s".to_owned(), info.dt_s.to_string());
+        md.insert("duration_s".to_owned(), info.duration_s.to_string());
+        md.insert("settling_duration_s".to_owned(), info.settling_duration_s.to_string());
+        md.insert("settled_kinetic_energy_j".to_owned(), info.settled_kinetic_energy_j.to_string());
+        md.insert("channel_count".to_owned(), channels.len().to_string());
+        md.insert("body_count".to_owned(), statics.bodies.len().to_string());
+        mcap.write_metadata(&mcap::records::Metadata { name: "seatlab".to_owned(), metadata: md }).map_err(err)?;
+        let attach = |mcap: &mut mcap::Writer<File>, name: &str, media: &str, data: &[u8]| {
+            mcap.attach(&mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: name.to_owned(),
+                media_type: media.to_owned(),
+                data: Cow::Borrowed(data),
+            })
+        };
+        attach(&mut mcap, super::SCENE_ATTACHMENT, "text/plain", info.scene_ron.as_bytes()).map_err(err)?;
+        for (name, bytes) in &info.files {
+            attach(&mut mcap, &format!("{}{name}", super::FILE_ATTACHMENT_PREFIX), "text/csv", bytes).map_err(err)?;
+        }
+        let dt_ns = (info.dt_s * 1e9).round().max(1.0) as u64;
+        let names: Vec<&str> = channels.iter().map(|(n, _)| n.as_str()).collect();
+        let mut w = Self {
+            path: path.to_owned(),
+            mcap,
+            ids: Ids { tf, dynamic, channels: channels_id, events },
+            dt_ns,
+            detector: EventDetector::new(&names),
+            statics,
+            schema,
+            seq: 0,
+            messages: 0,
+            steps: 0,
+            buf: Vec::new(),
+            events: Vec::new(),
+            last_flush: std::time::Instant::now(),
+        };
+        let geometry_json = serde_json::to_vec(&w.statics).map_err(|e| RecordError::invalid(path, e.to_string()))?;
+        w.write(geometry, 0, &geometry_json)?;
+        let update = w.static_scene();
+        w.write_encoded(scene, 0, &update)?;
+        // Close the first chunk now: a run killed early still leaves its geometry readable.
+        w.mcap.flush().map_err(|source| RecordError::Mcap { path: path.to_owned(), source })?;
+        w.events.push(Event {
+            time_s: 0.0,
+            kind: "settled".to_owned(),
+            subject: "occupant".to_owned(),
+            text: format!(
+                "settled after {:.3} s (kinetic energy {:.4} J)",
+                info.settling_duration_s, info.settled_kinetic_energy_j
+            ),
+        });
+        Ok(w)
+    }
+
+    fn err(&self) -> impl Fn(mcap::McapError) -> RecordError + '_ {
+        |source| RecordError::Mcap { path: self.path.clone(), source }
+    }
+
+    fn write(&mut self, channel_id: u16, t_ns: u64, data: &[u8]) -> Result<(), RecordError> {
+        let header =
+            mcap::records::MessageHeader { channel_id, sequence: self.seq, log_time: t_ns, publish_time: t_ns };
+        self.seq = self.seq.wrapping_add(1);
+        self.messages += 1;
+        self.mcap
+            .write_to_known_channel(&header, data)
+            .map_err(|source| RecordError::Mcap { path: self.path.clone(), source })
+    }
+
+    fn write_encoded(&mut self, channel_id: u16, t_ns: u64, msg: &impl Encode) -> Result<(), RecordError> {
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        let r = msg.encode(&mut buf).map_err(|e| RecordError::invalid(&self.path, format!("encoding: {e}")));
+        let out = r.and_then(|()| self.write(channel_id, t_ns, &buf));
+        self.buf = buf;
+        out
+    }
+
+    /// Segment surfaces locked to their body frames, plates as boxes in the vehicle frame.
+    fn static_scene(&self) -> SceneUpdate {
+        let mut entities = Vec::new();
+        for b in &self.statics.bodies {
+            let a = b.semi_axes_m.map(|x| x as f32);
+            let (pos, _, idx) = superellipsoid_mesh(a, b.exponent as f32, 10, 16);
+            let c = crate::frame::body_color(&b.name);
+            entities.push(SceneEntity {
+                timestamp: Some(ts(0)),
+                frame_id: b.name.clone(),
+                id: format!("body/{}", b.name),
+                frame_locked: true,
+                triangles: vec![TriangleListPrimitive {
+                    pose: Some(Pose { position: Some(v3([0.0; 3])), orientation: Some(quat(DQuat::IDENTITY)) }),
+                    points: pos.iter().map(|p| p3(p.map(f64::from))).collect(),
+                    color: Some(color(c)),
+                    colors: Vec::new(),
+                    indices: idx,
+                }],
+                ..Default::default()
+            });
+        }
+        for p in &self.statics.plates {
+            let (n, u) = (DVec3::from(p.normal), DVec3::from(p.u));
+            let t = p.thickness_m.min(0.05);
+            let rot = DQuat::from_mat3(&DMat3::from_cols(u, n.cross(u), n));
+            entities.push(SceneEntity {
+                timestamp: Some(ts(0)),
+                frame_id: super::VEHICLE_FRAME.to_owned(),
+                id: format!("plate/{}", p.name),
+                cubes: vec![CubePrimitive {
+                    pose: Some(Pose {
+                        position: Some(v3((DVec3::from(p.center_m) - n * (t / 2.0)).to_array())),
+                        orientation: Some(quat(rot)),
+                    }),
+                    size: Some(v3([2.0 * p.half_length_m, 2.0 * p.half_width_m, t])),
+                    color: Some(Color { r: 0.55, g: 0.55, b: 0.6, a: 0.6 }),
+                }],
+                ..Default::default()
+            });
+        }
+        SceneUpdate { deletions: Vec::new(), entities }
+    }
+
+    fn step(&mut self, k: u64, snap: &Snapshot, sample: Option<&[f64]>) -> Result<(), RecordError> {
+        let t_ns = k * self.dt_ns;
+        let stamp = ts(t_ns);
+        let transforms = FrameTransforms {
+            transforms: self
+                .statics
+                .bodies
+                .iter()
+                .zip(&snap.poses)
+                .map(|(b, (c, q))| FrameTransform {
+                    timestamp: Some(stamp),
+                    parent_frame_id: super::VEHICLE_FRAME.to_owned(),
+                    child_frame_id: b.name.clone(),
+                    translation: Some(v3(*c)),
+                    rotation: Some(Quaternion { x: q[0], y: q[1], z: q[2], w: q[3] }),
+                })
+                .collect(),
+        };
+        self.write_encoded(self.ids.tf, t_ns, &transforms)?;
+        let mut entities: Vec<SceneEntity> = self
+            .statics
+            .belt_parts
+            .iter()
+            .zip(&snap.belt_points)
+            .zip(&snap.belt_tensions_n)
+            .map(|((name, pts), &t)| SceneEntity {
+                timestamp: Some(stamp),
+                frame_id: super::VEHICLE_FRAME.to_owned(),
+                id: format!("belt/{name}"),
+                metadata: vec![kv("tension_n", t.to_string())],
+                lines: vec![LinePrimitive {
+                    r#type: 0,
+                    pose: Some(Pose { position: Some(v3([0.0; 3])), orientation: Some(quat(DQuat::IDENTITY)) }),
+                    thickness: 0.02,
+                    scale_invariant: false,
+                    points: pts.iter().map(|p| p3(*p)).collect(),
+                    color: Some(tension_color(t)),
+                    colors: Vec::new(),
+                    indices: Vec::new(),
+                }],
+                ..Default::default()
+            })
+            .collect();
+        let mut arrows = Vec::new();
+        let mut meta = vec![kv("time_s", snap.time_s.to_string())];
+        for (i, (p, f)) in snap.contacts.iter().enumerate() {
+            let fv = DVec3::from(*f);
+            let len = (fv.length() * 1e-4).max(1e-3);
+            let dir = fv.normalize_or(DVec3::Z);
+            arrows.push(ArrowPrimitive {
+                pose: Some(Pose {
+                    position: Some(v3(*p)),
+                    orientation: Some(quat(DQuat::from_rotation_arc(DVec3::X, dir))),
+                }),
+                shaft_length: len * 0.8,
+                shaft_diameter: 0.006,
+                head_length: len * 0.2,
+                head_diameter: 0.015,
+                color: Some(Color { r: 0.9, g: 0.2, b: 0.6, a: 1.0 }),
+            });
+            meta.push(kv(&format!("contact.{i}"), format!("{},{},{},{},{},{}", p[0], p[1], p[2], f[0], f[1], f[2])));
+        }
+        entities.push(SceneEntity {
+            timestamp: Some(stamp),
+            frame_id: super::VEHICLE_FRAME.to_owned(),
+            id: "contacts".to_owned(),
+            metadata: meta,
+            arrows,
+            ..Default::default()
+        });
+        self.write_encoded(self.ids.dynamic, t_ns, &SceneUpdate { deletions: Vec::new(), entities })?;
+        if let Some(sample) = sample {
+            let mut buf = std::mem::take(&mut self.buf);
+            let t_s = snap.time_s;
+            self.schema.encode(t_s, sample, &mut buf);
+            let r = self.write(self.ids.channels, t_ns, &buf);
+            self.buf = buf;
+            r?;
+            self.detector.push(t_s, sample, &mut self.events);
+        }
+        self.flush_events(t_ns)?;
+        self.steps += 1;
+        if self.last_flush.elapsed() >= FLUSH_EVERY {
+            self.mcap.flush().map_err(self.err())?;
+            self.last_flush = std::time::Instant::now();
+        }
+        Ok(())
+    }
+
+    fn flush_events(&mut self, t_ns: u64) -> Result<(), RecordError> {
+        for e in std::mem::take(&mut self.events) {
+            let log = Log {
+                timestamp: Some(ts(t_ns)),
+                level: 2,
+                message: e.text.clone(),
+                name: format!("seatlab.{}:{}", e.kind, e.subject),
+                file: String::new(),
+                line: 0,
+            };
+            self.write_encoded(self.ids.events, t_ns, &log)?;
+        }
+        Ok(())
+    }
+
+    fn run(&mut self, rx: Receiver<Msg>) -> Result<RecordStats, RecordError> {
+        let mut report = None;
+        let mut result = Ok(());
+        while let Ok(msg) = rx.recv() {
+            match msg {
+                Msg::Step { k, snap, sample } => {
+                    result = self.step(k, &snap, sample.as_deref());
+                    if result.is_err() {
+                        break;
+                    }
+                }
+                Msg::Finish { report_json } => {
+                    report = report_json;
+                    break;
+                }
+            }
+        }
+        drop(rx);
+        result?;
+        if let Some(text) = report {
+            self.mcap
+                .attach(&mcap::Attachment {
+                    log_time: self.steps.saturating_sub(1) * self.dt_ns,
+                    create_time: 0,
+                    name: super::REPORT_ATTACHMENT.to_owned(),
+                    media_type: "application/json".to_owned(),
+                    data: Cow::Owned(text.into_bytes()),
+                })
+                .map_err(self.err())?;
+        }
+        self.mcap.finish().map_err(self.err())?;
+        let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
+        Ok(RecordStats { messages: self.messages, bytes, steps: self.steps })
+    }
+}
+
+/// Files a scene refers to: (file name, bytes).
+pub type EmbeddedFiles = Vec<(String, Vec<u8>)>;
+
+/// The scene as self-contained RON (a pulse CSV referred to by its file name) and the files it
+/// names, for embedding in a recording.
+pub fn embed_scene(scene: &crate::scene::Scene) -> Result<(String, EmbeddedFiles), RecordError> {
+    let mut copy = scene.clone();
+    let mut files = Vec::new();
+    if let crate::scene::PulseShape::Csv(p) = &scene.pulse.shape {
+        let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "pulse.csv".to_owned());
+        let bytes = std::fs::read(p).map_err(|source| RecordError::Io { path: p.clone(), source })?;
+        files.push((name.clone(), bytes));
+        copy.pulse.shape = crate::scene::PulseShape::Csv(PathBuf::from(name));
+    }
+    Ok((copy.to_ron_string(), files))
+}
