@@ -4,7 +4,8 @@
 //! # Data flow
 //! `scenes/*.ron` → [`scene::Scene`] (serde, validated) → [`sim::World`] (rapier3d bodies and
 //! spherical joints + SeatLab's force elements) → per-step samples (sensor channels) →
-//! [`run`] (CSV channels, JSON report).
+//! [`run`] (CSV channels, JSON report, and an MCAP recording through [`record`]); a
+//! [`frame::Frame`] per instant (live from the world, or rebuilt from a recording) → [`render`].
 //!
 //! # Conventions
 //! - SI units inside (m, kg, s, N, rad); units in field names at file boundaries (`_mm`, `_deg`).

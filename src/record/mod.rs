@@ -12,6 +12,9 @@
 //!   start/end;
 //! - `/seatlab/geometry` — JSON: the shapes and plates the renderer needs (`FrameStatics`).
 //!
+//! Chunks are LZ4-compressed (cheaper than zstd, so the writer thread keeps up with the
+//! simulation); zstd chunks from other tools are read too.
+//!
 //! Metadata `seatlab` (version, scene name and hash, dt, duration, settling); attachments
 //! `scene.ron` (+ the pulse CSV it names) so a recording is self-contained, and `report.json`
 //! written at the end.

@@ -71,13 +71,16 @@ impl ChannelSchema {
         set.encode_to_vec()
     }
 
-    /// Encodes one sample (every field written, so the bits of −0.0 survive too).
+    /// Encodes one sample. Fields equal to +0.0 are left out (proto3's default, read back as
+    /// +0.0); every other value, −0.0 included, is written, so decoding returns the same bits.
     pub fn encode(&self, time_s: f64, sample: &[f64], out: &mut Vec<u8>) {
         out.clear();
         out.reserve(10 * (sample.len() + 1));
         put_double(out, 1, time_s);
         for (i, v) in sample.iter().enumerate() {
-            put_double(out, i as u64 + 2, *v);
+            if v.to_bits() != 0 {
+                put_double(out, i as u64 + 2, *v);
+            }
         }
     }
 
@@ -157,7 +160,7 @@ mod tests {
     #[test]
     fn round_trip_keeps_bits() {
         let s = ChannelSchema::new(["a", "b", "c", "d"]);
-        let vals = [-0.0, f64::MIN_POSITIVE, 1.0 / 3.0, -1e300];
+        let vals = [-0.0, f64::MIN_POSITIVE, 0.0, -1e300];
         let mut buf = Vec::new();
         s.encode(0.0123, &vals, &mut buf);
         let (t, back) = s.decode(&buf).unwrap_or_else(|e| panic!("{e}"));

@@ -137,7 +137,17 @@ impl Recording {
                     .max()
             })
         };
-        rec.last_step = end_of(rec.tf).unwrap_or(0) / rec.dt_ns;
+        rec.last_step = match end_of(rec.tf) {
+            Some(t) => t / rec.dt_ns,
+            None => {
+                return Err(match &rec.recovery {
+                    Some(r) => {
+                        RecordError::invalid(path, format!("damaged recording: {r}; no complete chunk holds a pose"))
+                    }
+                    None => RecordError::invalid(path, "no /tf messages (no poses recorded)"),
+                });
+            }
+        };
         rec.last_sample_step = end_of(rec.channels).map(|t| t / rec.dt_ns);
         Ok(rec)
     }
@@ -428,13 +438,22 @@ impl Recording {
                 for m in &e.metadata {
                     if m.key == "time_s" {
                         snap.time_s = num(&m.value)?;
-                    } else if m.key.starts_with("contact.") {
-                        let v: Vec<f64> = m.value.split(',').map(num).collect::<Result<_, _>>()?;
-                        if v.len() != 6 {
-                            return Err(bad("contact entry needs 6 numbers"));
-                        }
-                        snap.contacts.push(([v[0], v[1], v[2]], [v[3], v[4], v[5]]));
                     }
+                }
+                let forces = e.metadata.iter().filter(|m| m.key.starts_with("force_n."));
+                for (arrow, m) in e.arrows.iter().zip(forces) {
+                    let bits: Vec<u64> = m
+                        .value
+                        .split(',')
+                        .map(|h| u64::from_str_radix(h, 16).map_err(|_| bad(&format!("force bits `{h}`"))))
+                        .collect::<Result<_, _>>()?;
+                    let [fx, fy, fz] = bits[..] else { return Err(bad("a contact force needs 3 components")) };
+                    let p = arrow
+                        .pose
+                        .as_ref()
+                        .and_then(|p| p.position.as_ref())
+                        .ok_or_else(|| bad("arrow without position"))?;
+                    snap.contacts.push(([p.x, p.y, p.z], [f64::from_bits(fx), f64::from_bits(fy), f64::from_bits(fz)]));
                 }
             }
         }

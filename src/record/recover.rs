@@ -71,8 +71,9 @@ pub fn recover_bytes(path: &Path, bytes: &[u8]) -> Result<(Vec<u8>, Recovery), R
     let mut schemas: HashMap<u16, Schema> = HashMap::new();
     let mut channels: HashMap<u16, Channel> = HashMap::new();
     let mut out = mcap::WriteOptions::new()
-        .compression(Some(mcap::Compression::Zstd))
+        .compression(Some(mcap::Compression::Lz4))
         .chunk_size(Some(1 << 20))
+        .compression_threads(0)
         .profile("")
         .library(format!("seatlab {} (recovered)", env!("CARGO_PKG_VERSION")))
         .create(Cursor::new(Vec::new()))

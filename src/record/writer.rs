@@ -50,8 +50,14 @@ pub struct RecordStats {
     pub steps: u64,
 }
 
+struct Step {
+    k: u64,
+    snap: Snapshot,
+    sample: Option<Vec<f64>>,
+}
+
 enum Msg {
-    Step { k: u64, snap: Snapshot, sample: Option<Vec<f64>> },
+    Steps(Vec<Step>),
     Finish { report_json: Option<String> },
 }
 
@@ -59,12 +65,15 @@ enum Msg {
 /// `finish`. Dropping it without `finish` still closes the file properly.
 pub struct Recorder {
     path: PathBuf,
+    pending: Vec<Step>,
     tx: Option<SyncSender<Msg>>,
     thread: Option<JoinHandle<Result<RecordStats, RecordError>>>,
 }
 
-/// Queue depth between the simulation and the writer thread, in steps.
-const QUEUE_STEPS: usize = 2048;
+/// Steps handed over together (one wake-up of the writer thread per batch).
+const BATCH_STEPS: usize = 32;
+/// Queue depth between the simulation and the writer thread, in batches.
+const QUEUE_BATCHES: usize = 64;
 /// Uncompressed chunk size target, bytes.
 const CHUNK_BYTES: u64 = 1 << 20;
 
@@ -78,19 +87,27 @@ impl Recorder {
     ) -> Result<Self, RecordError> {
         let file = File::create(path).map_err(|source| RecordError::Io { path: path.to_owned(), source })?;
         let mut w = Writer::new(path, file, &info, statics, channels)?;
-        let (tx, rx) = sync_channel::<Msg>(QUEUE_STEPS);
+        let (tx, rx) = sync_channel::<Msg>(QUEUE_BATCHES);
         let thread = std::thread::Builder::new()
             .name("seatlab-record".to_owned())
             .spawn(move || w.run(rx))
             .map_err(|source| RecordError::Io { path: path.to_owned(), source })?;
-        Ok(Self { path: path.to_owned(), tx: Some(tx), thread: Some(thread) })
+        Ok(Self { path: path.to_owned(), pending: Vec::with_capacity(BATCH_STEPS), tx: Some(tx), thread: Some(thread) })
     }
 
     /// Queues step `k`: the state at t = k·dt and the sample stamped t (None after the last step).
     pub fn step(&mut self, k: u64, snap: Snapshot, sample: Option<&[f64]>) -> Result<(), RecordError> {
-        let msg = Msg::Step { k, snap, sample: sample.map(<[f64]>::to_vec) };
+        self.pending.push(Step { k, snap, sample: sample.map(<[f64]>::to_vec) });
+        if self.pending.len() >= BATCH_STEPS { self.send_pending() } else { Ok(()) }
+    }
+
+    fn send_pending(&mut self) -> Result<(), RecordError> {
+        if self.pending.is_empty() {
+            return Ok(());
+        }
+        let batch = std::mem::replace(&mut self.pending, Vec::with_capacity(BATCH_STEPS));
         match &self.tx {
-            Some(tx) if tx.send(msg).is_ok() => Ok(()),
+            Some(tx) if tx.send(Msg::Steps(batch)).is_ok() => Ok(()),
             _ => Err(self.stopped()),
         }
     }
@@ -105,6 +122,7 @@ impl Recorder {
 
     /// Writes the report attachment, the summary and the footer; waits for the writer thread.
     pub fn finish(mut self, report_json: Option<String>) -> Result<RecordStats, RecordError> {
+        self.send_pending()?;
         if let Some(tx) = self.tx.take() {
             let _ = tx.send(Msg::Finish { report_json });
         }
@@ -117,6 +135,7 @@ impl Recorder {
 
 impl Drop for Recorder {
     fn drop(&mut self) {
+        let _ = self.send_pending();
         if let Some(tx) = self.tx.take() {
             let _ = tx.send(Msg::Finish { report_json: None });
         }
@@ -146,6 +165,7 @@ struct Writer {
     steps: u64,
     buf: Vec<u8>,
     events: Vec<Event>,
+    tf_msg: FrameTransforms,
     last_flush: std::time::Instant,
 }
 
@@ -192,8 +212,9 @@ impl Writer {
     ) -> Result<Self, RecordError> {
         let err = |source| RecordError::Mcap { path: path.to_owned(), source };
         let mut mcap = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
+            .compression(Some(mcap::Compression::Lz4))
             .chunk_size(Some(CHUNK_BYTES))
+            .compression_threads(0)
             .profile("")
             .library(format!("seatlab {}", env!("CARGO_PKG_VERSION")))
             .create(file)
@@ -283,6 +304,7 @@ impl Writer {
             steps: 0,
             buf: Vec::new(),
             events: Vec::new(),
+            tf_msg: FrameTransforms::default(),
             last_flush: std::time::Instant::now(),
         };
         let geometry_json = serde_json::to_vec(&w.statics).map_err(|e| RecordError::invalid(path, e.to_string()))?;
@@ -373,22 +395,28 @@ impl Writer {
     fn step(&mut self, k: u64, snap: &Snapshot, sample: Option<&[f64]>) -> Result<(), RecordError> {
         let t_ns = k * self.dt_ns;
         let stamp = ts(t_ns);
-        let transforms = FrameTransforms {
-            transforms: self
+        // The transforms message is kept and updated in place (no allocation per step).
+        let mut transforms = std::mem::take(&mut self.tf_msg);
+        if transforms.transforms.len() != self.statics.bodies.len() {
+            transforms.transforms = self
                 .statics
                 .bodies
                 .iter()
-                .zip(&snap.poses)
-                .map(|(b, (c, q))| FrameTransform {
-                    timestamp: Some(stamp),
+                .map(|b| FrameTransform {
                     parent_frame_id: super::VEHICLE_FRAME.to_owned(),
                     child_frame_id: b.name.clone(),
-                    translation: Some(v3(*c)),
-                    rotation: Some(Quaternion { x: q[0], y: q[1], z: q[2], w: q[3] }),
+                    ..Default::default()
                 })
-                .collect(),
-        };
-        self.write_encoded(self.ids.tf, t_ns, &transforms)?;
+                .collect();
+        }
+        for (t, (c, q)) in transforms.transforms.iter_mut().zip(&snap.poses) {
+            t.timestamp = Some(stamp);
+            t.translation = Some(v3(*c));
+            t.rotation = Some(Quaternion { x: q[0], y: q[1], z: q[2], w: q[3] });
+        }
+        let r = self.write_encoded(self.ids.tf, t_ns, &transforms);
+        self.tf_msg = transforms;
+        r?;
         let mut entities: Vec<SceneEntity> = self
             .statics
             .belt_parts
@@ -430,7 +458,10 @@ impl Writer {
                 head_diameter: 0.015,
                 color: Some(Color { r: 0.9, g: 0.2, b: 0.6, a: 1.0 }),
             });
-            meta.push(kv(&format!("contact.{i}"), format!("{},{},{},{},{},{}", p[0], p[1], p[2], f[0], f[1], f[2])));
+            // The exact force on the body as the hex bits of its three f64 components (the
+            // point is the arrow's position).
+            let [fx, fy, fz] = f.map(f64::to_bits);
+            meta.push(kv(&format!("force_n.{i}"), format!("{fx:016x},{fy:016x},{fz:016x}")));
         }
         entities.push(SceneEntity {
             timestamp: Some(stamp),
@@ -479,8 +510,8 @@ impl Writer {
         let mut result = Ok(());
         while let Ok(msg) = rx.recv() {
             match msg {
-                Msg::Step { k, snap, sample } => {
-                    result = self.step(k, &snap, sample.as_deref());
+                Msg::Steps(batch) => {
+                    result = batch.iter().try_for_each(|s| self.step(s.k, &s.snap, s.sample.as_deref()));
                     if result.is_err() {
                         break;
                     }
