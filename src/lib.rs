@@ -27,3 +27,4 @@ pub mod replay_cli;
 pub mod run;
 pub mod scene;
 pub mod sim;
+pub mod sweep;

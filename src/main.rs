@@ -100,6 +100,35 @@ enum Command {
         #[arg(long)]
         exit_after_frames: Option<u32>,
     },
+    /// Run a parameter sweep (`*.sweep.ron`) on all cores; `--shard i/n` runs one slice of it.
+    Sweep {
+        /// Sweep file (RON).
+        sweep: PathBuf,
+        /// Output folder (results.csv, correlation.csv, runs/).
+        #[arg(long, default_value = "sweep_out")]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Run only shard i of n (0-based, e.g. $SLURM_ARRAY_TASK_ID/4).
+        #[arg(long)]
+        shard: Option<String>,
+        /// Record every run to OUT/runs/run_NNNN.mcap.
+        #[arg(long)]
+        record: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Join the results of sweep shards into one results.csv (and correlation.csv).
+    Merge {
+        /// Shard output folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Parse and validate a scene, print it back.
     Check {
         /// Scene file (RON).
@@ -179,6 +208,74 @@ fn main() -> ExitCode {
         Command::Check { scene } => match Scene::load(&scene) {
             Ok(s) => {
                 say(&s.to_ron_string());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Command::Sweep { sweep, out, threads, shard, record, quiet } => {
+            let shard = match shard.as_deref().map(seatlab::sweep::exec::parse_shard).transpose() {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            let plan = match seatlab::sweep::Plan::load(&sweep) {
+                Ok(p) => p,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return if e.is_input_error() { ExitCode::from(2) } else { ExitCode::FAILURE };
+                }
+            };
+            let bar = (!quiet && std::io::stderr().is_terminal())
+                .then(|| indicatif::ProgressBar::new(plan.runs.len() as u64));
+            let opts = seatlab::sweep::SweepOptions { out_dir: Some(&out), threads, shard, record };
+            let start = std::time::Instant::now();
+            let result = seatlab::sweep::run_sweep(&plan, &opts, |done, total| {
+                if let Some(b) = &bar {
+                    b.set_length(total as u64);
+                    b.set_position(done as u64);
+                }
+            });
+            if let Some(b) = &bar {
+                b.finish_and_clear();
+            }
+            match result {
+                Ok(table) => {
+                    let failed = table.rows.iter().filter(|r| r.status != "ok").count();
+                    say(&seatlab::sweep::results::summary_text(&table));
+                    say(&format!(
+                        "{} runs ({} failed) in {:.2} s; wrote {}/results.csv and {}/correlation.csv",
+                        table.rows.len(),
+                        failed,
+                        start.elapsed().as_secs_f64(),
+                        out.display(),
+                        out.display()
+                    ));
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    if e.is_input_error() { ExitCode::from(2) } else { ExitCode::FAILURE }
+                }
+            }
+        }
+        Command::Merge { dirs, out } => match seatlab::sweep::merge_dirs(&dirs).and_then(|t| t.write(&out).map(|()| t))
+        {
+            Ok(t) => {
+                say(&format!(
+                    "merged {} of {} runs from {} folders into {}/results.csv",
+                    t.rows.len(),
+                    t.total_runs,
+                    dirs.len(),
+                    out.display()
+                ));
+                if t.rows.len() < t.total_runs {
+                    eprintln!("warning: {} runs are missing (a shard not merged?)", t.total_runs - t.rows.len());
+                }
                 ExitCode::SUCCESS
             }
             Err(e) => {

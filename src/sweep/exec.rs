@@ -1,0 +1,115 @@
+//! Runs a sweep's runs on all cores (or one shard of them); the results do not depend on the
+//! thread count or the sharding: every run is independent and deterministic.
+
+use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use super::results::{ResultRow, ResultsTable, criterion_columns};
+use super::{Plan, SweepError};
+use crate::run::{RunOptions, run_scene};
+
+/// How to run a sweep.
+#[derive(Clone, Debug, Default)]
+pub struct SweepOptions<'a> {
+    /// Folder for `results.csv`, `correlation.csv` and `runs/` (recordings).
+    pub out_dir: Option<&'a Path>,
+    /// Worker threads (0: all cores).
+    pub threads: usize,
+    /// Run only shard `i` of `n` (runs with index % n == i).
+    pub shard: Option<(usize, usize)>,
+    /// Record every run (also set by the sweep file).
+    pub record: bool,
+}
+
+/// Parses `i/n` (0 ≤ i < n).
+pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, n) = s.split_once('/').ok_or_else(|| format!("shard `{s}`: expected i/n, e.g. 0/4"))?;
+    match (i.trim().parse::<usize>(), n.trim().parse::<usize>()) {
+        (Ok(i), Ok(n)) if n >= 1 && i < n => Ok((i, n)),
+        _ => Err(format!("shard `{s}`: need whole numbers with 0 ≤ i < n")),
+    }
+}
+
+/// Runs the plan (or its shard); writes the results when `out_dir` is set.
+pub fn run_sweep(
+    plan: &Plan,
+    opts: &SweepOptions<'_>,
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<ResultsTable, SweepError> {
+    let runs: Vec<&super::RunSpec> =
+        plan.runs.iter().filter(|r| opts.shard.is_none_or(|(i, n)| r.index % n == i)).collect();
+    let record_dir = (opts.record || plan.desc.record).then(|| opts.out_dir.map(|d| d.join("runs"))).flatten();
+    if let Some(d) = &record_dir {
+        std::fs::create_dir_all(d).map_err(|e| SweepError::Io { path: d.clone(), message: e.to_string() })?;
+    }
+    let threads = match opts.threads {
+        0 => std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get),
+        n => n,
+    }
+    .clamp(1, runs.len().max(1));
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let rows: Mutex<Vec<Option<ResultRow>>> = Mutex::new(vec![None; runs.len()]);
+    let first_error: Mutex<Option<SweepError>> = Mutex::new(None);
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(run) = runs.get(k) else { break };
+                    let row = match plan.scene_for(run) {
+                        Ok(scene) => {
+                            let rec = record_dir.as_ref().map(|d| d.join(format!("run_{:04}.mcap", run.index)));
+                            let ro = RunOptions { record: rec.as_deref(), ..RunOptions::default() };
+                            let (status, criteria, fails) = match run_scene(&scene, &plan.base_path, &ro, |_, _| {}) {
+                                Ok(report) => match &report.criteria {
+                                    Some(c) => {
+                                        let (v, f) = criterion_columns(c);
+                                        ("ok".to_owned(), v, f)
+                                    }
+                                    None => ("ok".to_owned(), Default::default(), Vec::new()),
+                                },
+                                Err(e) => (format!("error: {e}"), Default::default(), Vec::new()),
+                            };
+                            ResultRow {
+                                index: run.index,
+                                block: run.block,
+                                values: run.values.clone(),
+                                status,
+                                criteria,
+                                fails,
+                            }
+                        }
+                        Err(e) => {
+                            if let Ok(mut f) = first_error.lock() {
+                                f.get_or_insert(e);
+                            }
+                            break;
+                        }
+                    };
+                    if let Ok(mut r) = rows.lock() {
+                        r[k] = Some(row);
+                    }
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, runs.len());
+                }
+            });
+        }
+    });
+    if let Some(e) = first_error.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let rows: Vec<ResultRow> = rows.into_inner().unwrap_or_default().into_iter().flatten().collect();
+    let table = ResultsTable {
+        name: plan.desc.name.clone(),
+        hash: plan.hash,
+        total_runs: plan.runs.len(),
+        parameters: plan.columns.clone(),
+        group_by: plan.desc.group_by.clone(),
+        rows,
+    };
+    if let Some(d) = opts.out_dir {
+        table.write(d)?;
+    }
+    Ok(table)
+}
