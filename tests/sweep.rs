@@ -1,0 +1,122 @@
+//! Sweeps: the same results for 1 and 2 threads and for shards merged; bad sweep files exit 2
+//! naming the file and field.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::root;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("seatlab-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap_or_else(|e| panic!("{e}"));
+    d
+}
+
+/// A 4-run factorial sweep of a short default-scene variant, written into `dir`.
+fn small_sweep(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("scenes/frontal_50m_3pt.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let short = text.replacen("duration_ms: 150.0", "duration_ms: 60.0", 1);
+    std::fs::write(dir.join("base.ron"), short).unwrap_or_else(|e| panic!("{e}"));
+    let sweep = dir.join("small.sweep.ron");
+    std::fs::write(
+        &sweep,
+        r#"(
+    name: "small",
+    base: "base.ron",
+    blocks: [(design: Factorial, parameters: [
+        (path: "belts[0].stiffness_scale", values: List([0.7, 1.3])),
+        (path: "seat.backrest_angle_deg", values: Range(start: 22.0, end: 26.0, steps: 2)),
+    ])],
+    group_by: ["seat.backrest_angle_deg"],
+)"#,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    sweep
+}
+
+fn seatlab(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_seatlab")).args(args).output().unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn threads_and_shards_give_the_same_results() {
+    let dir = tmp("same");
+    let sweep = small_sweep(&dir);
+    let s = sweep.to_string_lossy().into_owned();
+    let out = |n: &str| dir.join(n).to_string_lossy().into_owned();
+    for (name, extra) in [("t1", vec!["--threads", "1"]), ("t2", vec!["--threads", "2"])] {
+        let mut args = vec!["sweep", &s, "--quiet", "--out"];
+        let o = out(name);
+        args.push(&o);
+        args.extend(extra);
+        let r = seatlab(&args);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    for i in 0..3 {
+        let shard = format!("{i}/3");
+        let o = out(&format!("shard{i}"));
+        let r = seatlab(&["sweep", &s, "--quiet", "--threads", "2", "--shard", &shard, "--out", &o]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    let (a, b, c, m) = (out("shard0"), out("shard1"), out("shard2"), out("merged"));
+    let r = seatlab(&["merge", &a, &b, &c, "--out", &m]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let t1 = read(&dir.join("t1/results.csv"));
+    assert_eq!(t1, read(&dir.join("t2/results.csv")), "1 and 2 threads");
+    assert_eq!(t1, read(&dir.join("merged/results.csv")), "sharded and merged");
+    assert_eq!(read(&dir.join("t1/correlation.csv")), read(&dir.join("merged/correlation.csv")));
+    assert_eq!(t1.lines().filter(|l| l.split(',').any(|f| f == "ok")).count(), 4, "{t1}");
+    assert!(read(&dir.join("shard1/results.csv")).lines().count() < t1.lines().count());
+    // The results change with the parameters (the sweep is not running one scene four times).
+    let table = seatlab::sweep::ResultsTable::from_csv(&dir.join("t1/results.csv")).unwrap_or_else(|e| panic!("{e}"));
+    let hic: Vec<f64> = table.rows.iter().filter_map(|r| r.criteria.get("hic15 [-]").copied()).collect();
+    assert_eq!(hic.len(), 4);
+    assert!(hic.iter().any(|h| (h - hic[0]).abs() > 1e-6), "{hic:?}");
+    let corr = read(&dir.join("t1/correlation.csv"));
+    assert!(corr.contains("seat.backrest_angle_deg=22;") || corr.contains("seat.backrest_angle_deg=22,"), "{corr}");
+    // Merging one shard twice is refused.
+    let r = seatlab(&["merge", &a, &a, "--out", &m]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("appears in two shards"));
+}
+
+#[test]
+fn bad_sweeps_exit_2_naming_file_and_field() {
+    let dir = tmp("bad");
+    small_sweep(&dir);
+    let cases = [
+        ("(path: \"seat.nope\", values: List([1.0]))", "blocks[0].parameters[0].path", "no field `nope`"),
+        ("(path: \"seat.backrest_angle_deg\", values: List([80.0]))", "seat.backrest_angle_deg", "allowed range"),
+        (
+            "(path: \"seat.backrest_angle_deg\", values: Uniform(min: 1.0, max: 2.0))",
+            "parameters[0].values",
+            "LatinHypercube",
+        ),
+        ("(path: \"name\", values: List([1.0]))", "blocks[0].parameters[0].path", "not a number"),
+    ];
+    for (param, field, msg) in cases {
+        let p = dir.join("bad.sweep.ron");
+        std::fs::write(
+            &p,
+            format!("(name: \"bad\", base: \"base.ron\", blocks: [(design: Factorial, parameters: [{param}])])"),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        let o = dir.join("o").to_string_lossy().into_owned();
+        let r = seatlab(&["sweep", &p.to_string_lossy(), "--quiet", "--out", &o]);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{param}: {err}");
+        assert!(err.contains(field) && err.contains(msg), "{param}: {err}");
+        assert!(err.contains("bad.sweep.ron") || err.contains("base.ron"), "names the file: {err}");
+    }
+    let r = seatlab(&["sweep", "no/such.sweep.ron", "--out", "x"]);
+    assert_ne!(r.status.code(), Some(0));
+    let r = seatlab(&["sweep", &dir.join("small.sweep.ron").to_string_lossy(), "--shard", "3/3"]);
+    assert_eq!(r.status.code(), Some(2));
+}
