@@ -17,6 +17,7 @@
 //!   the child, from the free-body balance of the subtree, in the child's segment frame.
 
 pub mod anthropometry;
+pub mod app;
 pub mod criteria;
 pub mod frame;
 pub mod iso_mme;
@@ -28,3 +29,4 @@ pub mod run;
 pub mod scene;
 pub mod sim;
 pub mod sweep;
+pub mod ui;

@@ -10,12 +10,24 @@ use seatlab::scene::Scene;
 #[derive(Parser)]
 #[command(name = "seatlab", version, about = "Crash-sled simulator: a 20-segment occupant, a seat, belts and a pulse")]
 struct Cli {
+    /// Without a command: the app on the default scene (a headless run where there is no display).
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// The desktop app: viewport, scene editor, live plots, criteria, recordings.
+    App {
+        /// Scene file (RON); default: the default scene.
+        scene: Option<PathBuf>,
+        /// Close after this many frames once the first run is shown (smoke tests).
+        #[arg(long)]
+        exit_after_frames: Option<u32>,
+        /// Save a screenshot of the window here before closing (with --exit-after-frames).
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+    },
     /// Headless run: settle, crash, write channels.csv and report.json.
     Run {
         /// Scene file (RON).
@@ -146,9 +158,44 @@ fn say(text: &str) {
     }
 }
 
+/// The default scene, from the working directory or the source tree.
+fn default_scene() -> PathBuf {
+    let rel = PathBuf::from("scenes/frontal_50m_3pt.ron");
+    if rel.exists() { rel } else { PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel) }
+}
+
+fn has_display() -> bool {
+    std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some()
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
+    let command = cli.command.unwrap_or_else(|| {
+        if has_display() {
+            Command::App { scene: None, exit_after_frames: None, screenshot: None }
+        } else {
+            eprintln!("no display: running the default scene headless (seatlab run … --out out)");
+            Command::Run { scene: default_scene(), out: PathBuf::from("out"), iso_mme: None, record: None, quiet: false }
+        }
+    });
+    match command {
+        Command::App { scene, exit_after_frames, screenshot } => {
+            let scene = scene.unwrap_or_else(default_scene);
+            if let Err(e) = Scene::load(&scene) {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+            match seatlab::app::run(&scene, exit_after_frames, screenshot) {
+                Ok(n) => {
+                    say(&format!("drew {n} frames"));
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         Command::View { scene, exit_after_frames } => {
             let s = match Scene::load(&scene) {
                 Ok(s) => s,

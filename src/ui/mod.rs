@@ -1,0 +1,652 @@
+//! The desktop app's panels: 3D viewport with anchor handles, scene editor, run controls and
+//! timeline, live plots with the HIC window, criteria table, files. Drawn by `draw` into any
+//! `egui::Ui` — the eframe window (`crate::app`) or a test harness.
+
+pub mod state;
+
+use std::collections::HashMap;
+
+use egui::{Color32, RichText, Ui};
+use glam::Vec3;
+
+pub use state::{AppState, RunResult};
+
+use crate::render::{Camera, RenderOptions, Renderer, View};
+use crate::scene::{AnchorPoint, BeltNodeDesc, ContactLaw, PulseShape, Scene, SizePreset};
+
+/// The viewport: our renderer (off-screen, on its own device) and the texture it fills.
+pub struct Viewport {
+    renderer: Option<Result<Renderer, String>>,
+    texture: Option<egui::TextureHandle>,
+    drawn: Option<(usize, u64, [u32; 2], [u32; 4])>,
+    /// Camera (None: fit to the scene on the next frame).
+    pub camera: Option<Camera>,
+    /// Current view preset.
+    pub view: View,
+    /// Belt anchor being dragged: (belt, node).
+    dragging: Option<(usize, usize)>,
+    /// Last image rect on screen.
+    pub image_rect: egui::Rect,
+    /// Screen positions of the anchor handles: ((belt, node), point).
+    pub handles: Vec<((usize, usize), egui::Pos2)>,
+}
+
+impl Default for Viewport {
+    fn default() -> Self {
+        Self {
+            renderer: None,
+            texture: None,
+            drawn: None,
+            camera: None,
+            view: View::Side,
+            dragging: None,
+            image_rect: egui::Rect::NOTHING,
+            handles: Vec::new(),
+        }
+    }
+}
+
+impl Viewport {
+    /// The adapter the viewport renders on (or why it cannot).
+    pub fn adapter(&mut self) -> String {
+        match self.renderer() {
+            Ok(r) => format!("{} (MSAA x{})", r.adapter(), r.samples()),
+            Err(e) => format!("no renderer: {e}"),
+        }
+    }
+
+    fn renderer(&mut self) -> Result<&Renderer, String> {
+        self.renderer
+            .get_or_insert_with(|| Renderer::new_headless(crate::render::Msaa::Auto).map_err(|e| e.to_string()))
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+}
+
+/// World position of a fixed belt point, m.
+fn anchor_world(scene: &Scene, a: &AnchorPoint) -> Vec3 {
+    match a {
+        AnchorPoint::Vehicle(p) => Vec3::new(p.0 as f32, p.1 as f32, p.2 as f32) * 1e-3,
+        AnchorPoint::Seat(p) => {
+            let (bx, bz) = scene.seat.as_ref().map_or((0.0, 0.0), |s| s.bight_mm);
+            let y = scene.occupants.first().map_or(0.0, |o| o.y_mm);
+            Vec3::new((bx + p.0) as f32, (y + p.1) as f32, (bz + p.2) as f32) * 1e-3
+        }
+    }
+}
+
+fn node_anchor(node: &BeltNodeDesc) -> Option<&AnchorPoint> {
+    match node {
+        BeltNodeDesc::Anchor(a) | BeltNodeDesc::Retractor(a) | BeltNodeDesc::Ring { at: a, .. } => Some(a),
+        _ => None,
+    }
+}
+
+fn node_anchor_mut(node: &mut BeltNodeDesc) -> Option<&mut (f64, f64, f64)> {
+    match node {
+        BeltNodeDesc::Anchor(a) | BeltNodeDesc::Retractor(a) | BeltNodeDesc::Ring { at: a, .. } => match a {
+            AnchorPoint::Vehicle(p) | AnchorPoint::Seat(p) => Some(p),
+        },
+        _ => None,
+    }
+}
+
+/// A labelled number field with its unit; the text is committed on Enter or when focus leaves.
+/// Returns the new value when a valid number was committed.
+fn number(ui: &mut Ui, buffers: &mut HashMap<String, String>, key: &str, label: &str, value: f64) -> Option<f64> {
+    let mut out = None;
+    ui.horizontal(|ui| {
+        let l = ui.label(label);
+        let buf = buffers.entry(key.to_owned()).or_insert_with(|| format!("{value}"));
+        let resp = ui.add(egui::TextEdit::singleline(buf).desired_width(70.0)).labelled_by(l.id);
+        if resp.lost_focus() {
+            match buf.trim().parse::<f64>() {
+                Ok(v) if v.is_finite() => out = Some(v),
+                _ => {
+                    *buf = format!("{value}");
+                }
+            }
+        }
+        if !resp.has_focus() && out.is_none() && buf.trim().parse::<f64>().ok() != Some(value) {
+            *buf = format!("{value}");
+        }
+    });
+    out
+}
+
+/// UI-only state: text buffers of the fields, the viewport.
+#[derive(Default)]
+pub struct UiState {
+    buffers: HashMap<String, String>,
+    /// Viewport.
+    pub viewport: Viewport,
+    /// Wall time of the last drawn frame (for playback).
+    last_time: Option<f64>,
+    /// The window's own adapter (eframe), when there is a window.
+    pub window_adapter: Option<String>,
+    /// What the last screenshot did (filled by the screenshot callback).
+    pub screenshot_note: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+}
+
+/// Writes a window screenshot as PNG.
+pub fn save_screenshot(image: &egui::ColorImage, path: &std::path::Path) -> Result<(), String> {
+    let mut img = crate::render::text::Image::new(image.size[0] as u32, image.size[1] as u32, [0, 0, 0, 255]);
+    for (i, c) in image.pixels.iter().enumerate() {
+        img.rgba[i * 4..i * 4 + 4].copy_from_slice(&c.to_array());
+    }
+    img.write_png(path).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+}
+
+/// Asks the window for a screenshot saved to `path` (closing the window afterwards if asked).
+pub fn request_screenshot(ctx: &egui::Context, path: std::path::PathBuf, note: std::sync::Arc<std::sync::Mutex<Option<String>>>, close: bool) {
+    let c = ctx.clone();
+    ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(egui::ScreenshotCallback::new(move |img| {
+        let msg = match save_screenshot(&img, &path) {
+            Ok(()) => format!("screenshot {}", path.display()),
+            Err(e) => e,
+        };
+        if let Ok(mut n) = note.lock() {
+            *n = Some(msg);
+        }
+        if close {
+            c.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+        c.request_repaint();
+    })));
+}
+
+/// Draws the whole app into `ui`.
+pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
+    let ctx = ui.ctx().clone();
+    if let Some(note) = st.screenshot_note.lock().ok().and_then(|mut n| n.take()) {
+        app.message = note;
+    }
+    if app.poll() {
+        st.viewport.drawn = None;
+    }
+    let now = ctx.input(|i| i.time);
+    if let Some(last) = st.last_time {
+        app.advance((now - last).clamp(0.0, 0.1));
+    }
+    st.last_time = Some(now);
+    if app.playing || app.busy() {
+        ctx.request_repaint();
+    }
+    shortcuts(&ctx, app);
+    egui::Panel::top("menu").show(ui, |ui| menu(ui, app, st));
+    egui::Panel::bottom("timeline").show(ui, |ui| timeline(ui, app, st));
+    egui::Panel::left("scene").resizable(true).default_size(300.0).show(ui, |ui| {
+        egui::ScrollArea::vertical().show(ui, |ui| scene_panel(ui, app, st));
+    });
+    egui::Panel::right("results").resizable(true).default_size(420.0).show(ui, |ui| {
+        egui::ScrollArea::vertical().show(ui, |ui| results_panel(ui, app));
+    });
+    egui::CentralPanel::default().show(ui, |ui| viewport(ui, app, st));
+}
+
+fn shortcuts(ctx: &egui::Context, app: &mut AppState) {
+    use egui::{Key, Modifiers};
+    let typing = ctx.memory(|m| m.focused().is_some());
+    ctx.input_mut(|i| {
+        if i.consume_key(Modifiers::COMMAND, Key::Z) {
+            app.undo();
+        }
+        if i.consume_key(Modifiers::COMMAND, Key::Y) {
+            app.redo();
+        }
+        if !typing {
+            if i.consume_key(Modifiers::NONE, Key::Space) {
+                app.playing = !app.playing;
+            }
+            if i.consume_key(Modifiers::NONE, Key::ArrowRight) {
+                app.step_frame(1);
+            }
+            if i.consume_key(Modifiers::NONE, Key::ArrowLeft) {
+                app.step_frame(-1);
+            }
+        }
+    });
+}
+
+fn menu(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
+    ui.horizontal_wrapped(|ui| {
+        ui.label(RichText::new("SeatLab").strong());
+        let (u, r) = app.can_undo_redo();
+        if ui.add_enabled(u, egui::Button::new("Undo")).clicked() {
+            app.undo();
+        }
+        if ui.add_enabled(r, egui::Button::new("Redo")).clicked() {
+            app.redo();
+        }
+        ui.separator();
+        let l = ui.label("path");
+        ui.add(egui::TextEdit::singleline(&mut app.path_input).desired_width(220.0).hint_text("file path"))
+            .labelled_by(l.id);
+        let path = std::path::PathBuf::from(app.path_input.trim());
+        let have = !app.path_input.trim().is_empty();
+        let mut result: Option<Result<(), String>> = None;
+        if ui.add_enabled(have, egui::Button::new("Open scene")).clicked() {
+            result = Some(app.open_scene(&path));
+            st.viewport.camera = None;
+        }
+        if ui.add_enabled(have, egui::Button::new("Save scene")).clicked() {
+            result = Some(app.save_scene(&path));
+        }
+        if ui.add_enabled(have, egui::Button::new("Record MCAP")).clicked() {
+            result = Some(app.record(&path));
+        }
+        if ui.add_enabled(have, egui::Button::new("Open recording")).clicked() {
+            result = Some(app.open_recording(&path));
+            st.viewport.camera = None;
+            st.viewport.drawn = None;
+        }
+        if ui.add_enabled(have, egui::Button::new("Screenshot")).clicked() {
+            request_screenshot(ui.ctx(), path.clone(), st.screenshot_note.clone(), false);
+        }
+        if let Some(Err(e)) = result {
+            app.message = e;
+        }
+    });
+}
+
+fn timeline(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
+    let end_ms = app.result.as_ref().map_or(0.0, RunResult::duration_s) * 1e3;
+    ui.horizontal(|ui| {
+        if ui.button(if app.playing { "Pause" } else { "Play" }).clicked() {
+            app.playing = !app.playing;
+        }
+        if ui.button("Step").clicked() {
+            app.step_frame(1);
+        }
+        if ui.button("Restart").clicked() {
+            app.time_s = 0.0;
+            app.playing = true;
+        }
+        ui.checkbox(&mut app.looping, "loop");
+        ui.label("speed");
+        ui.add(egui::Slider::new(&mut app.speed, 0.001..=1.0).logarithmic(true).suffix("×"));
+        let mut t_ms = app.time_s * 1e3;
+        if let Some(v) = number(ui, &mut st.buffers, "time", "time [ms]", (t_ms * 10.0).round() / 10.0) {
+            app.time_s = (v * 1e-3).clamp(0.0, end_ms * 1e-3);
+            app.playing = false;
+        }
+        let w = ui.available_width().max(100.0);
+        ui.spacing_mut().slider_width = w - 20.0;
+        if ui.add(egui::Slider::new(&mut t_ms, 0.0..=end_ms.max(1.0)).show_value(false)).changed() {
+            app.time_s = t_ms * 1e-3;
+            app.playing = false;
+        }
+    });
+    ui.horizontal(|ui| {
+        let adapter = st.viewport.adapter();
+        ui.label(RichText::new(&app.message).small());
+        ui.separator();
+        if let Some(w) = &st.window_adapter {
+            ui.label(RichText::new(format!("window: {w}")).small());
+            ui.separator();
+        }
+        ui.label(RichText::new(format!("viewport: {adapter}")).small());
+        if let Some(l) = app.last_latency_s {
+            ui.separator();
+            ui.label(RichText::new(format!("edit → criteria {:.2} s", l)).small());
+        }
+    });
+}
+
+fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
+    let scene = app.scene.clone();
+    let b = &mut st.buffers;
+    let mut edit: Option<Box<dyn FnOnce(&mut Scene)>> = None;
+    ui.heading(&scene.name);
+    if app.replaying.is_some() {
+        ui.label(RichText::new("replaying a recording — edits re-simulate the scene").italics());
+    }
+    egui::CollapsingHeader::new("Occupant").default_open(true).show(ui, |ui| {
+        if let Some(o) = scene.occupants.first() {
+            let mut size = o.size;
+            egui::ComboBox::from_label("size")
+                .selected_text(format!("{size:?}"))
+                .show_ui(ui, |ui| {
+                    for s in [SizePreset::Female05, SizePreset::Male50, SizePreset::Male95] {
+                        ui.selectable_value(&mut size, s, format!("{s:?}"));
+                    }
+                });
+            if size != o.size {
+                edit = Some(Box::new(move |s| s.occupants[0].size = size));
+            }
+            if let Some(v) = number(ui, b, "ua", "upper arm angle [deg]", o.posture.upper_arm_angle_deg) {
+                edit = Some(Box::new(move |s| s.occupants[0].posture.upper_arm_angle_deg = v));
+            }
+            if let Some(v) = number(ui, b, "hp", "head pitch [deg]", o.posture.head_pitch_deg) {
+                edit = Some(Box::new(move |s| s.occupants[0].posture.head_pitch_deg = v));
+            }
+        }
+    });
+    egui::CollapsingHeader::new("Seat").default_open(true).show(ui, |ui| {
+        if let Some(seat) = &scene.seat {
+            if let Some(v) = number(ui, b, "ca", "cushion angle [deg]", seat.cushion_angle_deg) {
+                edit = Some(Box::new(move |s| s.seat.iter_mut().for_each(|x| x.cushion_angle_deg = v)));
+            }
+            if let Some(v) = number(ui, b, "ba", "backrest angle [deg]", seat.backrest_angle_deg) {
+                edit = Some(Box::new(move |s| s.seat.iter_mut().for_each(|x| x.backrest_angle_deg = v)));
+            }
+            if let Some(h) = &seat.headrest {
+                if let Some(v) = number(ui, b, "hb", "headrest backset [mm]", h.backset_mm) {
+                    edit = Some(Box::new(move |s| s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.backset_mm = v)));
+                }
+                if let Some(v) = number(ui, b, "hh", "headrest height [mm]", h.height_mm) {
+                    edit = Some(Box::new(move |s| s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.height_mm = v)));
+                }
+                if let Some(v) = number(ui, b, "ht", "headrest tilt [deg]", h.tilt_deg) {
+                    edit = Some(Box::new(move |s| s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.tilt_deg = v)));
+                }
+                if let ContactLaw::Linear { stiffness_n_per_m, .. } = h.law {
+                    if let Some(v) = number(ui, b, "hk", "headrest stiffness [N/m]", stiffness_n_per_m) {
+                        edit = Some(Box::new(move |s| {
+                            for h in s.seat.iter_mut().flat_map(|x| &mut x.headrest) {
+                                if let ContactLaw::Linear { stiffness_n_per_m, .. } = &mut h.law {
+                                    *stiffness_n_per_m = v;
+                                }
+                            }
+                        }));
+                    }
+                }
+            }
+            ui.label(RichText::new("suspension: not modelled (seat fixed to the vehicle)").small());
+        } else {
+            ui.label("no seat");
+        }
+    });
+    egui::CollapsingHeader::new("Belts").default_open(true).show(ui, |ui| {
+        for (bi, belt) in scene.belts.iter().enumerate() {
+            ui.label(RichText::new(format!("{} ({} parts)", belt.name, belt.part_names.len())).strong());
+            if let Some(v) = number(ui, b, &format!("bs{bi}"), &format!("{} stiffness scale [-]", belt.name), belt.stiffness_scale) {
+                edit = Some(Box::new(move |s| s.belts[bi].stiffness_scale = v));
+            }
+            if let Some(r) = &belt.retractor {
+                if let Some(p) = &r.pretensioner {
+                    if let Some(v) = number(ui, b, &format!("pf{bi}"), &format!("{} pretensioner limit [N]", belt.name), p.force_limit_n) {
+                        edit = Some(Box::new(move |s| {
+                            if let Some(p) = s.belts[bi].retractor.as_mut().and_then(|r| r.pretensioner.as_mut()) {
+                                p.force_limit_n = v;
+                            }
+                        }));
+                    }
+                }
+                if let Some(st) = r.load_limiter.first() {
+                    if let Some(v) = number(ui, b, &format!("ll{bi}"), &format!("{} load limiter [N]", belt.name), st.force_n) {
+                        edit = Some(Box::new(move |s| {
+                            if let Some(st) = s.belts[bi].retractor.as_mut().and_then(|r| r.load_limiter.first_mut()) {
+                                st.force_n = v;
+                            }
+                        }));
+                    }
+                }
+            }
+            for (ni, node) in belt.path.iter().enumerate() {
+                if let Some(a) = node_anchor(node) {
+                    let (AnchorPoint::Vehicle(p) | AnchorPoint::Seat(p)) = a;
+                    let frame = if matches!(a, AnchorPoint::Seat(_)) { "seat" } else { "vehicle" };
+                    ui.horizontal(|ui| {
+                        ui.label(format!("node {ni} ({frame}) [mm]"));
+                        for (axis, v) in ["x", "y", "z"].into_iter().zip([p.0, p.1, p.2]) {
+                            if let Some(nv) = number(ui, b, &format!("a{bi}.{ni}.{axis}"), axis, v) {
+                                edit = Some(Box::new(move |s| {
+                                    if let Some(p) = node_anchor_mut(&mut s.belts[bi].path[ni]) {
+                                        match axis {
+                                            "x" => p.0 = nv,
+                                            "y" => p.1 = nv,
+                                            _ => p.2 = nv,
+                                        }
+                                    }
+                                }));
+                            }
+                        }
+                    });
+                }
+            }
+        }
+    });
+    egui::CollapsingHeader::new("Pulse").default_open(true).show(ui, |ui| {
+        match scene.pulse.shape {
+            PulseShape::HalfSine { delta_v_kmh, duration_ms } => {
+                ui.label("half-sine");
+                if let Some(v) = number(ui, b, "pdv", "Δv [km/h]", delta_v_kmh) {
+                    edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh: v, duration_ms }));
+                }
+                if let Some(v) = number(ui, b, "pdt", "duration [ms]", duration_ms) {
+                    edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh, duration_ms: v }));
+                }
+            }
+            PulseShape::Parabolic { delta_v_kmh, duration_ms } => {
+                ui.label("parabolic");
+                if let Some(v) = number(ui, b, "pdv", "Δv [km/h]", delta_v_kmh) {
+                    edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh: v, duration_ms }));
+                }
+                if let Some(v) = number(ui, b, "pdt", "duration [ms]", duration_ms) {
+                    edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh, duration_ms: v }));
+                }
+            }
+            ref other => {
+                ui.label(format!("{}", format!("{other:?}").split(['(', '{']).next().unwrap_or("pulse")));
+            }
+        }
+        if let Ok(p) = crate::sim::pulse::Pulse::from_desc(&scene.pulse) {
+            let end = scene.simulation.duration_ms * 1e-3;
+            let (dv, peak) = p.delta_v_and_peak(end);
+            ui.label(format!("Δv {:.1} km/h, peak {:.1} g", dv * 3.6, peak));
+            let pts: Vec<[f64; 2]> = (0..=200).map(|k| {
+                let t = end * k as f64 / 200.0;
+                [t * 1e3, p.decel_g(t)]
+            }).collect();
+            egui_plot::Plot::new("pulse_preview").height(90.0).allow_drag(false).allow_zoom(false).show(ui, |pu| {
+                pu.line(egui_plot::Line::new("decel [g]", pts));
+            });
+        }
+        if let Some(v) = number(ui, b, "dur", "simulated duration [ms]", scene.simulation.duration_ms) {
+            edit = Some(Box::new(move |s| s.simulation.duration_ms = v));
+        }
+    });
+    egui::CollapsingHeader::new("Interior").default_open(false).show(ui, |ui| {
+        let i = &scene.interior;
+        for (name, present) in [
+            ("floor", i.floor.is_some()),
+            ("foot stop", i.foot_stop.is_some()),
+            ("knee bolster", i.knee_bolster.is_some()),
+            ("dashboard", i.dashboard.is_some()),
+            ("front seatback", i.front_seatback.is_some()),
+        ] {
+            ui.label(format!("{name}: {}", if present { "yes" } else { "—" }));
+        }
+    });
+    if let Some(f) = edit {
+        let _ = app.edit(f);
+    }
+}
+
+fn results_panel(ui: &mut Ui, app: &mut AppState) {
+    let Some(r) = &app.result else {
+        ui.label(if app.busy() { "simulating…" } else { "no run" });
+        return;
+    };
+    if let Some(e) = &r.error {
+        ui.colored_label(Color32::from_rgb(220, 80, 60), e);
+    }
+    let t_ms = app.time_s * 1e3;
+    let hic = r.hic_window_ms();
+    let mut groups: Vec<&str> = Vec::new();
+    for (g, _, _) in &r.series.curves {
+        if !groups.contains(&g.as_str()) {
+            groups.push(g);
+        }
+    }
+    for g in groups {
+        ui.label(RichText::new(g).strong());
+        egui_plot::Plot::new(format!("plot_{g}")).height(130.0).legend(egui_plot::Legend::default()).show(ui, |pu| {
+            if let (Some((a, b)), true) = (hic, g.starts_with("acceleration")) {
+                pu.span(egui_plot::Span::new("HIC15 window", a..=b));
+            }
+            for (cg, name, ys) in &r.series.curves {
+                if cg == g {
+                    let pts: Vec<[f64; 2]> = r.series.t_ms.iter().zip(ys).map(|(t, y)| [*t, *y]).collect();
+                    pu.line(egui_plot::Line::new(name.clone(), pts));
+                }
+            }
+            pu.vline(egui_plot::VLine::new("now", t_ms));
+        });
+    }
+    ui.label(RichText::new("Injury criteria").strong());
+    if let Some(rep) = &r.report {
+        egui::Grid::new("criteria").striped(true).show(ui, |ui| {
+            for h in ["criterion", "value", "limit set", "limit", ""] {
+                ui.label(RichText::new(h).strong());
+            }
+            ui.end_row();
+            for row in &rep.rows {
+                ui.label(&row.criterion);
+                ui.label(format!("{:.3} {}", row.value, row.unit));
+                ui.label(row.limit_set.as_deref().unwrap_or(""));
+                ui.label(row.limit.map(|l| format!("{l:.3}")).unwrap_or_default());
+                match row.pass {
+                    Some(true) => ui.colored_label(Color32::from_rgb(60, 170, 80), "pass"),
+                    Some(false) => ui.colored_label(Color32::from_rgb(220, 60, 50), "FAIL"),
+                    None => ui.label(""),
+                };
+                ui.end_row();
+            }
+        });
+    } else {
+        ui.label("no criteria (no occupant, or the run ended before any sample)");
+    }
+}
+
+fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
+    ui.horizontal(|ui| {
+        for (v, name) in [(View::Side, "side"), (View::Front, "front"), (View::Top, "top"), (View::Iso, "iso")] {
+            if ui.selectable_label(st.viewport.view == v, name).clicked() {
+                st.viewport.view = v;
+                st.viewport.camera = None;
+                st.viewport.drawn = None;
+            }
+        }
+        ui.label(RichText::new("drag: orbit · right-drag: pan · wheel: zoom · circles: belt anchors (drag)").small());
+    });
+    let Some(frame) = app.current_frame().cloned() else {
+        ui.centered_and_justified(|ui| ui.label(if app.busy() { "simulating…" } else { "no frame" }));
+        return;
+    };
+    let avail = ui.available_size();
+    let size = [(avail.x.max(64.0)) as u32, (avail.y.max(64.0)) as u32];
+    let vp = &mut st.viewport;
+    let cam = vp.camera.get_or_insert_with(|| Camera::fit(vp.view, &frame)).clone();
+    let (resp, painter) = ui.allocate_painter(avail, egui::Sense::click_and_drag());
+    vp.image_rect = resp.rect;
+    // Anchor handles.
+    let project = |p: Vec3| {
+        let (x, y) = cam.project(p, size[0], size[1]);
+        resp.rect.min + egui::vec2(x, y)
+    };
+    vp.handles.clear();
+    for (bi, belt) in app.scene.belts.iter().enumerate() {
+        for (ni, node) in belt.path.iter().enumerate() {
+            if let Some(a) = node_anchor(node) {
+                vp.handles.push(((bi, ni), project(anchor_world(&app.scene, a))));
+            }
+        }
+    }
+    if resp.drag_started() {
+        if let Some(p) = resp.interact_pointer_pos() {
+            vp.dragging = vp.handles.iter().find(|(_, h)| h.distance(p) < 10.0).map(|(k, _)| *k);
+        }
+    }
+    if resp.dragged() {
+        let d = resp.drag_delta();
+        match vp.dragging {
+            Some(_) => {}
+            None if resp.dragged_by(egui::PointerButton::Secondary) => {
+                if let Some(c) = &mut vp.camera {
+                    c.pan_by(-d.x / size[0] as f32, d.y / size[1] as f32);
+                }
+            }
+            None => {
+                if let Some(c) = &mut vp.camera {
+                    c.orbit(-d.x * 0.01, d.y * 0.01);
+                }
+            }
+        }
+    }
+    if resp.drag_stopped() {
+        if let (Some((bi, ni)), Some(end)) = (vp.dragging.take(), resp.interact_pointer_pos()) {
+            // Move the anchor in the view plane: solve the pixel displacement for the two
+            // world axes that move it most on screen.
+            if let Some(a) = app.scene.belts.get(bi).and_then(|b| b.path.get(ni)).and_then(node_anchor) {
+                let w = anchor_world(&app.scene, a);
+                let p0 = project(w);
+                let axes = [Vec3::X, Vec3::Y, Vec3::Z].map(|ax| project(w + ax * 0.01) - p0);
+                let mut order = [0usize, 1, 2];
+                order.sort_by(|i, j| axes[*j].length().total_cmp(&axes[*i].length()));
+                let (i, j) = (order[0], order[1]);
+                let (a1, a2) = (axes[i], axes[j]);
+                let det = a1.x * a2.y - a1.y * a2.x;
+                if det.abs() > 1e-6 {
+                    let dp = end - p0;
+                    let s1 = (dp.x * a2.y - dp.y * a2.x) / det * 10.0;
+                    let s2 = (a1.x * dp.y - a1.y * dp.x) / det * 10.0;
+                    let (s1, s2) = (f64::from((s1 * 10.0).round() / 10.0), f64::from((s2 * 10.0).round() / 10.0));
+                    let _ = app.edit(move |s| {
+                        if let Some(p) = node_anchor_mut(&mut s.belts[bi].path[ni]) {
+                            for (axis, delta) in [(i, s1), (j, s2)] {
+                                match axis {
+                                    0 => p.0 += delta,
+                                    1 => p.1 += delta,
+                                    _ => p.2 += delta,
+                                }
+                            }
+                        }
+                    });
+                }
+            }
+        }
+    }
+    if resp.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            if let Some(c) = &mut vp.camera {
+                c.zoom_by((-scroll * 0.002).exp());
+            }
+        }
+    }
+    let cam_now = vp.camera.clone().unwrap_or(cam);
+    let cam_key = {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        format!("{cam_now:?}").hash(&mut h);
+        h.finish()
+    };
+    let key = (((app.time_s / state::FRAME_STEP_S).round() as usize), cam_key, size, [0; 4]);
+    if vp.drawn != Some(key) || vp.texture.is_none() {
+        let opts = RenderOptions { width: size[0], height: size[1], ..RenderOptions::default() };
+        let img = vp.renderer().and_then(|r| r.render(&frame, &cam_now, &opts).map_err(|e| e.to_string()));
+        match img {
+            Ok(img) => {
+                let ci = egui::ColorImage::from_rgba_unmultiplied([img.width as usize, img.height as usize], &img.rgba);
+                match &mut vp.texture {
+                    Some(t) => t.set(ci, egui::TextureOptions::LINEAR),
+                    None => vp.texture = Some(ui.ctx().load_texture("viewport", ci, egui::TextureOptions::LINEAR)),
+                }
+                vp.drawn = Some(key);
+            }
+            Err(e) => app.message = format!("viewport: {e}"),
+        }
+    }
+    if let Some(t) = &vp.texture {
+        painter.image(t.id(), resp.rect, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)), Color32::WHITE);
+    }
+    for ((bi, ni), p) in &vp.handles {
+        let active = vp.dragging == Some((*bi, *ni));
+        painter.circle_stroke(*p, 6.0, egui::Stroke::new(2.0, if active { Color32::YELLOW } else { Color32::from_rgb(240, 240, 255) }));
+    }
+    if let (Some(_), Some(p)) = (vp.dragging, resp.interact_pointer_pos()) {
+        painter.circle_filled(p, 4.0, Color32::YELLOW);
+    }
+}

@@ -1,0 +1,382 @@
+//! The app's state without any window: the scene with undo/redo, background re-simulation,
+//! playback, recordings. Everything the panels change goes through here, so tests and
+//! benchmarks drive it directly or through the UI.
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, channel};
+use std::time::Instant;
+
+use crate::criteria::{self, ChannelTable};
+use crate::frame::{Frame, History};
+use crate::record::Recording;
+use crate::run::dummy_of;
+use crate::scene::Scene;
+use crate::sim::World;
+
+/// Frames are kept every this many seconds of crash time for playback.
+pub const FRAME_STEP_S: f64 = 1e-3;
+
+/// Plot series, 1 kHz.
+#[derive(Clone, Debug, Default)]
+pub struct Series {
+    /// Time, ms.
+    pub t_ms: Vec<f64>,
+    /// Named curves: (group, name, values).
+    pub curves: Vec<(String, String, Vec<f64>)>,
+}
+
+/// The outcome of one simulation (or of an opened recording).
+#[derive(Clone, Debug, Default)]
+pub struct RunResult {
+    /// Frames every `FRAME_STEP_S`, with trail and running peaks.
+    pub frames: Vec<Frame>,
+    /// Plot curves.
+    pub series: Series,
+    /// Criteria against the shipped limits.
+    pub report: Option<criteria::Report>,
+    /// Where it came from (scene name or recording path).
+    pub source: String,
+    /// Wall time it took, s.
+    pub elapsed_s: f64,
+    /// Error that ended the run early.
+    pub error: Option<String>,
+}
+
+impl RunResult {
+    /// The HIC15 window (t1, t2) in ms, if evaluated.
+    pub fn hic_window_ms(&self) -> Option<(f64, f64)> {
+        let r = self.report.as_ref()?.rows.iter().find(|r| r.criterion == "hic15")?;
+        Some((r.t_s? * 1e3, r.t2_s? * 1e3))
+    }
+
+    /// Duration of the frames, s.
+    pub fn duration_s(&self) -> f64 {
+        self.frames.len().saturating_sub(1) as f64 * FRAME_STEP_S
+    }
+}
+
+/// Channels plotted: (group, label, channel, scale).
+const PLOTTED: &[(&str, &str, &str, f64)] = &[
+    ("acceleration [g]", "head", "head.acc.vehicle.res", 1.0 / crate::sim::pulse::G0),
+    ("acceleration [g]", "chest", "thorax.acc.vehicle.res", 1.0 / crate::sim::pulse::G0),
+    ("acceleration [g]", "pelvis", "pelvis.acc.vehicle.res", 1.0 / crate::sim::pulse::G0),
+    ("upper neck [kN, N·m/100]", "Fz (OC)", "joint.atlanto_occipital_OC.force.local.z", 1e-3),
+    ("upper neck [kN, N·m/100]", "Fx (OC)", "joint.atlanto_occipital_OC.force.local.x", 1e-3),
+    ("upper neck [kN, N·m/100]", "My/100 (OC)", "joint.atlanto_occipital_OC.moment.local.y", 1e-2),
+];
+
+fn series_from(table: &ChannelTable) -> Series {
+    let every = ((FRAME_STEP_S / table.dt_s).round() as usize).max(1);
+    let n = table.columns.first().map_or(0, Vec::len);
+    let t_ms: Vec<f64> = (0..n).step_by(every).map(|k| (table.t0_s + k as f64 * table.dt_s) * 1e3).collect();
+    let mut curves = Vec::new();
+    let col = |name: &str| table.names.iter().position(|n| n == name);
+    for (group, label, ch, scale) in PLOTTED {
+        if let Some(i) = col(ch) {
+            curves.push((group.to_string(), label.to_string(), table.columns[i].iter().step_by(every).map(|v| v * scale).collect()));
+        }
+    }
+    for (i, name) in table.names.iter().enumerate() {
+        if name.starts_with("belt.") && name.ends_with(".tension") {
+            let label = name.trim_start_matches("belt.").trim_end_matches(".tension").to_owned();
+            curves.push(("belt tension [kN]".into(), label, table.columns[i].iter().step_by(every).map(|v| v * 1e-3).collect()));
+        }
+    }
+    Series { t_ms, curves }
+}
+
+fn evaluate(scene: &Scene, table: &ChannelTable) -> Option<criteria::Report> {
+    let dummy = dummy_of(scene)?;
+    if table.is_empty() {
+        return None;
+    }
+    let impact = if scene.pulse.direction.0 < 0.0 { criteria::Impact::Rear } else { criteria::Impact::Frontal };
+    Some(criteria::evaluate(table, dummy, impact, &criteria::LimitSets::shipped()))
+}
+
+/// Simulates `scene` (settle, crash), keeping frames every millisecond and every sample.
+pub fn simulate(scene: &Scene, path: &Path) -> RunResult {
+    let start = Instant::now();
+    let mut out = RunResult { source: scene.name.clone(), ..RunResult::default() };
+    let mut world = match World::new(scene, path) {
+        Ok(w) => w,
+        Err(e) => {
+            out.error = Some(e.to_string());
+            return out;
+        }
+    };
+    if let Err(e) = world.settle(|_| {}) {
+        out.error = Some(e.to_string());
+        return out;
+    }
+    let names: Vec<&str> = world.channels().iter().map(|c| c.name.as_str()).collect();
+    let mut history = History::new(world.body_names(), &names);
+    let steps = (world.duration_s() / world.dt_s()).round() as usize;
+    let every = ((FRAME_STEP_S / world.dt_s()).round() as usize).max(1);
+    let mut columns = vec![Vec::with_capacity(steps); world.channels().len()];
+    for k in 0..=steps {
+        let frame = world.frame();
+        history.push_frame(&frame);
+        if k % every == 0 {
+            out.frames.push(history.decorate(&frame));
+        }
+        if k == steps {
+            break;
+        }
+        if let Err(e) = world.step() {
+            out.error = Some(e.to_string());
+            break;
+        }
+        history.push_sample(world.sample());
+        for (c, v) in columns.iter_mut().zip(world.sample()) {
+            c.push(*v);
+        }
+    }
+    let table = ChannelTable {
+        dt_s: world.dt_s(),
+        t0_s: 0.0,
+        names: world.channels().iter().map(|c| c.name.clone()).collect(),
+        columns,
+    };
+    out.series = series_from(&table);
+    out.report = evaluate(scene, &table);
+    out.elapsed_s = start.elapsed().as_secs_f64();
+    out
+}
+
+/// Everything the app shows and edits.
+pub struct AppState {
+    /// The scene being edited.
+    pub scene: Scene,
+    /// Where it was loaded from (anchors relative paths).
+    pub scene_path: PathBuf,
+    undo: Vec<Scene>,
+    redo: Vec<Scene>,
+    /// Latest finished run (or opened recording).
+    pub result: Option<RunResult>,
+    /// Playback time, s.
+    pub time_s: f64,
+    /// Playing.
+    pub playing: bool,
+    /// Playback speed (crash seconds per wall second), 0.001 to 1.
+    pub speed: f64,
+    /// Loop at the end.
+    pub looping: bool,
+    job: Option<(u64, Receiver<RunResult>, Instant)>,
+    generation: u64,
+    /// Status line.
+    pub message: String,
+    /// Edit-to-result latency of the latest re-simulation, s.
+    pub last_latency_s: Option<f64>,
+    /// Path typed in the file field.
+    pub path_input: String,
+    /// A recording is shown instead of a live run.
+    pub replaying: Option<PathBuf>,
+}
+
+impl AppState {
+    /// A state for `scene` (starts its simulation).
+    pub fn new(scene: Scene, scene_path: PathBuf) -> Self {
+        let mut s = Self {
+            scene,
+            scene_path,
+            undo: Vec::new(),
+            redo: Vec::new(),
+            result: None,
+            time_s: 0.0,
+            playing: false,
+            speed: 0.05,
+            looping: true,
+            job: None,
+            generation: 0,
+            message: String::new(),
+            last_latency_s: None,
+            path_input: String::new(),
+            replaying: None,
+        };
+        s.resimulate();
+        s
+    }
+
+    /// Loads a scene file.
+    pub fn open_scene(&mut self, path: &Path) -> Result<(), String> {
+        let scene = Scene::load(path).map_err(|e| e.to_string())?;
+        self.undo.push(self.scene.clone());
+        self.redo.clear();
+        self.scene = scene;
+        self.scene_path = path.to_owned();
+        self.replaying = None;
+        self.resimulate();
+        Ok(())
+    }
+
+    /// Applies an edit: validated first (a refused edit leaves the scene and says why), then
+    /// undoable, then re-simulated in the background.
+    pub fn edit(&mut self, f: impl FnOnce(&mut Scene)) -> Result<(), String> {
+        let mut next = self.scene.clone();
+        f(&mut next);
+        if next == self.scene {
+            return Ok(());
+        }
+        if let Err(e) = crate::scene::validate(&next, &self.scene_path) {
+            self.message = format!("refused: {e}");
+            return Err(self.message.clone());
+        }
+        self.undo.push(std::mem::replace(&mut self.scene, next));
+        self.redo.clear();
+        self.replaying = None;
+        self.resimulate();
+        Ok(())
+    }
+
+    /// Undoes the last edit.
+    pub fn undo(&mut self) {
+        if let Some(prev) = self.undo.pop() {
+            self.redo.push(std::mem::replace(&mut self.scene, prev));
+            self.resimulate();
+        }
+    }
+
+    /// Redoes an undone edit.
+    pub fn redo(&mut self) {
+        if let Some(next) = self.redo.pop() {
+            self.undo.push(std::mem::replace(&mut self.scene, next));
+            self.resimulate();
+        }
+    }
+
+    /// Whether undo / redo have something.
+    pub fn can_undo_redo(&self) -> (bool, bool) {
+        (!self.undo.is_empty(), !self.redo.is_empty())
+    }
+
+    /// Starts simulating the current scene on a worker thread; an older job's result is dropped.
+    pub fn resimulate(&mut self) {
+        self.generation += 1;
+        let (tx, rx) = channel();
+        let (scene, path) = (self.scene.clone(), self.scene_path.clone());
+        std::thread::spawn(move || {
+            let _ = tx.send(simulate(&scene, &path));
+        });
+        self.job = Some((self.generation, rx, Instant::now()));
+        self.message = "simulating…".into();
+    }
+
+    /// Whether a simulation is running.
+    pub fn busy(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// Takes a finished simulation; true when the shown result changed.
+    pub fn poll(&mut self) -> bool {
+        let Some((generation, rx, started)) = &self.job else { return false };
+        match rx.try_recv() {
+            Ok(result) => {
+                if *generation == self.generation {
+                    self.last_latency_s = Some(started.elapsed().as_secs_f64());
+                    self.message = match &result.error {
+                        Some(e) => format!("run ended early: {e}"),
+                        None => format!("simulated in {:.2} s", result.elapsed_s),
+                    };
+                    self.time_s = self.time_s.min(result.duration_s());
+                    self.result = Some(result);
+                }
+                self.job = None;
+                true
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) => false,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                self.job = None;
+                self.message = "the simulation thread stopped".into();
+                true
+            }
+        }
+    }
+
+    /// Blocks until the running simulation is done (tests, benchmarks).
+    pub fn wait(&mut self) {
+        while self.busy() {
+            if !self.poll() {
+                std::thread::sleep(std::time::Duration::from_millis(2));
+            }
+        }
+    }
+
+    /// Advances playback by `wall_s` seconds of wall time.
+    pub fn advance(&mut self, wall_s: f64) {
+        let Some(r) = &self.result else { return };
+        if !self.playing {
+            return;
+        }
+        let end = r.duration_s();
+        self.time_s += wall_s * self.speed;
+        if self.time_s > end {
+            if self.looping {
+                self.time_s = 0.0;
+            } else {
+                self.time_s = end;
+                self.playing = false;
+            }
+        }
+    }
+
+    /// Steps playback by one frame (±1 ms).
+    pub fn step_frame(&mut self, dir: i32) {
+        let end = self.result.as_ref().map_or(0.0, RunResult::duration_s);
+        self.playing = false;
+        self.time_s = (self.time_s + f64::from(dir) * FRAME_STEP_S).clamp(0.0, end);
+    }
+
+    /// The frame at the playback time.
+    pub fn current_frame(&self) -> Option<&Frame> {
+        let r = self.result.as_ref()?;
+        let k = ((self.time_s / FRAME_STEP_S).round() as usize).min(r.frames.len().checked_sub(1)?);
+        r.frames.get(k)
+    }
+
+    /// Opens a recording: its frames, channels and criteria replace the live run.
+    pub fn open_recording(&mut self, path: &Path) -> Result<(), String> {
+        let start = Instant::now();
+        let rec = Recording::open(path).map_err(|e| e.to_string())?;
+        let n = (rec.duration_s() / FRAME_STEP_S).round() as usize;
+        let times: Vec<f64> = (0..=n).map(|k| k as f64 * FRAME_STEP_S).collect();
+        let frames = rec.frames_with_history(&times).map_err(|e| e.to_string())?;
+        let table = rec.channel_table().map_err(|e| e.to_string())?;
+        let scene = rec
+            .scene_ron()
+            .and_then(|t| Scene::from_ron_str(&t, path).ok());
+        let report = scene.as_ref().and_then(|s| evaluate(s, &table));
+        self.generation += 1;
+        self.job = None;
+        self.result = Some(RunResult {
+            frames,
+            series: series_from(&table),
+            report,
+            source: path.display().to_string(),
+            elapsed_s: start.elapsed().as_secs_f64(),
+            error: rec.recovery().map(|r| format!("damaged recording: {r}")),
+        });
+        self.replaying = Some(path.to_owned());
+        self.time_s = 0.0;
+        self.message = format!("replaying {}", path.display());
+        Ok(())
+    }
+
+    /// Records the current scene to `path` (simulated again, on this thread).
+    pub fn record(&mut self, path: &Path) -> Result<(), String> {
+        let opts = crate::run::RunOptions { record: Some(path), ..Default::default() };
+        let r = crate::run::run_scene(&self.scene, &self.scene_path, &opts, |_, _| {}).map_err(|e| e.to_string())?;
+        self.message = match r.recording {
+            Some((p, b)) => format!("recorded {} ({:.1} MB)", p.display(), b as f64 / 1e6),
+            None => "recorded".into(),
+        };
+        Ok(())
+    }
+
+    /// Saves the scene as RON.
+    pub fn save_scene(&mut self, path: &Path) -> Result<(), String> {
+        std::fs::write(path, self.scene.to_ron_string()).map_err(|e| format!("{}: {e}", path.display()))?;
+        self.message = format!("saved {}", path.display());
+        Ok(())
+    }
+}
