@@ -70,7 +70,8 @@ pub fn run(scene_path: &Path, exit_after_frames: Option<u32>, screenshot: Option
                 })
                 .unwrap_or_else(|| "unknown".into());
             let state = AppState::new(scene, path);
-            let ui = UiState { window_adapter: Some(window_adapter.clone()), ..UiState::default() };
+            let mut ui = UiState::default();
+            ui.window_adapter = Some(window_adapter.clone());
             Ok(Box::new(CountingApp {
                 inner: SeatLabApp {
                     state,
