@@ -3,7 +3,6 @@
 
 use std::path::{Path, PathBuf};
 
-
 use crate::scene::Scene;
 use crate::ui::{AppState, UiState};
 
@@ -51,7 +50,9 @@ impl eframe::App for SeatLabApp {
 pub fn run(scene_path: &Path, exit_after_frames: Option<u32>, screenshot: Option<PathBuf>) -> Result<u32, String> {
     let scene = Scene::load(scene_path).map_err(|e| e.to_string())?;
     let options = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default().with_inner_size([1500.0, 900.0]).with_title(format!("SeatLab — {}", scene.name)),
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1500.0, 900.0])
+            .with_title(format!("SeatLab — {}", scene.name)),
         ..Default::default()
     };
     let frames = std::sync::Arc::new(std::sync::atomic::AtomicU32::new(0));

@@ -175,7 +175,13 @@ fn main() -> ExitCode {
             Command::App { scene: None, exit_after_frames: None, screenshot: None }
         } else {
             eprintln!("no display: running the default scene headless (seatlab run … --out out)");
-            Command::Run { scene: default_scene(), out: PathBuf::from("out"), iso_mme: None, record: None, quiet: false }
+            Command::Run {
+                scene: default_scene(),
+                out: PathBuf::from("out"),
+                iso_mme: None,
+                record: None,
+                quiet: false,
+            }
         }
     });
     match command {

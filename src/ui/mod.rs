@@ -25,6 +25,8 @@ pub struct Viewport {
     pub view: View,
     /// Belt anchor being dragged: (belt, node).
     dragging: Option<(usize, usize)>,
+    /// Latest pointer position of the drag.
+    drag_pos: Option<egui::Pos2>,
     /// Last image rect on screen.
     pub image_rect: egui::Rect,
     /// Screen positions of the anchor handles: ((belt, node), point).
@@ -40,6 +42,7 @@ impl Default for Viewport {
             camera: None,
             view: View::Side,
             dragging: None,
+            drag_pos: None,
             image_rect: egui::Rect::NOTHING,
             handles: Vec::new(),
         }
@@ -138,7 +141,12 @@ pub fn save_screenshot(image: &egui::ColorImage, path: &std::path::Path) -> Resu
 }
 
 /// Asks the window for a screenshot saved to `path` (closing the window afterwards if asked).
-pub fn request_screenshot(ctx: &egui::Context, path: std::path::PathBuf, note: std::sync::Arc<std::sync::Mutex<Option<String>>>, close: bool) {
+pub fn request_screenshot(
+    ctx: &egui::Context,
+    path: std::path::PathBuf,
+    note: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+    close: bool,
+) {
     let c = ctx.clone();
     ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(egui::ScreenshotCallback::new(move |img| {
         let msg = match save_screenshot(&img, &path) {
@@ -263,16 +271,15 @@ fn timeline(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
             app.playing = true;
         }
         ui.checkbox(&mut app.looping, "loop");
-        ui.label("speed");
-        ui.add(egui::Slider::new(&mut app.speed, 0.001..=1.0).logarithmic(true).suffix("×"));
+        ui.add(egui::Slider::new(&mut app.speed, 0.001..=1.0).logarithmic(true).suffix("x").text("speed"));
         let mut t_ms = app.time_s * 1e3;
         if let Some(v) = number(ui, &mut st.buffers, "time", "time [ms]", (t_ms * 10.0).round() / 10.0) {
             app.time_s = (v * 1e-3).clamp(0.0, end_ms * 1e-3);
             app.playing = false;
         }
         let w = ui.available_width().max(100.0);
-        ui.spacing_mut().slider_width = w - 20.0;
-        if ui.add(egui::Slider::new(&mut t_ms, 0.0..=end_ms.max(1.0)).show_value(false)).changed() {
+        ui.spacing_mut().slider_width = w - 80.0;
+        if ui.add(egui::Slider::new(&mut t_ms, 0.0..=end_ms.max(1.0)).show_value(false).text("timeline")).changed() {
             app.time_s = t_ms * 1e-3;
             app.playing = false;
         }
@@ -288,29 +295,30 @@ fn timeline(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         ui.label(RichText::new(format!("viewport: {adapter}")).small());
         if let Some(l) = app.last_latency_s {
             ui.separator();
-            ui.label(RichText::new(format!("edit → criteria {:.2} s", l)).small());
+            ui.label(RichText::new(format!("edit to criteria {:.2} s", l)).small());
         }
     });
 }
 
+/// A pending scene edit from the panel.
+type Edit = Box<dyn FnOnce(&mut Scene)>;
+
 fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     let scene = app.scene.clone();
     let b = &mut st.buffers;
-    let mut edit: Option<Box<dyn FnOnce(&mut Scene)>> = None;
+    let mut edit: Option<Edit> = None;
     ui.heading(&scene.name);
     if app.replaying.is_some() {
-        ui.label(RichText::new("replaying a recording — edits re-simulate the scene").italics());
+        ui.label(RichText::new("replaying a recording: edits re-simulate the scene").italics());
     }
     egui::CollapsingHeader::new("Occupant").default_open(true).show(ui, |ui| {
         if let Some(o) = scene.occupants.first() {
             let mut size = o.size;
-            egui::ComboBox::from_label("size")
-                .selected_text(format!("{size:?}"))
-                .show_ui(ui, |ui| {
-                    for s in [SizePreset::Female05, SizePreset::Male50, SizePreset::Male95] {
-                        ui.selectable_value(&mut size, s, format!("{s:?}"));
-                    }
-                });
+            egui::ComboBox::from_label("size").selected_text(format!("{size:?}")).show_ui(ui, |ui| {
+                for s in [SizePreset::Female05, SizePreset::Male50, SizePreset::Male95] {
+                    ui.selectable_value(&mut size, s, format!("{s:?}"));
+                }
+            });
             if size != o.size {
                 edit = Some(Box::new(move |s| s.occupants[0].size = size));
             }
@@ -332,13 +340,19 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
             }
             if let Some(h) = &seat.headrest {
                 if let Some(v) = number(ui, b, "hb", "headrest backset [mm]", h.backset_mm) {
-                    edit = Some(Box::new(move |s| s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.backset_mm = v)));
+                    edit = Some(Box::new(move |s| {
+                        s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.backset_mm = v)
+                    }));
                 }
                 if let Some(v) = number(ui, b, "hh", "headrest height [mm]", h.height_mm) {
-                    edit = Some(Box::new(move |s| s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.height_mm = v)));
+                    edit = Some(Box::new(move |s| {
+                        s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.height_mm = v)
+                    }));
                 }
                 if let Some(v) = number(ui, b, "ht", "headrest tilt [deg]", h.tilt_deg) {
-                    edit = Some(Box::new(move |s| s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.tilt_deg = v)));
+                    edit = Some(Box::new(move |s| {
+                        s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.tilt_deg = v)
+                    }));
                 }
                 if let ContactLaw::Linear { stiffness_n_per_m, .. } = h.law {
                     if let Some(v) = number(ui, b, "hk", "headrest stiffness [N/m]", stiffness_n_per_m) {
@@ -360,12 +374,20 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     egui::CollapsingHeader::new("Belts").default_open(true).show(ui, |ui| {
         for (bi, belt) in scene.belts.iter().enumerate() {
             ui.label(RichText::new(format!("{} ({} parts)", belt.name, belt.part_names.len())).strong());
-            if let Some(v) = number(ui, b, &format!("bs{bi}"), &format!("{} stiffness scale [-]", belt.name), belt.stiffness_scale) {
+            if let Some(v) =
+                number(ui, b, &format!("bs{bi}"), &format!("{} stiffness scale [-]", belt.name), belt.stiffness_scale)
+            {
                 edit = Some(Box::new(move |s| s.belts[bi].stiffness_scale = v));
             }
             if let Some(r) = &belt.retractor {
                 if let Some(p) = &r.pretensioner {
-                    if let Some(v) = number(ui, b, &format!("pf{bi}"), &format!("{} pretensioner limit [N]", belt.name), p.force_limit_n) {
+                    if let Some(v) = number(
+                        ui,
+                        b,
+                        &format!("pf{bi}"),
+                        &format!("{} pretensioner limit [N]", belt.name),
+                        p.force_limit_n,
+                    ) {
                         edit = Some(Box::new(move |s| {
                             if let Some(p) = s.belts[bi].retractor.as_mut().and_then(|r| r.pretensioner.as_mut()) {
                                 p.force_limit_n = v;
@@ -374,7 +396,9 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
                     }
                 }
                 if let Some(st) = r.load_limiter.first() {
-                    if let Some(v) = number(ui, b, &format!("ll{bi}"), &format!("{} load limiter [N]", belt.name), st.force_n) {
+                    if let Some(v) =
+                        number(ui, b, &format!("ll{bi}"), &format!("{} load limiter [N]", belt.name), st.force_n)
+                    {
                         edit = Some(Box::new(move |s| {
                             if let Some(st) = s.belts[bi].retractor.as_mut().and_then(|r| r.load_limiter.first_mut()) {
                                 st.force_n = v;
@@ -412,33 +436,39 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
             PulseShape::HalfSine { delta_v_kmh, duration_ms } => {
                 ui.label("half-sine");
                 if let Some(v) = number(ui, b, "pdv", "Δv [km/h]", delta_v_kmh) {
-                    edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh: v, duration_ms }));
+                    edit =
+                        Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh: v, duration_ms }));
                 }
                 if let Some(v) = number(ui, b, "pdt", "duration [ms]", duration_ms) {
-                    edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh, duration_ms: v }));
+                    edit =
+                        Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh, duration_ms: v }));
                 }
             }
             PulseShape::Parabolic { delta_v_kmh, duration_ms } => {
                 ui.label("parabolic");
                 if let Some(v) = number(ui, b, "pdv", "Δv [km/h]", delta_v_kmh) {
-                    edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh: v, duration_ms }));
+                    edit =
+                        Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh: v, duration_ms }));
                 }
                 if let Some(v) = number(ui, b, "pdt", "duration [ms]", duration_ms) {
-                    edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh, duration_ms: v }));
+                    edit =
+                        Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh, duration_ms: v }));
                 }
             }
             ref other => {
-                ui.label(format!("{}", format!("{other:?}").split(['(', '{']).next().unwrap_or("pulse")));
+                ui.label(format!("{other:?}").split(['(', '{']).next().unwrap_or("pulse").to_string());
             }
         }
         if let Ok(p) = crate::sim::pulse::Pulse::from_desc(&scene.pulse) {
             let end = scene.simulation.duration_ms * 1e-3;
             let (dv, peak) = p.delta_v_and_peak(end);
             ui.label(format!("Δv {:.1} km/h, peak {:.1} g", dv * 3.6, peak));
-            let pts: Vec<[f64; 2]> = (0..=200).map(|k| {
-                let t = end * k as f64 / 200.0;
-                [t * 1e3, p.decel_g(t)]
-            }).collect();
+            let pts: Vec<[f64; 2]> = (0..=200)
+                .map(|k| {
+                    let t = end * k as f64 / 200.0;
+                    [t * 1e3, p.decel_g(t)]
+                })
+                .collect();
             egui_plot::Plot::new("pulse_preview").height(90.0).allow_drag(false).allow_zoom(false).show(ui, |pu| {
                 pu.line(egui_plot::Line::new("decel [g]", pts));
             });
@@ -456,7 +486,7 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
             ("dashboard", i.dashboard.is_some()),
             ("front seatback", i.front_seatback.is_some()),
         ] {
-            ui.label(format!("{name}: {}", if present { "yes" } else { "—" }));
+            ui.label(format!("{name}: {}", if present { "yes" } else { "no" }));
         }
     });
     if let Some(f) = edit {
@@ -466,7 +496,7 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
 
 fn results_panel(ui: &mut Ui, app: &mut AppState) {
     let Some(r) = &app.result else {
-        ui.label(if app.busy() { "simulating…" } else { "no run" });
+        ui.label(if app.busy() { "simulating..." } else { "no run" });
         return;
     };
     if let Some(e) = &r.error {
@@ -529,16 +559,16 @@ fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
                 st.viewport.drawn = None;
             }
         }
-        ui.label(RichText::new("drag: orbit · right-drag: pan · wheel: zoom · circles: belt anchors (drag)").small());
+        ui.label(RichText::new("drag: orbit , right-drag: pan , wheel: zoom , circles: belt anchors (drag)").small());
     });
     let Some(frame) = app.current_frame().cloned() else {
-        ui.centered_and_justified(|ui| ui.label(if app.busy() { "simulating…" } else { "no frame" }));
+        ui.centered_and_justified(|ui| ui.label(if app.busy() { "simulating..." } else { "no frame" }));
         return;
     };
     let avail = ui.available_size();
     let size = [(avail.x.max(64.0)) as u32, (avail.y.max(64.0)) as u32];
     let vp = &mut st.viewport;
-    let cam = vp.camera.get_or_insert_with(|| Camera::fit(vp.view, &frame)).clone();
+    let cam = *vp.camera.get_or_insert_with(|| Camera::fit(vp.view, &frame));
     let (resp, painter) = ui.allocate_painter(avail, egui::Sense::click_and_drag());
     vp.image_rect = resp.rect;
     // Anchor handles.
@@ -555,9 +585,12 @@ fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         }
     }
     if resp.drag_started() {
-        if let Some(p) = resp.interact_pointer_pos() {
+        if let Some(p) = ui.input(|i| i.pointer.press_origin()) {
             vp.dragging = vp.handles.iter().find(|(_, h)| h.distance(p) < 10.0).map(|(k, _)| *k);
         }
+    }
+    if let Some(p) = resp.interact_pointer_pos() {
+        vp.drag_pos = Some(p);
     }
     if resp.dragged() {
         let d = resp.drag_delta();
@@ -576,7 +609,7 @@ fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         }
     }
     if resp.drag_stopped() {
-        if let (Some((bi, ni)), Some(end)) = (vp.dragging.take(), resp.interact_pointer_pos()) {
+        if let (Some((bi, ni)), Some(end)) = (vp.dragging.take(), vp.drag_pos.take()) {
             // Move the anchor in the view plane: solve the pixel displacement for the two
             // world axes that move it most on screen.
             if let Some(a) = app.scene.belts.get(bi).and_then(|b| b.path.get(ni)).and_then(node_anchor) {
@@ -616,7 +649,7 @@ fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
             }
         }
     }
-    let cam_now = vp.camera.clone().unwrap_or(cam);
+    let cam_now = vp.camera.unwrap_or(cam);
     let cam_key = {
         use std::hash::{Hash, Hasher};
         let mut h = std::collections::hash_map::DefaultHasher::new();
@@ -640,13 +673,22 @@ fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         }
     }
     if let Some(t) = &vp.texture {
-        painter.image(t.id(), resp.rect, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)), Color32::WHITE);
+        painter.image(
+            t.id(),
+            resp.rect,
+            egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+            Color32::WHITE,
+        );
     }
     for ((bi, ni), p) in &vp.handles {
         let active = vp.dragging == Some((*bi, *ni));
-        painter.circle_stroke(*p, 6.0, egui::Stroke::new(2.0, if active { Color32::YELLOW } else { Color32::from_rgb(240, 240, 255) }));
+        painter.circle_stroke(
+            *p,
+            6.0,
+            egui::Stroke::new(2.0, if active { Color32::YELLOW } else { Color32::from_rgb(240, 240, 255) }),
+        );
     }
-    if let (Some(_), Some(p)) = (vp.dragging, resp.interact_pointer_pos()) {
+    if let (Some(_), Some(p)) = (vp.dragging, vp.drag_pos) {
         painter.circle_filled(p, 4.0, Color32::YELLOW);
     }
 }

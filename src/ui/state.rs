@@ -60,9 +60,9 @@ const PLOTTED: &[(&str, &str, &str, f64)] = &[
     ("acceleration [g]", "head", "head.acc.vehicle.res", 1.0 / crate::sim::pulse::G0),
     ("acceleration [g]", "chest", "thorax.acc.vehicle.res", 1.0 / crate::sim::pulse::G0),
     ("acceleration [g]", "pelvis", "pelvis.acc.vehicle.res", 1.0 / crate::sim::pulse::G0),
-    ("upper neck [kN, N·m/100]", "Fz (OC)", "joint.atlanto_occipital_OC.force.local.z", 1e-3),
-    ("upper neck [kN, N·m/100]", "Fx (OC)", "joint.atlanto_occipital_OC.force.local.x", 1e-3),
-    ("upper neck [kN, N·m/100]", "My/100 (OC)", "joint.atlanto_occipital_OC.moment.local.y", 1e-2),
+    ("upper neck [kN, N*m/100]", "Fz (OC)", "joint.atlanto_occipital_OC.force.local.z", 1e-3),
+    ("upper neck [kN, N*m/100]", "Fx (OC)", "joint.atlanto_occipital_OC.force.local.x", 1e-3),
+    ("upper neck [kN, N*m/100]", "My/100 (OC)", "joint.atlanto_occipital_OC.moment.local.y", 1e-2),
 ];
 
 fn series_from(table: &ChannelTable) -> Series {
@@ -73,13 +73,21 @@ fn series_from(table: &ChannelTable) -> Series {
     let col = |name: &str| table.names.iter().position(|n| n == name);
     for (group, label, ch, scale) in PLOTTED {
         if let Some(i) = col(ch) {
-            curves.push((group.to_string(), label.to_string(), table.columns[i].iter().step_by(every).map(|v| v * scale).collect()));
+            curves.push((
+                group.to_string(),
+                label.to_string(),
+                table.columns[i].iter().step_by(every).map(|v| v * scale).collect(),
+            ));
         }
     }
     for (i, name) in table.names.iter().enumerate() {
         if name.starts_with("belt.") && name.ends_with(".tension") {
             let label = name.trim_start_matches("belt.").trim_end_matches(".tension").to_owned();
-            curves.push(("belt tension [kN]".into(), label, table.columns[i].iter().step_by(every).map(|v| v * 1e-3).collect()));
+            curves.push((
+                "belt tension [kN]".into(),
+                label,
+                table.columns[i].iter().step_by(every).map(|v| v * 1e-3).collect(),
+            ));
         }
     }
     Series { t_ms, curves }
@@ -259,7 +267,7 @@ impl AppState {
             let _ = tx.send(simulate(&scene, &path));
         });
         self.job = Some((self.generation, rx, Instant::now()));
-        self.message = "simulating…".into();
+        self.message = "simulating...".into();
     }
 
     /// Whether a simulation is running.
@@ -342,9 +350,7 @@ impl AppState {
         let times: Vec<f64> = (0..=n).map(|k| k as f64 * FRAME_STEP_S).collect();
         let frames = rec.frames_with_history(&times).map_err(|e| e.to_string())?;
         let table = rec.channel_table().map_err(|e| e.to_string())?;
-        let scene = rec
-            .scene_ron()
-            .and_then(|t| Scene::from_ron_str(&t, path).ok());
+        let scene = rec.scene_ron().and_then(|t| Scene::from_ron_str(&t, path).ok());
         let report = scene.as_ref().and_then(|s| evaluate(s, &table));
         self.generation += 1;
         self.job = None;

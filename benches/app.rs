@@ -1,0 +1,64 @@
+//! Benchmarks: edit-to-updated-criteria latency on the default scene (the background
+//! re-simulation an edit starts, until its criteria are shown), and the UI frame time (layout,
+//! viewport render and upload) while a run plays, in a 1500x900 headless harness.
+
+// criterion_group! generates undocumented public functions.
+#![allow(missing_docs)]
+
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use seatlab::scene::Scene;
+use seatlab::ui::{AppState, UiState, draw};
+
+fn app() -> AppState {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
+    let scene = Scene::load(&path).expect("default scene");
+    let mut a = AppState::new(scene, path);
+    a.wait();
+    a
+}
+
+fn benches(c: &mut Criterion) {
+    let mut g = c.benchmark_group("app");
+    g.sample_size(10);
+    let mut a = app();
+    let mut flip = false;
+    g.bench_function("edit_headrest_backset_to_criteria", |b| {
+        b.iter(|| {
+            flip = !flip;
+            let backset = if flip { 70.0 } else { 60.0 };
+            a.edit(|s| {
+                if let Some(h) = s.seat.as_mut().and_then(|s| s.headrest.as_mut()) {
+                    h.backset_mm = backset;
+                }
+            })
+            .expect("valid edit");
+            a.wait();
+            assert!(a.result.as_ref().is_some_and(|r| r.report.is_some()));
+        })
+    });
+    g.finish();
+
+    let mut state = (app(), UiState::default());
+    state.0.playing = true;
+    state.0.speed = 0.05;
+    let mut h = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1500.0, 900.0))
+        .build_ui_state(|ui, s: &mut (AppState, UiState)| draw(ui, &mut s.0, &mut s.1), state);
+    h.step();
+    let mut g = c.benchmark_group("app_ui");
+    g.sample_size(30);
+    g.bench_function("frame_while_playing_1500x900", |b| {
+        b.iter(|| {
+            // Advance the run by one frame (1 ms) per UI frame so every frame re-renders.
+            let t = h.state().0.time_s;
+            h.state_mut().0.time_s = if t > 0.149 { 0.0 } else { t + 0.001 };
+            h.step();
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(app_benches, benches);
+criterion_main!(app_benches);

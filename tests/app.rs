@@ -1,0 +1,157 @@
+//! The app under egui_kittest: editing the backrest angle re-simulates and changes the criteria
+//! table, a bad value is refused, dragging an anchor moves it, a recording replays and scrubs,
+//! and a screenshot of the whole window matches its golden image.
+
+mod common;
+
+use std::time::{Duration, Instant};
+
+use common::root;
+use egui::{Key, Modifiers};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use seatlab::scene::Scene;
+use seatlab::ui::{AppState, UiState, draw};
+
+type State = (AppState, UiState);
+
+fn harness(renderer: bool) -> Harness<'static, State> {
+    let path = root().join("scenes/frontal_50m_3pt.ron");
+    let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let state = (AppState::new(scene, path), UiState::default());
+    let mut b = Harness::builder().with_size(egui::vec2(1500.0, 900.0)).with_max_steps(1000);
+    if renderer {
+        b = b.wgpu();
+    }
+    b.build_ui_state(|ui, s: &mut State| draw(ui, &mut s.0, &mut s.1), state)
+}
+
+/// Steps the UI until the background simulation is shown.
+fn settle(h: &mut Harness<'_, State>) {
+    let start = Instant::now();
+    loop {
+        h.step();
+        if !h.state().0.busy() {
+            h.step();
+            h.step();
+            return;
+        }
+        assert!(start.elapsed() < Duration::from_secs(60), "simulation did not finish");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn criterion(s: &State, name: &str) -> f64 {
+    s.0.result
+        .as_ref()
+        .and_then(|r| r.report.as_ref())
+        .and_then(|r| r.rows.iter().find(|x| x.criterion == name))
+        .map_or(f64::NAN, |x| x.value)
+}
+
+fn type_into(h: &mut Harness<'_, State>, label: &str, text: &str) {
+    h.get_by_label(label).click();
+    h.step();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.step();
+    h.get_by_label(label).type_text(text);
+    h.step();
+    h.key_press(Key::Enter);
+    h.step();
+}
+
+#[test]
+fn changing_the_backrest_angle_resimulates_and_changes_the_criteria_table() {
+    let mut h = harness(false);
+    settle(&mut h);
+    let hic_before = criterion(h.state(), "hic15");
+    let shown = format!("{hic_before:.3} -");
+    assert!(h.query_by_label(&shown).is_some(), "criteria table shows {shown}");
+    type_into(&mut h, "backrest angle [deg]", "20");
+    assert_eq!(h.state().0.scene.seat.as_ref().map(|s| s.backrest_angle_deg), Some(20.0));
+    assert!(h.state().0.busy(), "the edit re-simulates");
+    settle(&mut h);
+    let hic_after = criterion(h.state(), "hic15");
+    assert!((hic_after - hic_before).abs() > 1e-3, "HIC15 {hic_before} -> {hic_after}");
+    assert!(h.query_by_label(&format!("{hic_after:.3} -")).is_some(), "the table shows the new HIC15");
+    assert!(h.query_by_label(&shown).is_none(), "the old value is gone");
+    // Out of range: refused with the allowed range, the scene keeps 20°.
+    type_into(&mut h, "backrest angle [deg]", "80");
+    assert_eq!(h.state().0.scene.seat.as_ref().map(|s| s.backrest_angle_deg), Some(20.0));
+    assert!(h.state().0.message.contains("allowed range"), "{}", h.state().0.message);
+    // Undo goes back to the original angle.
+    h.state_mut().0.undo();
+    assert_eq!(h.state().0.scene.seat.as_ref().map(|s| s.backrest_angle_deg), Some(25.0));
+}
+
+#[test]
+fn dragging_an_anchor_changes_its_coordinates() {
+    let mut h = harness(false);
+    settle(&mut h);
+    let ((bi, ni), p0) = h.state().1.viewport.handles[0];
+    let before = h.state().0.scene.belts[bi].path[ni].clone();
+    let p1 = p0 + egui::vec2(40.0, -30.0);
+    h.hover_at(p0);
+    h.step();
+    h.drag_at(p0);
+    h.step();
+    for k in 1..=8 {
+        h.hover_at(p0 + (p1 - p0) * (k as f32 / 8.0));
+        h.step();
+    }
+    h.drop_at(p1);
+    h.step();
+    let after = h.state().0.scene.belts[bi].path[ni].clone();
+    assert_ne!(before, after, "anchor moved");
+    let coords = |n: &seatlab::scene::BeltNodeDesc| match n {
+        seatlab::scene::BeltNodeDesc::Anchor(a)
+        | seatlab::scene::BeltNodeDesc::Retractor(a)
+        | seatlab::scene::BeltNodeDesc::Ring { at: a, .. } => match a {
+            seatlab::scene::AnchorPoint::Vehicle(p) | seatlab::scene::AnchorPoint::Seat(p) => *p,
+        },
+        _ => panic!("not a fixed node"),
+    };
+    let (a, b) = (coords(&before), coords(&after));
+    // Side view: screen right is +x, screen up is +z; y stays.
+    assert!(b.0 > a.0 + 5.0 && b.2 > a.2 + 5.0, "{a:?} -> {b:?}");
+    assert!((b.1 - a.1).abs() < 1e-9, "{a:?} -> {b:?}");
+    assert!(h.state().0.busy() || h.state().0.last_latency_s.is_some(), "re-simulates");
+}
+
+#[test]
+fn opening_a_recording_and_scrubbing_shows_the_replayed_frame() {
+    let dir = std::env::temp_dir().join(format!("seatlab-app-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let mcap = dir.join("run.mcap");
+    let path = root().join("scenes/frontal_50m_3pt.ron");
+    let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let opts = seatlab::run::RunOptions { record: Some(&mcap), ..Default::default() };
+    seatlab::run::run_scene(&scene, &path, &opts, |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    let mut h = harness(false);
+    settle(&mut h);
+    type_into(&mut h, "path", &mcap.to_string_lossy());
+    h.get_by_label("Open recording").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().0.replaying.as_deref(), Some(mcap.as_path()), "{}", h.state().0.message);
+    type_into(&mut h, "time [ms]", "80");
+    let shown = h.state().0.current_frame().cloned().unwrap_or_else(|| panic!("a frame"));
+    assert!((shown.time_s - 0.08).abs() < 1e-6, "{}", shown.time_s);
+    let rec = seatlab::record::Recording::open(&mcap).unwrap_or_else(|e| panic!("{e}"));
+    let want = rec.frame_at(0.08).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(shown.bodies, want.bodies, "the replayed poses");
+    assert!(h.query_by_label("hic15").is_some(), "criteria of the recording");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn screenshot_of_the_whole_window() {
+    let mut h = harness(true);
+    settle(&mut h);
+    // Wall-clock figures change from run to run: fix the status line for the picture.
+    h.state_mut().0.message = "ready".into();
+    h.state_mut().0.last_latency_s = None;
+    h.step();
+    h.step();
+    h.snapshot("app_window");
+}
