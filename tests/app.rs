@@ -155,3 +155,20 @@ fn screenshot_of_the_whole_window() {
     h.step();
     h.snapshot("app_window");
 }
+
+#[test]
+fn comparing_with_a_reference_run_shows_both() {
+    let mut h = harness(false);
+    settle(&mut h);
+    let hic_ref = criterion(h.state(), "hic15");
+    h.get_by_label("Set reference").click();
+    h.step();
+    type_into(&mut h, "headrest backset [mm]", "80");
+    settle(&mut h);
+    let f = h.state().0.display_frame().unwrap_or_else(|| panic!("frame"));
+    assert_eq!(f.bodies.iter().filter(|b| b.name.starts_with("ref:")).count(), 20, "ghost bodies");
+    assert!(h.query_by_label(&format!("ref {hic_ref:.3}")).is_some(), "reference column shows the old HIC15");
+    h.get_by_label("Clear reference").click();
+    h.step();
+    assert!(h.state().0.reference.is_none());
+}

@@ -226,6 +226,12 @@ fn menu(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         if ui.add_enabled(r, egui::Button::new("Redo")).clicked() {
             app.redo();
         }
+        if ui.add_enabled(app.result.is_some(), egui::Button::new("Set reference")).clicked() {
+            app.set_reference();
+        }
+        if ui.add_enabled(app.reference.is_some(), egui::Button::new("Clear reference")).clicked() {
+            app.reference = None;
+        }
         ui.separator();
         let l = ui.label("path");
         ui.add(egui::TextEdit::singleline(&mut app.path_input).desired_width(220.0).hint_text("file path"))
@@ -522,17 +528,32 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
                     pu.line(egui_plot::Line::new(name.clone(), pts));
                 }
             }
+            if let Some(refr) = &app.reference {
+                for (cg, name, ys) in &refr.series.curves {
+                    if cg == g {
+                        let pts: Vec<[f64; 2]> = refr.series.t_ms.iter().zip(ys).map(|(t, y)| [*t, *y]).collect();
+                        pu.line(
+                            egui_plot::Line::new(format!("{name} (ref)"), pts)
+                                .style(egui_plot::LineStyle::dashed_loose()),
+                        );
+                    }
+                }
+            }
             pu.vline(egui_plot::VLine::new("now", t_ms));
         });
     }
     ui.label(RichText::new("Injury criteria").strong());
     if let Some(rep) = &r.report {
+        let reference = app.reference.as_ref().and_then(|r| r.report.as_ref());
         egui::Grid::new("criteria").striped(true).show(ui, |ui| {
             for h in ["criterion", "value", "limit set", "limit", ""] {
                 ui.label(RichText::new(h).strong());
             }
+            if reference.is_some() {
+                ui.label(RichText::new("reference").strong());
+            }
             ui.end_row();
-            for row in &rep.rows {
+            for (i, row) in rep.rows.iter().enumerate() {
                 ui.label(&row.criterion);
                 ui.label(format!("{:.3} {}", row.value, row.unit));
                 ui.label(row.limit_set.as_deref().unwrap_or(""));
@@ -542,6 +563,11 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
                     Some(false) => ui.colored_label(Color32::from_rgb(220, 60, 50), "FAIL"),
                     None => ui.label(""),
                 };
+                if let Some(refr) = reference {
+                    let same =
+                        refr.rows.get(i).filter(|x| x.criterion == row.criterion && x.limit_set == row.limit_set);
+                    ui.label(same.map(|x| format!("ref {:.3}", x.value)).unwrap_or_default());
+                }
                 ui.end_row();
             }
         });
@@ -561,7 +587,7 @@ fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         }
         ui.label(RichText::new("drag: orbit , right-drag: pan , wheel: zoom , circles: belt anchors (drag)").small());
     });
-    let Some(frame) = app.current_frame().cloned() else {
+    let Some(frame) = app.display_frame() else {
         ui.centered_and_justified(|ui| ui.label(if app.busy() { "simulating..." } else { "no frame" }));
         return;
     };
@@ -656,7 +682,12 @@ fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         format!("{cam_now:?}").hash(&mut h);
         h.finish()
     };
-    let key = (((app.time_s / state::FRAME_STEP_S).round() as usize), cam_key, size, [0; 4]);
+    let key = (
+        ((app.time_s / state::FRAME_STEP_S).round() as usize),
+        cam_key,
+        size,
+        [u32::from(app.reference.is_some()), 0, 0, 0],
+    );
     if vp.drawn != Some(key) || vp.texture.is_none() {
         let opts = RenderOptions { width: size[0], height: size[1], ..RenderOptions::default() };
         let img = vp.renderer().and_then(|r| r.render(&frame, &cam_now, &opts).map_err(|e| e.to_string()));

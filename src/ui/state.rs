@@ -180,6 +180,8 @@ pub struct AppState {
     pub path_input: String,
     /// A recording is shown instead of a live run.
     pub replaying: Option<PathBuf>,
+    /// A reference run to compare with (ghost in the viewport, dashed curves, a table column).
+    pub reference: Option<RunResult>,
 }
 
 impl AppState {
@@ -201,6 +203,7 @@ impl AppState {
             last_latency_s: None,
             path_input: String::new(),
             replaying: None,
+            reference: None,
         };
         s.resimulate();
         s
@@ -340,6 +343,30 @@ impl AppState {
         let r = self.result.as_ref()?;
         let k = ((self.time_s / FRAME_STEP_S).round() as usize).min(r.frames.len().checked_sub(1)?);
         r.frames.get(k)
+    }
+
+    /// Keeps the shown run as the reference to compare later runs with.
+    pub fn set_reference(&mut self) {
+        if let Some(r) = &self.result {
+            self.reference = Some(r.clone());
+            self.message = format!("reference: {}", r.source);
+        }
+    }
+
+    /// The frame to draw: the current one, plus the reference run's bodies at the same time
+    /// (named `ref:…`, drawn in the ghost colour).
+    pub fn display_frame(&self) -> Option<Frame> {
+        let mut f = self.current_frame()?.clone();
+        if let Some(r) = &self.reference {
+            let k = ((self.time_s / FRAME_STEP_S).round() as usize).min(r.frames.len().saturating_sub(1));
+            if let Some(g) = r.frames.get(k) {
+                f.bodies.extend(
+                    g.bodies.iter().map(|b| crate::frame::BodyShape { name: format!("ref:{}", b.name), ..b.clone() }),
+                );
+                f.caption.push(format!("ghost: {}", r.source));
+            }
+        }
+        Some(f)
     }
 
     /// Opens a recording: its frames, channels and criteria replace the live run.
