@@ -306,6 +306,18 @@ fn timeline(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     });
 }
 
+/// The k-th interior plate (floor, foot stop, knee bolster, dashboard, front seatback).
+fn interior_slot(s: &mut Scene, k: usize) -> Option<&mut crate::scene::PlateDesc> {
+    let i = &mut s.interior;
+    match k {
+        0 => i.floor.as_mut(),
+        1 => i.foot_stop.as_mut(),
+        2 => i.knee_bolster.as_mut(),
+        3 => i.dashboard.as_mut(),
+        _ => i.front_seatback.as_mut(),
+    }
+}
+
 /// A pending scene edit from the panel.
 type Edit = Box<dyn FnOnce(&mut Scene)>;
 
@@ -485,14 +497,37 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     });
     egui::CollapsingHeader::new("Interior").default_open(false).show(ui, |ui| {
         let i = &scene.interior;
-        for (name, present) in [
-            ("floor", i.floor.is_some()),
-            ("foot stop", i.foot_stop.is_some()),
-            ("knee bolster", i.knee_bolster.is_some()),
-            ("dashboard", i.dashboard.is_some()),
-            ("front seatback", i.front_seatback.is_some()),
-        ] {
-            ui.label(format!("{name}: {}", if present { "yes" } else { "no" }));
+        let parts: [(&str, Option<&crate::scene::PlateDesc>); 5] = [
+            ("floor", i.floor.as_ref()),
+            ("foot stop", i.foot_stop.as_ref()),
+            ("knee bolster", i.knee_bolster.as_ref()),
+            ("dashboard", i.dashboard.as_ref()),
+            ("front seatback", i.front_seatback.as_ref()),
+        ];
+        for (k, (name, plate)) in parts.into_iter().enumerate() {
+            let Some(p) = plate else {
+                ui.label(format!("{name}: none"));
+                continue;
+            };
+            ui.label(RichText::new(name).strong());
+            if let Some(v) = number(ui, b, &format!("ix{k}"), &format!("{name} centre x [mm]"), p.center_mm.0) {
+                edit = Some(Box::new(move |s| interior_slot(s, k).into_iter().for_each(|p| p.center_mm.0 = v)));
+            }
+            if let Some(v) = number(ui, b, &format!("iz{k}"), &format!("{name} centre z [mm]"), p.center_mm.2) {
+                edit = Some(Box::new(move |s| interior_slot(s, k).into_iter().for_each(|p| p.center_mm.2 = v)));
+            }
+            if let ContactLaw::Linear { stiffness_n_per_m, .. } = p.law {
+                if let Some(v) = number(ui, b, &format!("ik{k}"), &format!("{name} stiffness [N/m]"), stiffness_n_per_m)
+                {
+                    edit = Some(Box::new(move |s| {
+                        if let Some(p) = interior_slot(s, k) {
+                            if let ContactLaw::Linear { stiffness_n_per_m, .. } = &mut p.law {
+                                *stiffness_n_per_m = v;
+                            }
+                        }
+                    }));
+                }
+            }
         }
     });
     if let Some(f) = edit {
