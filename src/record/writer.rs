@@ -86,11 +86,13 @@ impl Recorder {
         channels: &[(String, String)],
     ) -> Result<Self, RecordError> {
         let file = File::create(path).map_err(|source| RecordError::Io { path: path.to_owned(), source })?;
-        let mut w = Writer::new(path, file, &info, statics, channels)?;
         let (tx, rx) = sync_channel::<Msg>(QUEUE_BATCHES);
+        let (p, channels) = (path.to_owned(), channels.to_vec());
+        // The header, schemas, attachments and static scene are written on the writer thread too,
+        // so the simulation starts at once; an error there comes back from `step` or `finish`.
         let thread = std::thread::Builder::new()
             .name("seatlab-record".to_owned())
-            .spawn(move || w.run(rx))
+            .spawn(move || Writer::new(&p, file, &info, statics, &channels)?.run(rx))
             .map_err(|source| RecordError::Io { path: path.to_owned(), source })?;
         Ok(Self { path: path.to_owned(), pending: Vec::with_capacity(BATCH_STEPS), tx: Some(tx), thread: Some(thread) })
     }
