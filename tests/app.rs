@@ -18,10 +18,15 @@ type State = (AppState, UiState);
 fn harness(renderer: bool) -> Harness<'static, State> {
     let path = root().join("scenes/frontal_50m_3pt.ron");
     let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let state = (AppState::new(scene, path), UiState::default());
+    let mut ui = UiState::default();
+    // One backend everywhere (Mesa's GL is on every machine): the same pictures on any of them.
+    ui.viewport.backends = Some(wgpu::Backends::GL);
+    let state = (AppState::new(scene, path), ui);
     let mut b = Harness::builder().with_size(egui::vec2(1500.0, 900.0)).with_max_steps(1000);
     if renderer {
-        b = b.wgpu();
+        let mut setup = eframe::egui_wgpu::WgpuSetupCreateNew::without_display_handle();
+        setup.instance_descriptor.backends = wgpu::Backends::GL;
+        b = b.wgpu_setup(eframe::egui_wgpu::WgpuSetup::CreateNew(setup));
     }
     b.build_ui_state(|ui, s: &mut State| draw(ui, &mut s.0, &mut s.1), state)
 }

@@ -17,6 +17,8 @@ use crate::scene::{AnchorPoint, BeltNodeDesc, ContactLaw, PulseShape, Scene, Siz
 /// The viewport: our renderer (off-screen, on its own device) and the texture it fills.
 pub struct Viewport {
     renderer: Option<Result<Renderer, String>>,
+    /// Render on these backends only (tests pin GL for bit-stable pictures); None: any.
+    pub backends: Option<wgpu::Backends>,
     texture: Option<egui::TextureHandle>,
     drawn: Option<(usize, u64, [u32; 2], [u32; 4])>,
     /// Camera (None: fit to the scene on the next frame).
@@ -37,6 +39,7 @@ impl Default for Viewport {
     fn default() -> Self {
         Self {
             renderer: None,
+            backends: None,
             texture: None,
             drawn: None,
             camera: None,
@@ -59,8 +62,15 @@ impl Viewport {
     }
 
     fn renderer(&mut self) -> Result<&Renderer, String> {
+        let backends = self.backends;
         self.renderer
-            .get_or_insert_with(|| Renderer::new_headless(crate::render::Msaa::Auto).map_err(|e| e.to_string()))
+            .get_or_insert_with(|| {
+                match backends {
+                    Some(b) => Renderer::new_headless_on(b, crate::render::Msaa::Auto),
+                    None => Renderer::new_headless(crate::render::Msaa::Auto),
+                }
+                .map_err(|e| e.to_string())
+            })
             .as_ref()
             .map_err(Clone::clone)
     }
