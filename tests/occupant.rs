@@ -141,3 +141,22 @@ fn presets_and_scaling_all_settle() {
         assert!(depth < 0.015, "{size:?}: {} mm into a surface", depth * 1e3);
     }
 }
+
+#[test]
+fn upright_and_reclined_backrests_settle_with_the_hands_on_the_thighs() {
+    // Regression: at 15° the hand could not be placed just on the thigh at any forearm angle and
+    // the arms were thrown off during settling (found by the seed-004 sweep).
+    for backrest in [10.0, 15.0, 20.0, 35.0] {
+        let (mut scene, path) = default_scene();
+        if let Some(s) = scene.seat.as_mut() {
+            s.backrest_angle_deg = backrest;
+        }
+        let mut w = World::new(&scene, &path).unwrap_or_else(|e| panic!("{backrest}°: {e}"));
+        // Settling succeeds only after 50 ms with the kinetic energy under the scene's threshold.
+        w.settle(|_| {}).unwrap_or_else(|e| panic!("{backrest}°: {e}"));
+        let f = w.frame();
+        let z = |n: &str| f.bodies.iter().find(|b| b.name == n).map_or(f32::NAN, |b| b.center_m[2]);
+        // Hands below the shoulders and near the thighs, not swinging overhead or hanging down.
+        assert!(z("L_hand") < z("L_clavicle") && (z("L_hand") - z("L_thigh")).abs() < 0.2, "{backrest}°: {f:?}");
+    }
+}

@@ -161,13 +161,21 @@ pub fn position(model: &OccupantModel, posture: &PostureDesc, seat: &SeatPlanes<
         })
         .unwrap_or(0.0)
     };
+    let hand_in_thigh = |a: f64| {
+        let (rot, pos) = pose_at(shank, a, yaw_for(a));
+        let (ra, rb) = (DMat3::from_quat(rot[h]), DMat3::from_quat(rot[t]));
+        pair_penetration((&shape(model, h), &ra, pos[h]), (&shape(model, t), &rb, pos[t])).0
+    };
     let forearm = posture.forearm_angle_deg.unwrap_or_else(|| {
-        bisect(-30.0, 80.0, |a| {
-            let (rot, pos) = pose_at(shank, a, yaw_for(a));
-            let (ra, rb) = (DMat3::from_quat(rot[h]), DMat3::from_quat(rot[t]));
-            pair_penetration((&shape(model, h), &ra, pos[h]), (&shape(model, t), &rb, pos[t])).0
+        bisect(-30.0, 80.0, hand_in_thigh).unwrap_or_else(|| {
+            // No angle puts the hand just on the thigh (e.g. an upright backrest keeps it inside
+            // the thigh at every angle): take the angle closest to touching, so settling does
+            // not start with the hand thrown out of the thigh.
+            (0..=110)
+                .map(|k| -30.0 + f64::from(k))
+                .min_by(|a, b| hand_in_thigh(*a).abs().total_cmp(&hand_in_thigh(*b).abs()))
+                .unwrap_or(default_forearm)
         })
-        .unwrap_or(default_forearm)
     });
     let (rotations, centers_m) = pose_at(shank, forearm, yaw_for(forearm));
     SeatedPose { rotations, centers_m, shank_angle_deg: shank, forearm_angle_deg: forearm }
