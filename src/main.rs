@@ -15,6 +15,50 @@ struct Cli {
     command: Option<Command>,
 }
 
+/// Which frames to render and how (shared by `render` and `replay`).
+#[derive(clap::Args)]
+struct FrameArgs {
+    /// Time of the frame, e.g. 80ms.
+    #[arg(long, default_value = "0ms")]
+    at: String,
+    /// Storyboard times, e.g. 0:200:40ms.
+    #[arg(long)]
+    sheet: Option<String>,
+    /// side, front, top or iso.
+    #[arg(long, default_value = "side")]
+    view: String,
+    /// Image size of one frame.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// Output PNG.
+    #[arg(short = 'o', long = "output")]
+    output: PathBuf,
+    /// Force MSAA x4 (default: x4 on a hardware adapter, off on a software one).
+    #[arg(long)]
+    msaa: bool,
+}
+
+/// `FrameArgs` checked: times (s), view, size, MSAA.
+struct FrameSpec {
+    times: Vec<f64>,
+    view: seatlab::render::View,
+    size: (u32, u32),
+    msaa: seatlab::render::Msaa,
+}
+
+impl FrameArgs {
+    fn parse(&self) -> Result<FrameSpec, String> {
+        let times = match &self.sheet {
+            Some(spec) => seatlab::render_cli::parse_sheet(spec)?,
+            None => vec![seatlab::render_cli::parse_time_s(&self.at)?],
+        };
+        let view = self.view.parse()?;
+        let size = seatlab::render_cli::parse_size(&self.size)?;
+        let msaa = if self.msaa { seatlab::render::Msaa::X4 } else { seatlab::render::Msaa::Auto };
+        Ok(FrameSpec { times, view, size, msaa })
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// The desktop app: viewport, scene editor, live plots, criteria, recordings.
@@ -49,24 +93,8 @@ enum Command {
     Replay {
         /// Recording (MCAP).
         recording: PathBuf,
-        /// Time of the frame, e.g. 80ms.
-        #[arg(long, default_value = "0ms")]
-        at: String,
-        /// Storyboard times, e.g. 0:150:30ms.
-        #[arg(long)]
-        sheet: Option<String>,
-        /// side, front, top or iso.
-        #[arg(long, default_value = "side")]
-        view: String,
-        /// Image size of one frame.
-        #[arg(long, default_value = "1280x720")]
-        size: String,
-        /// Output PNG.
-        #[arg(short = 'o', long = "output")]
-        output: PathBuf,
-        /// Force MSAA x4.
-        #[arg(long)]
-        msaa: bool,
+        #[command(flatten)]
+        frames: FrameArgs,
     },
     /// Print a recording's topics, duration, scene, events and report.
     Inspect {
@@ -85,24 +113,8 @@ enum Command {
     Render {
         /// Scene file (RON).
         scene: PathBuf,
-        /// Time of the frame, e.g. 80ms.
-        #[arg(long, default_value = "0ms")]
-        at: String,
-        /// Storyboard times, e.g. 0:200:40ms.
-        #[arg(long)]
-        sheet: Option<String>,
-        /// side, front, top or iso.
-        #[arg(long, default_value = "side")]
-        view: String,
-        /// Image size of one frame.
-        #[arg(long, default_value = "1280x720")]
-        size: String,
-        /// Output PNG.
-        #[arg(short = 'o', long = "output")]
-        output: PathBuf,
-        /// Force MSAA x4 (default: x4 on a hardware adapter, off on a software one).
-        #[arg(long)]
-        msaa: bool,
+        #[command(flatten)]
+        frames: FrameArgs,
     },
     /// Play a run in a window (space pauses, arrows step, 1–4 views, drag orbits, wheel zooms).
     View {
@@ -229,7 +241,7 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Render { scene, at, sheet, view, size, output, msaa } => {
+        Command::Render { scene, frames } => {
             let bad = |msg: String| {
                 eprintln!("error: {msg}");
                 ExitCode::from(2)
@@ -238,16 +250,12 @@ fn main() -> ExitCode {
                 Ok(s) => s,
                 Err(e) => return bad(e.to_string()),
             };
-            let times = match &sheet {
-                Some(spec) => seatlab::render_cli::parse_sheet(spec),
-                None => seatlab::render_cli::parse_time_s(&at).map(|t| vec![t]),
+            let FrameSpec { times, view, size, msaa } = match frames.parse() {
+                Ok(f) => f,
+                Err(e) => return bad(e),
             };
-            let (times, view, size) = match (times, view.parse(), seatlab::render_cli::parse_size(&size)) {
-                (Ok(t), Ok(v), Ok(sz)) => (t, v, sz),
-                (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => return bad(e),
-            };
-            let msaa = if msaa { seatlab::render::Msaa::X4 } else { seatlab::render::Msaa::Auto };
-            match seatlab::render_cli::render_to_png(&s, &scene, &times, view, size, msaa, &output) {
+            let output = &frames.output;
+            match seatlab::render_cli::render_to_png(&s, &scene, &times, view, size, msaa, output) {
                 Ok(adapter) => {
                     say(&format!("rendered {} frame(s) on {adapter} to {}", times.len(), output.display()));
                     ExitCode::SUCCESS
@@ -356,19 +364,16 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Command::Replay { recording, at, sheet, view, size, output, msaa } => {
+        Command::Replay { recording, frames: args } => {
             let bad = |msg: String| {
                 eprintln!("error: {msg}");
                 ExitCode::from(2)
             };
-            let times = match &sheet {
-                Some(spec) => seatlab::render_cli::parse_sheet(spec),
-                None => seatlab::render_cli::parse_time_s(&at).map(|t| vec![t]),
+            let FrameSpec { times, view, size, msaa } = match args.parse() {
+                Ok(f) => f,
+                Err(e) => return bad(e),
             };
-            let (times, view, size) = match (times, view.parse(), seatlab::render_cli::parse_size(&size)) {
-                (Ok(t), Ok(v), Ok(sz)) => (t, v, sz),
-                (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => return bad(e),
-            };
+            let output = &args.output;
             let rec = match seatlab::record::Recording::open(&recording) {
                 Ok(r) => r,
                 Err(e) => return bad(e.to_string()),
@@ -388,8 +393,7 @@ fn main() -> ExitCode {
                 Ok(f) => f,
                 Err(e) => return bad(e.to_string()),
             };
-            let msaa = if msaa { seatlab::render::Msaa::X4 } else { seatlab::render::Msaa::Auto };
-            match seatlab::render_cli::frames_to_png(&frames, view, size, msaa, &output) {
+            match seatlab::render_cli::frames_to_png(&frames, view, size, msaa, output) {
                 Ok(adapter) => {
                     say(&format!(
                         "rendered {} frame(s) from the recording on {adapter} to {}",

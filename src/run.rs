@@ -34,6 +34,17 @@ pub fn dummy_of(scene: &Scene) -> Option<Dummy> {
     })
 }
 
+/// The criteria of a run's channels against the shipped limit sets for the scene's first occupant
+/// (frontal or rear sets by the pulse direction); None without an occupant or samples.
+pub fn criteria_for(scene: &Scene, table: &ChannelTable) -> Option<criteria::Report> {
+    let dummy = dummy_of(scene)?;
+    if table.is_empty() {
+        return None;
+    }
+    let impact = if scene.pulse.direction.0 < 0.0 { criteria::Impact::Rear } else { criteria::Impact::Frontal };
+    Some(criteria::evaluate(table, dummy, impact, &criteria::LimitSets::shipped()))
+}
+
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -235,13 +246,7 @@ pub fn run_scene(
         names: world.channels().iter().map(|c| c.name.clone()).collect(),
         columns,
     };
-    let criteria = match dummy {
-        Some(d) if !table.is_empty() => {
-            let impact = if scene.pulse.direction.0 < 0.0 { criteria::Impact::Rear } else { criteria::Impact::Frontal };
-            Some(criteria::evaluate(&table, d, impact, &criteria::LimitSets::shipped()))
-        }
-        _ => None,
-    };
+    let criteria = criteria_for(scene, &table);
     if let (Some(dir), Some(d)) = (opts.iso_mme_dir, dummy) {
         let units: Vec<&str> = world.channels().iter().map(|c| c.unit).collect();
         iso_mme::write(dir, &scene.name, &scene.name, &table, &units, d).map_err(io(dir))?;

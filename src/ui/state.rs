@@ -9,7 +9,7 @@ use std::time::Instant;
 use crate::criteria::{self, ChannelTable};
 use crate::frame::{Frame, History};
 use crate::record::Recording;
-use crate::run::dummy_of;
+use crate::run::criteria_for;
 use crate::scene::Scene;
 use crate::sim::World;
 
@@ -93,15 +93,6 @@ fn series_from(table: &ChannelTable) -> Series {
     Series { t_ms, curves }
 }
 
-fn evaluate(scene: &Scene, table: &ChannelTable) -> Option<criteria::Report> {
-    let dummy = dummy_of(scene)?;
-    if table.is_empty() {
-        return None;
-    }
-    let impact = if scene.pulse.direction.0 < 0.0 { criteria::Impact::Rear } else { criteria::Impact::Frontal };
-    Some(criteria::evaluate(table, dummy, impact, &criteria::LimitSets::shipped()))
-}
-
 /// Simulates `scene` (settle, crash), keeping frames every millisecond and every sample.
 pub fn simulate(scene: &Scene, path: &Path) -> RunResult {
     let start = Instant::now();
@@ -147,7 +138,7 @@ pub fn simulate(scene: &Scene, path: &Path) -> RunResult {
         columns,
     };
     out.series = series_from(&table);
-    out.report = evaluate(scene, &table);
+    out.report = criteria_for(scene, &table);
     out.elapsed_s = start.elapsed().as_secs_f64();
     out
 }
@@ -378,7 +369,7 @@ impl AppState {
         let frames = rec.frames_with_history(&times).map_err(|e| e.to_string())?;
         let table = rec.channel_table().map_err(|e| e.to_string())?;
         let scene = rec.scene_ron().and_then(|t| Scene::from_ron_str(&t, path).ok());
-        let report = scene.as_ref().and_then(|s| evaluate(s, &table));
+        let report = scene.as_ref().and_then(|s| criteria_for(s, &table));
         self.generation += 1;
         self.job = None;
         self.result = Some(RunResult {
