@@ -81,10 +81,13 @@ pub struct Frame {
 pub struct FrameStatics {
     /// Bodies: name, semi-axes (m), superellipsoid degree; in the order of `Snapshot::poses`.
     pub bodies: Vec<StaticBody>,
-    /// Plates (fixed in the vehicle frame).
+    /// Plates, at the seat's design position for those on the seat.
     pub plates: Vec<StaticPlate>,
     /// Belt part names (`belt.part`), in the order of `Snapshot::belt_points`.
     pub belt_parts: Vec<String>,
+    /// Whether the seat moves on a suspension (`Snapshot::seat_offset_m` moves its plates).
+    #[serde(default)]
+    pub seat_moves: bool,
 }
 
 /// A body's fixed shape.
@@ -117,6 +120,9 @@ pub struct StaticPlate {
     pub half_width_m: f64,
     /// Thickness drawn behind the face.
     pub thickness_m: f64,
+    /// Whether the plate belongs to the seat.
+    #[serde(default)]
+    pub on_seat: bool,
 }
 
 /// The moving parts of one instant, at full precision (what a recording stores per step).
@@ -132,6 +138,8 @@ pub struct Snapshot {
     pub belt_tensions_n: Vec<f64>,
     /// Contact arrows: application point (m) and force on the body (N).
     pub contacts: Vec<([f64; 3], [f64; 3])>,
+    /// Displacement of the seat on its suspension from its design position, m.
+    pub seat_offset_m: [f64; 3],
 }
 
 fn f3(v: [f64; 3]) -> [f32; 3] {
@@ -158,7 +166,11 @@ impl FrameStatics {
             .iter()
             .map(|p| PlateShape {
                 name: p.name.clone(),
-                center_m: f3(p.center_m),
+                center_m: f3(if p.on_seat {
+                    [0, 1, 2].map(|k| p.center_m[k] + snap.seat_offset_m[k])
+                } else {
+                    p.center_m
+                }),
                 normal: f3(p.normal),
                 u: f3(p.u),
                 w: f3(p.w),

@@ -120,3 +120,46 @@ fn bad_sweeps_exit_2_naming_file_and_field() {
     let r = seatlab(&["sweep", &dir.join("small.sweep.ron").to_string_lossy(), "--shard", "3/3"]);
     assert_eq!(r.status.code(), Some(2));
 }
+
+#[test]
+fn channel_peaks_become_columns_equal_to_the_run_report() {
+    let dir = tmp("outputs");
+    small_sweep(&dir);
+    let p = dir.join("out.sweep.ron");
+    let sweep = |channel: &str| {
+        format!(
+            r#"(name: "out", base: "base.ron",
+                blocks: [(design: List, parameters: [(path: "belts[0].stiffness_scale", values: List([0.8]))])],
+                outputs: [(channel: "{channel}", stat: Max), (channel: "seat.load.vehicle.z", stat: AbsMax)])"#
+        )
+    };
+    std::fs::write(&p, sweep("belt.belt.lap.tension")).unwrap_or_else(|e| panic!("{e}"));
+    let o = dir.join("o").to_string_lossy().into_owned();
+    let r = seatlab(&["sweep", &p.to_string_lossy(), "--quiet", "--out", &o]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let csv = read(&dir.join("o/results.csv"));
+    let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let col = |name: &str| {
+        let i = header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}: {header:?}"));
+        row[i].parse::<f64>().unwrap_or_else(|e| panic!("{name}: {e}"))
+    };
+    // The same run by hand: the peak of the channel in its report.
+    let base = dir.join("base.ron");
+    let mut scene = seatlab::scene::Scene::load(&base).unwrap_or_else(|e| panic!("{e}"));
+    scene.belts[0].stiffness_scale = 0.8;
+    let report = seatlab::run::run_scene(&scene, &base, &seatlab::run::RunOptions::default(), |_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    let peak = |ch: &str| report.peaks.iter().find(|p| p.channel == ch).unwrap_or_else(|| panic!("{ch}"));
+    assert_eq!(col("max belt.belt.lap.tension [N]").to_bits(), peak("belt.belt.lap.tension").max.to_bits());
+    let z = peak("seat.load.vehicle.z");
+    assert_eq!(col("absmax seat.load.vehicle.z [N]"), z.max.abs().max(z.min.abs()));
+    assert!(col("absmax seat.load.vehicle.z [N]") > 1000.0, "the occupant loads the seat");
+
+    std::fs::write(&p, sweep("belt.nope.tension")).unwrap_or_else(|e| panic!("{e}"));
+    let r = seatlab(&["sweep", &p.to_string_lossy(), "--quiet", "--out", &o]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(err.contains("out.sweep.ron") && err.contains("outputs[0].channel") && err.contains("belt.nope"), "{err}");
+}

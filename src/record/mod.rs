@@ -52,6 +52,9 @@ pub const FILE_ATTACHMENT_PREFIX: &str = "files/";
 /// The vehicle frame id.
 pub const VEHICLE_FRAME: &str = "vehicle";
 
+/// The frame of a seat on a suspension (a child of `vehicle`, after the bodies in `/tf`).
+pub const SEAT_FRAME: &str = "seatlab/seat";
+
 /// Why a recording could not be written or read.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use foxglove::Decode;
-use foxglove::messages::{FrameTransforms, Log, SceneUpdate};
+use foxglove::messages::{FrameTransform, FrameTransforms, Log, SceneUpdate};
 use mcap::sans_io::indexed_reader::{IndexedReadEvent, IndexedReader, IndexedReaderOptions};
 
 use super::proto::ChannelSchema;
@@ -411,15 +411,15 @@ impl Recording {
 
     fn decode_tf(&self, data: &[u8], snap: &mut Snapshot) -> Result<(), RecordError> {
         let tf = FrameTransforms::decode(data).map_err(|e| RecordError::invalid(&self.path, format!("/tf: {e}")))?;
-        snap.poses = tf
-            .transforms
-            .iter()
-            .map(|t| {
-                let c = t.translation.as_ref().map_or([0.0; 3], |v| [v.x, v.y, v.z]);
-                let q = t.rotation.as_ref().map_or([0.0, 0.0, 0.0, 1.0], |q| [q.x, q.y, q.z, q.w]);
-                (c, q)
-            })
-            .collect();
+        let pose = |t: &FrameTransform| {
+            let c = t.translation.as_ref().map_or([0.0; 3], |v| [v.x, v.y, v.z]);
+            let q = t.rotation.as_ref().map_or([0.0, 0.0, 0.0, 1.0], |q| [q.x, q.y, q.z, q.w]);
+            (c, q)
+        };
+        let n = self.statics.bodies.len().min(tf.transforms.len());
+        snap.poses = tf.transforms[..n].iter().map(pose).collect();
+        snap.seat_offset_m =
+            tf.transforms[n..].iter().find(|t| t.child_frame_id == super::SEAT_FRAME).map_or([0.0; 3], |t| pose(t).0);
         Ok(())
     }
 

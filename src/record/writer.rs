@@ -376,9 +376,11 @@ impl Writer {
             let (n, u) = (DVec3::from(p.normal), DVec3::from(p.u));
             let t = p.thickness_m.min(0.05);
             let rot = DQuat::from_mat3(&DMat3::from_cols(u, n.cross(u), n));
+            let frame = if p.on_seat && self.statics.seat_moves { super::SEAT_FRAME } else { super::VEHICLE_FRAME };
             entities.push(SceneEntity {
                 timestamp: Some(ts(0)),
-                frame_id: super::VEHICLE_FRAME.to_owned(),
+                frame_id: frame.to_owned(),
+                frame_locked: frame != super::VEHICLE_FRAME,
                 id: format!("plate/{}", p.name),
                 cubes: vec![CubePrimitive {
                     pose: Some(Pose {
@@ -399,19 +401,24 @@ impl Writer {
         let stamp = ts(t_ns);
         // The transforms message is kept and updated in place (no allocation per step).
         let mut transforms = std::mem::take(&mut self.tf_msg);
-        if transforms.transforms.len() != self.statics.bodies.len() {
+        let seat = usize::from(self.statics.seat_moves);
+        if transforms.transforms.len() != self.statics.bodies.len() + seat {
             transforms.transforms = self
                 .statics
                 .bodies
                 .iter()
-                .map(|b| FrameTransform {
+                .map(|b| b.name.as_str())
+                .chain((seat == 1).then_some(super::SEAT_FRAME))
+                .map(|name| FrameTransform {
                     parent_frame_id: super::VEHICLE_FRAME.to_owned(),
-                    child_frame_id: b.name.clone(),
+                    child_frame_id: name.to_owned(),
                     ..Default::default()
                 })
                 .collect();
         }
-        for (t, (c, q)) in transforms.transforms.iter_mut().zip(&snap.poses) {
+        let seat_pose = ([snap.seat_offset_m], [[0.0, 0.0, 0.0, 1.0]]);
+        let poses = snap.poses.iter().map(|(c, q)| (c, q)).chain(seat_pose.0.iter().zip(&seat_pose.1).take(seat));
+        for (t, (c, q)) in transforms.transforms.iter_mut().zip(poses) {
             t.timestamp = Some(stamp);
             t.translation = Some(v3(*c));
             t.rotation = Some(Quaternion { x: q[0], y: q[1], z: q[2], w: q[3] });

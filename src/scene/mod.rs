@@ -202,6 +202,45 @@ pub struct SeatDesc {
     /// Headrest, optional.
     #[serde(default)]
     pub headrest: Option<HeadrestDesc>,
+    /// Suspension between seat and vehicle (None: the seat is rigid on the vehicle). Cushion,
+    /// backrest, headrest and the belt points given `Seat(..)` ride on it.
+    #[serde(default)]
+    pub suspension: Option<SuspensionDesc>,
+}
+
+/// A seat suspension (seed 002): the seat moves along one axis on a guide, held by a spring and
+/// a damper in parallel, with bump stops at the ends of the stroke. The guide carries every force
+/// across the axis.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuspensionDesc {
+    /// Mass of the moving seat (frame, foam, headrest).
+    pub seat_mass_kg: f64,
+    /// Direction of travel in the vehicle frame (normalised on load); (0, 0, 1): vertical, as
+    /// seed 002's Watt guide.
+    #[serde(default = "default_up")]
+    pub axis: (f64, f64, f64),
+    /// Spring stiffness along the axis.
+    pub stiffness_n_per_m: f64,
+    /// Damping along the axis.
+    pub damping_n_s_per_m: f64,
+    /// Spring force at the design position, pushing the seat along +axis. None: set at the end of
+    /// settling to carry the seated load there (seed 002's servo-adjusted spring preload).
+    #[serde(default)]
+    pub preload_n: Option<f64>,
+    /// Free travel from the design position: (against the axis, along it).
+    pub stroke_mm: (f64, f64),
+    /// Bump-stop stiffness beyond the stroke.
+    #[serde(default = "default_stop_stiffness")]
+    pub stop_stiffness_n_per_m: f64,
+}
+
+fn default_up() -> (f64, f64, f64) {
+    (0.0, 0.0, 1.0)
+}
+
+fn default_stop_stiffness() -> f64 {
+    1.0e6
 }
 
 /// The headrest, placed relative to the seated head after positioning.

@@ -190,6 +190,23 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
             c.law("seat.headrest.law", &h.law)?;
             c.friction("seat.headrest.friction", &h.friction)?;
         }
+        if let Some(sp) = &s.suspension {
+            let f = "seat.suspension";
+            c.positive(&format!("{f}.seat_mass_kg"), sp.seat_mass_kg, 500.0)?;
+            let (x, y, z) = sp.axis;
+            let len = (x * x + y * y + z * z).sqrt();
+            if !len.is_finite() || len < 1e-6 {
+                return Err(c.err(&format!("{f}.axis"), format!("{:?}", sp.axis), "a non-zero finite vector"));
+            }
+            c.range(&format!("{f}.stiffness_n_per_m"), sp.stiffness_n_per_m, 0.0, 1e7)?;
+            c.range(&format!("{f}.damping_n_s_per_m"), sp.damping_n_s_per_m, 0.0, 1e5)?;
+            if let Some(p) = sp.preload_n {
+                c.range(&format!("{f}.preload_n"), p, -1e5, 1e5)?;
+            }
+            c.range(&format!("{f}.stroke_mm.0"), sp.stroke_mm.0, 0.0, 500.0)?;
+            c.range(&format!("{f}.stroke_mm.1"), sp.stroke_mm.1, 0.0, 500.0)?;
+            c.positive(&format!("{f}.stop_stiffness_n_per_m"), sp.stop_stiffness_n_per_m, 1e8)?;
+        }
     }
 
     let i = &scene.interior;

@@ -544,6 +544,28 @@ impl Belt {
         out
     }
 
+    /// Forces the webbing exerts on its fixed nodes (anchors, retractor, vehicle- or seat-fixed
+    /// rings): for each, the tensions of the parts meeting there along their directions.
+    pub fn fixed_node_forces(&self, pos: &[DVec3]) -> Vec<(usize, DVec3)> {
+        let mut out = Vec::new();
+        for (i, n) in self.nodes.iter().enumerate() {
+            if !matches!(n, NodeKind::Fixed | NodeKind::Ring(_, None)) {
+                continue;
+            }
+            let mut f = DVec3::ZERO;
+            for p in &self.parts {
+                if p.first == i && i + 1 < pos.len() {
+                    f += p.tension_n * (pos[i + 1] - pos[i]).normalize_or_zero();
+                }
+                if p.last == i && i > 0 {
+                    f += p.tension_n * (pos[i - 1] - pos[i]).normalize_or_zero();
+                }
+            }
+            out.push((i, f));
+        }
+        out
+    }
+
     /// Whether the belt has been fitted.
     pub fn fitted(&self) -> bool {
         self.fitted

@@ -11,7 +11,14 @@ use crate::scene::{ContactLaw, FrictionDesc, PlateDesc};
 pub struct ContactState {
     /// Largest penetration since the pair last separated.
     pub max_depth_m: f64,
+    /// Whether the pair touched at the previous step (a plate contact starts only at its face).
+    pub touching: bool,
 }
+
+/// Deepest first-step penetration of a plate contact beyond the closing distance of two steps:
+/// a body found deeper than this without having touched came in through the plate's edge (it
+/// is beside or behind the face, as a hand swinging round a backrest) and gets no force.
+pub const ENTRY_SLACK_M: f64 = 1e-3;
 
 /// Normal force for penetration `depth_m` ≥ 0 at rate `rate_m_per_s` (positive: closing).
 ///
@@ -114,6 +121,10 @@ pub struct Plate {
     pub friction: FrictionDesc,
     /// Names of the bodies it contacts (empty: all).
     pub bodies: Vec<String>,
+    /// Velocity of the plate relative to the vehicle (non-zero only on a suspended seat).
+    pub velocity_m_per_s: DVec3,
+    /// Whether the plate belongs to the seat (moves with a seat suspension).
+    pub on_seat: bool,
 }
 
 impl Plate {
@@ -149,7 +160,21 @@ impl Plate {
     ) -> Self {
         let w = (DVec3::Y - DVec3::Y.dot(normal) * normal).normalize_or_zero();
         let u = w.cross(normal);
-        Self { name, center_m, normal, u, w, half_length_m, half_width_m, thickness_m, law, friction, bodies }
+        Self {
+            name,
+            center_m,
+            normal,
+            u,
+            w,
+            half_length_m,
+            half_width_m,
+            thickness_m,
+            law,
+            friction,
+            bodies,
+            velocity_m_per_s: DVec3::ZERO,
+            on_seat: false,
+        }
     }
 
     /// Whether the plate contacts the named body.

@@ -7,7 +7,7 @@ use rapier3d::prelude::*;
 
 use super::belt::{Belt, NodeKind};
 use super::contact::{
-    CapGeometry, ContactState, Plate, cap_geometry, friction_force_n, normal_force_n, pair_penetration,
+    CapGeometry, ContactState, ENTRY_SLACK_M, Plate, cap_geometry, friction_force_n, normal_force_n, pair_penetration,
 };
 use super::positioning;
 use super::pulse::Pulse;
@@ -158,6 +158,56 @@ struct Tether {
     tension_n: f64,
 }
 
+/// The seat on its suspension: one degree of freedom along `axis`, integrated by SeatLab
+/// (semi-implicit Euler, the same step as the bodies), loaded by the reactions of the seat's
+/// contacts and seat-fixed belt points.
+struct SeatSuspension {
+    axis: DVec3,
+    mass_kg: f64,
+    stiffness_n_per_m: f64,
+    damping_n_s_per_m: f64,
+    preload_n: f64,
+    /// Preload still to be set at the end of settling (the seat is held until then).
+    auto_preload: bool,
+    /// Allowed travel: (−s_min, s_max), both ≥ 0.
+    stroke_m: (f64, f64),
+    stop_stiffness_n_per_m: f64,
+    /// Displacement along the axis from the design position, and its rate.
+    s_m: f64,
+    v_m_per_s: f64,
+    /// Acceleration along the axis relative to the vehicle, latest step.
+    a_rel_m_per_s2: f64,
+    /// Held at the design position (settling with an automatic preload).
+    held: bool,
+    /// Design centres of the seat plates: (plate, centre).
+    plate_centres: Vec<(usize, DVec3)>,
+    /// Spring + damper + bump-stop force on the seat along the axis, latest step.
+    axial_n: f64,
+    /// Force of the guide on the seat (across the axis), latest step.
+    guide_n: DVec3,
+    /// Running sum and count of the static load along the axis while the preload is measured.
+    preload_sum: Option<(f64, usize)>,
+}
+
+impl SeatSuspension {
+    fn offset_m(&self) -> DVec3 {
+        self.axis * self.s_m
+    }
+
+    /// Spring, damper and bump stops: force on the seat along the axis.
+    fn axial_force_n(&self) -> f64 {
+        let (lo, hi) = (-self.stroke_m.0, self.stroke_m.1);
+        let stop = if self.s_m > hi {
+            -self.stop_stiffness_n_per_m * (self.s_m - hi)
+        } else if self.s_m < lo {
+            self.stop_stiffness_n_per_m * (lo - self.s_m)
+        } else {
+            0.0
+        };
+        self.preload_n - self.stiffness_n_per_m * self.s_m - self.damping_n_s_per_m * self.v_m_per_s + stop
+    }
+}
+
 struct PairElem {
     a: usize,
     b: usize,
@@ -204,6 +254,18 @@ pub struct World {
     /// Per belt: (body, |force|) for each body node, latest step.
     belt_body_force: Vec<Vec<(usize, f64)>>,
     tethers: Vec<Tether>,
+    /// Seat suspension, if the seat has one.
+    suspension: Option<SeatSuspension>,
+    /// Force of the occupants on the seat (seat contacts and seat-fixed belt points), latest step.
+    seat_load_n: DVec3,
+    /// Whether there is a seat (its load channels are written).
+    has_seat: bool,
+    /// Whether a step has been taken (contacts present at the first step count, however deep).
+    stepped: bool,
+    /// Seat-fixed belt nodes: (belt, node, design position).
+    seat_belt_nodes: Vec<(usize, usize, DVec3)>,
+    /// Total contact force of each plate on the bodies, latest step.
+    plate_force_n: Vec<DVec3>,
     pulse: Pulse,
     gravity: DVec3,
     g_eff: DVec3,
@@ -265,9 +327,9 @@ impl World {
             plates.push(Plate::from_desc(&format!("plate{k}"), p));
         }
 
-        if let (Some(occ), Some(seat)) = (scene.occupants.first(), &scene.seat) {
-            let model = OccupantModel::load(occ.size, occ.stature_mm.map(|h| h * 1e-3), occ.mass_kg)?;
-            let bight = DVec3::new(seat.bight_mm.0, occ.y_mm, seat.bight_mm.1) * 1e-3;
+        if let Some(seat) = &scene.seat {
+            let y_m = scene.occupants.first().map_or(0.0, |o| o.y_mm * 1e-3);
+            let bight = DVec3::new(seat.bight_mm.0 * 1e-3, y_m, seat.bight_mm.1 * 1e-3);
             let (ca, ba) = (seat.cushion_angle_deg.to_radians(), seat.backrest_angle_deg.to_radians());
             let corner = 0.03;
             let u_c = DVec3::new(ca.cos(), 0.0, ca.sin());
@@ -298,97 +360,106 @@ impl World {
                 seat.friction.clone(),
                 Vec::new(),
             );
-            let floor = plates.iter().find(|p| p.name == "floor");
-            let planes = positioning::SeatPlanes {
-                cushion: &cushion,
-                cushion_angle_deg: seat.cushion_angle_deg,
-                backrest: &backrest,
-                backrest_angle_deg: seat.backrest_angle_deg,
-                floor,
-            };
-            let pose = positioning::position(&model, &occ.posture, &planes, occ.y_mm * 1e-3);
-            let head = segment_index("head").unwrap_or(5);
-            if let Some(h) = &seat.headrest {
-                let hs = positioning::shape(&model, head);
-                let r = DMat3::from_quat(pose.rotations[head]);
-                let back = pose.centers_m[head] + r * hs.support_point(r.transpose() * -DVec3::X);
-                let top_z = pose.centers_m[head].z + hs.support(r.transpose() * DVec3::Z);
-                let tilt = h.tilt_deg.to_radians();
-                let face_top = top_z + h.height_mm * 1e-3;
-                let zc = face_top - 0.5 * h.face_height_mm * 1e-3;
-                let xc = back.x - h.backset_mm * 1e-3 + (zc - back.z) * tilt.tan();
-                plates.push(Plate::new(
-                    "headrest".into(),
-                    DVec3::new(xc, occ.y_mm * 1e-3, zc),
-                    DVec3::new(tilt.cos(), 0.0, -tilt.sin()),
-                    0.5 * h.face_height_mm * 1e-3,
-                    0.5 * h.width_mm * 1e-3,
-                    h.thickness_mm * 1e-3,
-                    h.law.clone(),
-                    h.friction.clone(),
-                    Vec::new(),
-                ));
+            if let Some(occ) = scene.occupants.first() {
+                let model = OccupantModel::load(occ.size, occ.stature_mm.map(|h| h * 1e-3), occ.mass_kg)?;
+                let floor = plates.iter().find(|p| p.name == "floor");
+                let planes = positioning::SeatPlanes {
+                    cushion: &cushion,
+                    cushion_angle_deg: seat.cushion_angle_deg,
+                    backrest: &backrest,
+                    backrest_angle_deg: seat.backrest_angle_deg,
+                    floor,
+                };
+                let pose = positioning::position(&model, &occ.posture, &planes, occ.y_mm * 1e-3);
+                let head = segment_index("head").unwrap_or(5);
+                if let Some(h) = &seat.headrest {
+                    let hs = positioning::shape(&model, head);
+                    let r = DMat3::from_quat(pose.rotations[head]);
+                    let back = pose.centers_m[head] + r * hs.support_point(r.transpose() * -DVec3::X);
+                    let top_z = pose.centers_m[head].z + hs.support(r.transpose() * DVec3::Z);
+                    let tilt = h.tilt_deg.to_radians();
+                    let face_top = top_z + h.height_mm * 1e-3;
+                    let zc = face_top - 0.5 * h.face_height_mm * 1e-3;
+                    let xc = back.x - h.backset_mm * 1e-3 + (zc - back.z) * tilt.tan();
+                    plates.push(Plate::new(
+                        "headrest".into(),
+                        DVec3::new(xc, occ.y_mm * 1e-3, zc),
+                        DVec3::new(tilt.cos(), 0.0, -tilt.sin()),
+                        0.5 * h.face_height_mm * 1e-3,
+                        0.5 * h.width_mm * 1e-3,
+                        h.thickness_mm * 1e-3,
+                        h.law.clone(),
+                        h.friction.clone(),
+                        Vec::new(),
+                    ));
+                }
+                if let Some(h) = plates.last_mut().filter(|p| p.name == "headrest") {
+                    h.on_seat = true;
+                }
+
+                for (i, seg) in model.segments.iter().enumerate() {
+                    let rot = pose.rotations[i];
+                    let rb = RigidBodyBuilder::dynamic()
+                        .pose(Pose::from_parts(to_f32(pose.centers_m[i]), rot.as_quat()))
+                        .additional_mass_properties(MassProperties::new(
+                            Vec3::ZERO,
+                            seg.mass_kg as f32,
+                            to_f32(seg.inertia_kg_m2),
+                        ))
+                        .can_sleep(false)
+                        .build();
+                    let handle = physics.bodies.insert(rb);
+                    bodies.push(Body {
+                        name: seg.name.clone(),
+                        handle,
+                        mass_kg: seg.mass_kg,
+                        inertia_local: seg.inertia_kg_m2,
+                        shape: positioning::shape(&model, i),
+                        parent: seg.parent,
+                        joint_in_child_m: seg.joint_in_child_m,
+                        pos: pose.centers_m[i],
+                        rot,
+                        rot_m: DMat3::from_quat(rot),
+                        radius_m: seg.semi_axes_m.max_element(),
+                        vel: DVec3::ZERO,
+                        angvel: DVec3::ZERO,
+                        f_ext: DVec3::ZERO,
+                        m_ext: DVec3::ZERO,
+                        f_ext_distal: DVec3::ZERO,
+                        acc: DVec3::ZERO,
+                        angacc: DVec3::ZERO,
+                    });
+                    if let Some(p) = seg.parent {
+                        let res = model.joints[i].clone();
+                        let mut sj = SphericalJointBuilder::new()
+                            .local_anchor1(to_f32(seg.joint_in_parent_m))
+                            .local_anchor2(to_f32(seg.joint_in_child_m))
+                            .contacts_enabled(false);
+                        for (k, axis) in [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ].into_iter().enumerate() {
+                            sj = sj.motor_model(axis, MotorModel::ForceBased).motor_velocity(
+                                axis,
+                                0.0,
+                                res.axes[k].damping_nms_per_rad as f32,
+                            );
+                        }
+                        let (h1, h2) = (bodies[p].handle, handle);
+                        physics.impulse_joints.insert(h1, h2, sj.build(), true);
+                        joints.push(JointElem {
+                            child: i,
+                            parent: p,
+                            neutral: pose.rotations[p].inverse() * rot,
+                            resistance: res,
+                            torque_world: DVec3::ZERO,
+                        });
+                    }
+                }
+                occupant_segments = bodies.len();
             }
+            let (mut cushion, mut backrest) = (cushion, backrest);
+            cushion.on_seat = true;
+            backrest.on_seat = true;
             plates.insert(0, backrest);
             plates.insert(0, cushion);
-
-            for (i, seg) in model.segments.iter().enumerate() {
-                let rot = pose.rotations[i];
-                let rb = RigidBodyBuilder::dynamic()
-                    .pose(Pose::from_parts(to_f32(pose.centers_m[i]), rot.as_quat()))
-                    .additional_mass_properties(MassProperties::new(
-                        Vec3::ZERO,
-                        seg.mass_kg as f32,
-                        to_f32(seg.inertia_kg_m2),
-                    ))
-                    .can_sleep(false)
-                    .build();
-                let handle = physics.bodies.insert(rb);
-                bodies.push(Body {
-                    name: seg.name.clone(),
-                    handle,
-                    mass_kg: seg.mass_kg,
-                    inertia_local: seg.inertia_kg_m2,
-                    shape: positioning::shape(&model, i),
-                    parent: seg.parent,
-                    joint_in_child_m: seg.joint_in_child_m,
-                    pos: pose.centers_m[i],
-                    rot,
-                    rot_m: DMat3::from_quat(rot),
-                    radius_m: seg.semi_axes_m.max_element(),
-                    vel: DVec3::ZERO,
-                    angvel: DVec3::ZERO,
-                    f_ext: DVec3::ZERO,
-                    m_ext: DVec3::ZERO,
-                    f_ext_distal: DVec3::ZERO,
-                    acc: DVec3::ZERO,
-                    angacc: DVec3::ZERO,
-                });
-                if let Some(p) = seg.parent {
-                    let res = model.joints[i].clone();
-                    let mut sj = SphericalJointBuilder::new()
-                        .local_anchor1(to_f32(seg.joint_in_parent_m))
-                        .local_anchor2(to_f32(seg.joint_in_child_m))
-                        .contacts_enabled(false);
-                    for (k, axis) in [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ].into_iter().enumerate() {
-                        sj = sj.motor_model(axis, MotorModel::ForceBased).motor_velocity(
-                            axis,
-                            0.0,
-                            res.axes[k].damping_nms_per_rad as f32,
-                        );
-                    }
-                    let (h1, h2) = (bodies[p].handle, handle);
-                    physics.impulse_joints.insert(h1, h2, sj.build(), true);
-                    joints.push(JointElem {
-                        child: i,
-                        parent: p,
-                        neutral: pose.rotations[p].inverse() * rot,
-                        resistance: res,
-                        torque_world: DVec3::ZERO,
-                    });
-                }
-            }
-            occupant_segments = bodies.len();
         }
 
         for rbd in &scene.rigid_bodies {
@@ -448,6 +519,7 @@ impl World {
 
         let mut belts = Vec::new();
         let mut belt_fixed = Vec::new();
+        let mut seat_belt_nodes: Vec<(usize, usize, DVec3)> = Vec::new();
         let seat_origin = scene.seat.as_ref().map_or(DVec3::ZERO, |st| {
             let y = scene.occupants.first().map_or(0.0, |o| o.y_mm);
             DVec3::new(st.bight_mm.0, y, st.bight_mm.1) * 1e-3
@@ -475,6 +547,12 @@ impl World {
             };
             let mut prev_body_point: Option<(usize, f64, f64)> = None;
             for (qi, node) in b.path.iter().enumerate() {
+                if let BeltNodeDesc::Anchor(a @ AnchorPoint::Seat(_))
+                | BeltNodeDesc::Retractor(a @ AnchorPoint::Seat(_))
+                | BeltNodeDesc::Ring { at: a @ AnchorPoint::Seat(_), .. } = node
+                {
+                    seat_belt_nodes.push((bi, nodes.len(), fixed(a)));
+                }
                 let (kind, pos) = match node {
                     BeltNodeDesc::Anchor(a) | BeltNodeDesc::Retractor(a) => (NodeKind::Fixed, Some(fixed(a))),
                     BeltNodeDesc::Ring { at, friction } => (NodeKind::Ring(*friction, None), Some(fixed(at))),
@@ -545,6 +623,26 @@ impl World {
             })
             .collect();
 
+        let suspension = scene.seat.as_ref().and_then(|st| st.suspension.as_ref()).map(|sp| SeatSuspension {
+            axis: v3(sp.axis).normalize_or_zero(),
+            mass_kg: sp.seat_mass_kg,
+            stiffness_n_per_m: sp.stiffness_n_per_m,
+            damping_n_s_per_m: sp.damping_n_s_per_m,
+            preload_n: sp.preload_n.unwrap_or(0.0),
+            auto_preload: sp.preload_n.is_none(),
+            stroke_m: (sp.stroke_mm.0 * 1e-3, sp.stroke_mm.1 * 1e-3),
+            stop_stiffness_n_per_m: sp.stop_stiffness_n_per_m,
+            s_m: 0.0,
+            v_m_per_s: 0.0,
+            a_rel_m_per_s2: 0.0,
+            held: sp.preload_n.is_none(),
+            plate_centres: plates.iter().enumerate().filter(|(_, p)| p.on_seat).map(|(i, p)| (i, p.center_m)).collect(),
+            axial_n: 0.0,
+            guide_n: DVec3::ZERO,
+            preload_sum: None,
+        });
+        let has_seat = scene.seat.is_some();
+        let n_plates = plates.len();
         let contact_state = plates.iter().map(|_| vec![ContactState::default(); bodies.len()]).collect();
         let contact_out = plates.iter().map(|_| vec![(0.0, 0.0); bodies.len()]).collect();
         let n = bodies.len();
@@ -561,6 +659,12 @@ impl World {
             belt_fixed,
             belt_body_force,
             tethers,
+            suspension,
+            seat_load_n: DVec3::ZERO,
+            has_seat,
+            stepped: false,
+            seat_belt_nodes,
+            plate_force_n: vec![DVec3::ZERO; n_plates],
             pulse: Pulse::from_desc(&scene.pulse)?,
             gravity,
             g_eff: gravity,
@@ -655,9 +759,11 @@ impl World {
             plates: self
                 .plates
                 .iter()
-                .map(|p| StaticPlate {
+                .enumerate()
+                .map(|(i, p)| StaticPlate {
                     name: p.name.clone(),
-                    center_m: p.center_m.to_array(),
+                    center_m: self.design_centre_m(i).to_array(),
+                    on_seat: p.on_seat,
                     normal: p.normal.to_array(),
                     u: p.u.to_array(),
                     w: p.w.to_array(),
@@ -671,12 +777,17 @@ impl World {
                 .iter()
                 .flat_map(|b| b.parts.iter().map(move |p| format!("{}.{}", b.name, p.name)))
                 .collect(),
+            seat_moves: self.suspension.is_some(),
         }
     }
 
     /// The moving state of this instant at full precision: poses, webbing, contact forces.
     pub fn snapshot(&self) -> crate::frame::Snapshot {
-        let mut snap = crate::frame::Snapshot { time_s: self.time_s, ..Default::default() };
+        let mut snap = crate::frame::Snapshot {
+            time_s: self.time_s,
+            seat_offset_m: self.seat_offset_m().to_array(),
+            ..Default::default()
+        };
         snap.poses = self.bodies.iter().map(|b| (b.pos.to_array(), b.rot.to_array())).collect();
         for (bi, belt) in self.belts.iter().enumerate() {
             let pos = self.belt_node_positions(bi);
@@ -698,6 +809,19 @@ impl World {
         snap
     }
 
+    /// A plate's centre with the seat at its design position.
+    fn design_centre_m(&self, plate: usize) -> DVec3 {
+        self.suspension
+            .as_ref()
+            .and_then(|sp| sp.plate_centres.iter().find(|(i, _)| *i == plate))
+            .map_or(self.plates[plate].center_m, |(_, c)| *c)
+    }
+
+    /// Displacement of the seat on its suspension from the design position (zero without one).
+    pub fn seat_offset_m(&self) -> DVec3 {
+        self.suspension.as_ref().map_or(DVec3::ZERO, SeatSuspension::offset_m)
+    }
+
     /// The contact plates (seat parts, interior, scene plates).
     pub fn plates(&self) -> &[Plate] {
         &self.plates
@@ -705,7 +829,8 @@ impl World {
 
     /// Kinetic energy relative to the vehicle.
     pub fn kinetic_energy_j(&self) -> f64 {
-        self.bodies.iter().map(Body::kinetic_energy_j).sum()
+        let seat = self.suspension.as_ref().map_or(0.0, |sp| 0.5 * sp.mass_kg * sp.v_m_per_s * sp.v_m_per_s);
+        self.bodies.iter().map(Body::kinetic_energy_j).sum::<f64>() + seat
     }
 
     /// Runs the settling phase (if enabled), then fits belts and sets t = 0.
@@ -739,6 +864,10 @@ impl World {
             // Pre-roll at the crash step so the switch of step size (rapier's constraint
             // stabilisation scales with 1/dt) does not show as a spike at t = 0.
             let pre_roll_steps = (PRE_ROLL_S / self.dt_crash_s).ceil() as usize;
+            // An automatic suspension preload is the static seat load averaged over the pre-roll.
+            if let Some(sp) = self.suspension.as_mut().filter(|sp| sp.auto_preload) {
+                sp.preload_sum = Some((0.0, 0));
+            }
             for _ in 0..pre_roll_steps {
                 self.advance(self.dt_crash_s)?;
             }
@@ -772,6 +901,16 @@ impl World {
     /// Ends settling: fits belts at their current lengths plus slack, zeroes the clock.
     pub fn start_crash(&mut self) {
         self.read_state();
+        let gravity = self.gravity;
+        if let Some(sp) = self.suspension.as_mut().filter(|sp| sp.auto_preload) {
+            sp.preload_n = match sp.preload_sum {
+                Some((sum, n)) if n > 0 => -sum / n as f64,
+                _ => -sp.mass_kg * gravity.dot(sp.axis),
+            };
+            sp.auto_preload = false;
+            sp.held = false;
+            sp.preload_sum = None;
+        }
         for bi in 0..self.belts.len() {
             let pos = self.belt_node_positions(bi);
             self.belts[bi].fit(&pos);
@@ -816,10 +955,12 @@ impl World {
 
     fn advance(&mut self, dt: f64) -> Result<(), SimError> {
         self.read_state();
+        self.place_seat();
         let crash = self.phase == Phase::Crash;
         let a_vehicle = if crash { self.pulse.vehicle_acc_m_per_s2(self.time_s) } else { DVec3::ZERO };
         self.g_eff = self.gravity - a_vehicle;
-        self.compute_forces(crash);
+        self.compute_forces(crash, dt);
+        self.seat_forces();
         let joint_torque = &mut self.scratch_torque;
         joint_torque.clear();
         joint_torque.resize(self.bodies.len(), DVec3::ZERO);
@@ -860,11 +1001,89 @@ impl World {
         if crash {
             self.fill_sample(false);
         }
+        self.integrate_seat(dt)?;
+        self.place_seat();
+        self.stepped = true;
         self.time_s += dt;
         Ok(())
     }
 
-    fn compute_forces(&mut self, crash: bool) {
+    /// Moves the seat plates and seat-fixed belt points to the seat's displacement.
+    fn place_seat(&mut self) {
+        let Some(sp) = &self.suspension else { return };
+        let (offset, vel) = (sp.offset_m(), sp.axis * sp.v_m_per_s);
+        for &(pi, c) in &sp.plate_centres {
+            self.plates[pi].center_m = c + offset;
+            self.plates[pi].velocity_m_per_s = vel;
+        }
+        for &(bi, node, p) in &self.seat_belt_nodes {
+            self.belt_fixed[bi][node] = Some(p + offset);
+        }
+    }
+
+    /// The seat load (contacts and belt points), the suspension's axial force, the guide force and
+    /// the seat's acceleration along the axis, from the forces of this step.
+    fn seat_forces(&mut self) {
+        let mut load = DVec3::ZERO;
+        for (pi, plate) in self.plates.iter().enumerate() {
+            if plate.on_seat {
+                load -= self.plate_force_n[pi];
+            }
+        }
+        for &(bi, node, _) in &self.seat_belt_nodes {
+            let belt = &self.belts[bi];
+            if belt.fitted() {
+                let pos = self.belt_node_positions(bi);
+                if let Some((_, f)) = belt.fixed_node_forces(&pos).into_iter().find(|(i, _)| *i == node) {
+                    load += f;
+                }
+            }
+        }
+        self.seat_load_n = load;
+        let g_eff = self.g_eff;
+        let Some(sp) = self.suspension.as_mut() else { return };
+        let applied = load + sp.mass_kg * g_eff;
+        if let Some((sum, n)) = sp.preload_sum.as_mut() {
+            *sum += applied.dot(sp.axis);
+            *n += 1;
+        }
+        if sp.held {
+            sp.axial_n = -applied.dot(sp.axis);
+            sp.guide_n = -(applied - applied.dot(sp.axis) * sp.axis);
+            sp.a_rel_m_per_s2 = 0.0;
+            return;
+        }
+        sp.axial_n = sp.axial_force_n();
+        let along = applied.dot(sp.axis) + sp.axial_n;
+        sp.guide_n = -(applied - applied.dot(sp.axis) * sp.axis);
+        sp.a_rel_m_per_s2 = along / sp.mass_kg;
+    }
+
+    /// Semi-implicit Euler step of the seat along its axis.
+    fn integrate_seat(&mut self, dt: f64) -> Result<(), SimError> {
+        let phase = if self.phase == Phase::Crash { "crash" } else { "settling" };
+        let time_s = self.time_s;
+        let Some(sp) = self.suspension.as_mut() else { return Ok(()) };
+        if sp.held {
+            return Ok(());
+        }
+        sp.v_m_per_s += sp.a_rel_m_per_s2 * dt;
+        sp.s_m += sp.v_m_per_s * dt;
+        if !(sp.s_m.is_finite() && sp.v_m_per_s.is_finite()) || sp.v_m_per_s.abs() > 200.0 {
+            return Err(SimError::Diverged {
+                time_s,
+                phase,
+                body: "seat".to_owned(),
+                what: format!(
+                    "seat on its suspension: displacement {:.3} m, speed {:.1} m/s (limit 200 m/s)",
+                    sp.s_m, sp.v_m_per_s
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    fn compute_forces(&mut self, crash: bool, dt: f64) {
         for b in &mut self.bodies {
             b.f_ext = DVec3::ZERO;
             b.m_ext = DVec3::ZERO;
@@ -872,6 +1091,8 @@ impl World {
         }
         // Plates.
         for (pi, plate) in self.plates.iter().enumerate() {
+            let total = &mut self.plate_force_n[pi];
+            *total = DVec3::ZERO;
             for (bi, b) in self.bodies.iter_mut().enumerate() {
                 self.contact_out[pi][bi] = (0.0, 0.0);
                 if !plate.applies_to(&b.name) {
@@ -888,17 +1109,23 @@ impl World {
                     continue;
                 };
                 let at = deepest + 0.5 * depth * plate.normal;
-                let v = b.point_velocity(at);
+                let v = b.point_velocity(at) - plate.velocity_m_per_s;
                 let rate = -plate.normal.dot(v);
                 let geom = if matches!(plate.law, ContactLaw::Polytropic { .. }) {
                     cap_geometry(&b.shape, &r, plate.normal)
                 } else {
                     CapGeometry::default()
                 };
-                let fn_ = normal_force_n(&plate.law, depth, rate, &geom, &mut self.contact_state[pi][bi]);
+                let state = &mut self.contact_state[pi][bi];
+                if !state.touching && self.stepped && depth > ENTRY_SLACK_M + 2.0 * rate.max(0.0) * dt {
+                    continue;
+                }
+                state.touching = true;
+                let fn_ = normal_force_n(&plate.law, depth, rate, &geom, state);
                 let v_t = v - v.dot(plate.normal) * plate.normal;
                 let ft = friction_force_n(&plate.friction, fn_, v_t);
                 b.apply(fn_ * plate.normal + ft, at);
+                *total += fn_ * plate.normal + ft;
                 self.contact_out[pi][bi] = (fn_, ft.length());
             }
         }
@@ -1124,6 +1351,30 @@ impl World {
                 let seg = &self.bodies[body].name;
                 s.push(|| format!("belt.{bn}.force.{seg}"), "N", f);
             }
+        }
+        if self.has_seat {
+            for (ax, v) in ["x", "y", "z"].iter().zip(self.seat_load_n.to_array()) {
+                s.push(|| format!("seat.load.vehicle.{ax}"), "N", v);
+            }
+            for (pi, plate) in self.plates.iter().enumerate().filter(|(_, p)| p.on_seat) {
+                let pn = &plate.name;
+                for (ax, v) in ["x", "y", "z"].iter().zip(self.plate_force_n[pi].to_array()) {
+                    s.push(|| format!("contact.{pn}.total.vehicle.{ax}"), "N", v);
+                }
+            }
+        }
+        if let Some(sp) = &self.suspension {
+            s.push(|| "seat.suspension.disp".into(), "m", sp.s_m);
+            s.push(|| "seat.suspension.vel".into(), "m/s", sp.v_m_per_s);
+            s.push(|| "seat.suspension.force".into(), "N", sp.axial_n);
+            let a = sp.axis * sp.a_rel_m_per_s2 + self.pulse_acc_now();
+            for (ax, v) in ["x", "y", "z"].iter().zip(a.to_array()) {
+                s.push(|| format!("seat.acc.vehicle.{ax}"), "m/s^2", v);
+            }
+            for (ax, v) in ["x", "y", "z"].iter().zip(sp.guide_n.to_array()) {
+                s.push(|| format!("seat.guide.force.vehicle.{ax}"), "N", v);
+            }
+            s.push(|| "seat.guide.force.res".into(), "N", sp.guide_n.length());
         }
         for t in &self.tethers {
             let tn = &t.name;

@@ -63,13 +63,12 @@ pub fn run_sweep(
                             let rec = record_dir.as_ref().map(|d| d.join(format!("run_{:04}.mcap", run.index)));
                             let ro = RunOptions { record: rec.as_deref(), ..RunOptions::default() };
                             let (status, criteria, fails) = match run_scene(&scene, &plan.base_path, &ro, |_, _| {}) {
-                                Ok(report) => match &report.criteria {
-                                    Some(c) => {
-                                        let (v, f) = criterion_columns(c);
-                                        ("ok".to_owned(), v, f)
-                                    }
-                                    None => ("ok".to_owned(), Default::default(), Vec::new()),
-                                },
+                                Ok(report) => {
+                                    let (mut v, f) =
+                                        report.criteria.as_ref().map(criterion_columns).unwrap_or_default();
+                                    v.extend(plan.desc.outputs.iter().filter_map(|o| o.value(&report)));
+                                    ("ok".to_owned(), v, f)
+                                }
                                 Err(e) => (format!("error: {e}"), Default::default(), Vec::new()),
                             };
                             ResultRow {

@@ -52,6 +52,54 @@ pub struct SweepDesc {
     /// Record every run to `runs/run_NNNN.mcap`.
     #[serde(default)]
     pub record: bool,
+    /// Channel peaks written beside the criteria (columns `max CHANNEL [unit]`, …), correlated
+    /// like them: loads and strokes a study needs that no injury criterion gives.
+    #[serde(default)]
+    pub outputs: Vec<OutputDesc>,
+}
+
+/// A channel peak as a results column.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputDesc {
+    /// Channel name, as in `channels_index.csv` (e.g. `seat.suspension.force`).
+    pub channel: String,
+    /// Which peak.
+    pub stat: PeakStat,
+}
+
+/// Which extreme of a channel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PeakStat {
+    /// Largest value.
+    Max,
+    /// Smallest value.
+    Min,
+    /// Largest magnitude.
+    AbsMax,
+}
+
+impl OutputDesc {
+    /// Column name in `results.csv`.
+    pub fn column(&self, unit: &str) -> String {
+        let stat = match self.stat {
+            PeakStat::Max => "max",
+            PeakStat::Min => "min",
+            PeakStat::AbsMax => "absmax",
+        };
+        format!("{stat} {} [{unit}]", self.channel)
+    }
+
+    /// The column and its value from a run report (None if the channel is missing).
+    pub fn value(&self, report: &crate::run::Report) -> Option<(String, f64)> {
+        let p = report.peaks.iter().find(|p| p.channel == self.channel)?;
+        let v = match self.stat {
+            PeakStat::Max => p.max,
+            PeakStat::Min => p.min,
+            PeakStat::AbsMax => p.max.abs().max(p.min.abs()),
+        };
+        Some((self.column(&p.unit), v))
+    }
 }
 
 /// Why a sweep could not be set up or run.
@@ -162,6 +210,21 @@ impl Plan {
         for g in &desc.group_by {
             if !columns.contains(g) {
                 return Err(bad("group_by".into(), format!("`{g}` is not one of the swept parameters {columns:?}")));
+            }
+        }
+        if !desc.outputs.is_empty() {
+            let world = crate::sim::World::new(&base, &base_path).map_err(|e| bad("base".into(), e.to_string()))?;
+            for (i, o) in desc.outputs.iter().enumerate() {
+                if !world.channels().iter().any(|c| c.name == o.channel) {
+                    return Err(bad(
+                        format!("outputs[{i}].channel"),
+                        format!(
+                            "`{}` is not a channel of the base scene (`seatlab run BASE --out DIR` lists them in \
+                             DIR/channels_index.csv)",
+                            o.channel
+                        ),
+                    ));
+                }
             }
         }
         let mut runs = Vec::new();
