@@ -220,8 +220,11 @@ impl History {
     /// A history for runs with these body and channel names.
     pub fn new<'a>(body_names: impl IntoIterator<Item = &'a str>, channel_names: &[&str]) -> Self {
         Self {
-            head_body: body_names.into_iter().position(|n| n == "head"),
-            head_acc_channel: channel_names.iter().position(|c| *c == "head.acc.vehicle.res"),
+            // With several occupants, the first one's head (`name.head`).
+            head_body: body_names.into_iter().position(|n| n == "head" || n.ends_with(".head")),
+            head_acc_channel: channel_names
+                .iter()
+                .position(|c| *c == "head.acc.vehicle.res" || c.ends_with(".head.acc.vehicle.res")),
             belt_channels: channel_names
                 .iter()
                 .enumerate()
@@ -310,6 +313,8 @@ pub fn superellipsoid_mesh(a: [f32; 3], n: f32, nu: usize, nv: usize) -> (Vec<[f
 
 /// Colour of a body by name (the head is the distinct yellow that tests look for).
 pub fn body_color(name: &str) -> [f32; 4] {
+    // An occupant's segments are `name.segment` when there are several.
+    let name = name.rsplit('.').next().unwrap_or(name);
     match name {
         "head" => HEAD_COLOR,
         "thorax" | "abdomen" | "pelvis" => [0.25, 0.42, 0.68, 1.0],

@@ -441,8 +441,13 @@ fn main() -> ExitCode {
             match result {
                 Ok(report) => {
                     say(&seatlab::run::headline_table(&report));
-                    if let Some(c) = &report.criteria {
-                        say(&c.table());
+                    if report.occupant_criteria.is_empty() {
+                        if let Some(c) = &report.criteria {
+                            say(&c.table());
+                        }
+                    }
+                    for (name, c) in &report.occupant_criteria {
+                        say(&format!("occupant {name}:\n{}", c.table()));
                     }
                     say(&format!("wrote {}/channels.csv and {}/report.json", out.display(), out.display()));
                     if let Some((p, bytes)) = &report.recording {

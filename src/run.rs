@@ -27,22 +27,65 @@ pub struct RunOptions<'a> {
 
 /// The dummy whose limits apply to a scene's first occupant.
 pub fn dummy_of(scene: &Scene) -> Option<Dummy> {
-    scene.occupants.first().map(|o| match o.size {
+    dummy_of_occupant(scene, 0)
+}
+
+/// The dummy whose limits apply to occupant `k`.
+pub fn dummy_of_occupant(scene: &Scene, k: usize) -> Option<Dummy> {
+    scene.occupants.get(k).map(|o| match o.size {
         SizePreset::Female05 => Dummy::F05,
         SizePreset::Male50 => Dummy::M50,
         SizePreset::Male95 => Dummy::M95,
     })
 }
 
-/// The criteria of a run's channels against the shipped limit sets for the scene's first occupant
-/// (frontal or rear sets by the pulse direction); None without an occupant or samples.
-pub fn criteria_for(scene: &Scene, table: &ChannelTable) -> Option<criteria::Report> {
-    let dummy = dummy_of(scene)?;
+/// Occupant `k`'s view of a run's channels, named as for a lone occupant: with several
+/// occupants its `name.` prefix is dropped, the other occupants' channels and belts left out.
+pub fn occupant_table<'a>(scene: &Scene, table: &'a ChannelTable, k: usize) -> std::borrow::Cow<'a, ChannelTable> {
+    if scene.occupants.len() < 2 {
+        return std::borrow::Cow::Borrowed(table);
+    }
+    let prefix = |o: &crate::scene::OccupantDesc| format!("{}.", o.name);
+    let mine = scene.occupants.get(k).map(prefix).unwrap_or_default();
+    let others: Vec<String> =
+        scene.occupants.iter().enumerate().filter(|(i, _)| *i != k).map(|(_, o)| prefix(o)).collect();
+    let other_belts: Vec<String> =
+        scene.belts.iter().filter(|b| b.occupant != k).map(|b| format!("belt.{}.", b.name)).collect();
+    let mut view = ChannelTable { dt_s: table.dt_s, t0_s: table.t0_s, names: Vec::new(), columns: Vec::new() };
+    for (name, col) in table.names.iter().zip(&table.columns) {
+        let keep = match name.strip_prefix(&mine) {
+            Some(rest) => Some(rest.to_owned()),
+            None if others.iter().chain(&other_belts).any(|p| name.starts_with(p.as_str())) => None,
+            None => Some(name.clone()),
+        };
+        if let Some(n) = keep {
+            view.names.push(n);
+            view.columns.push(col.clone());
+        }
+    }
+    std::borrow::Cow::Owned(view)
+}
+
+/// Criteria of every occupant: (name, report), in scene order.
+pub fn criteria_per_occupant(scene: &Scene, table: &ChannelTable) -> Vec<(String, criteria::Report)> {
+    (0..scene.occupants.len())
+        .filter_map(|k| Some((scene.occupants[k].name.clone(), occupant_criteria(scene, table, k)?)))
+        .collect()
+}
+
+fn occupant_criteria(scene: &Scene, table: &ChannelTable, k: usize) -> Option<criteria::Report> {
+    let dummy = dummy_of_occupant(scene, k)?;
     if table.is_empty() {
         return None;
     }
     let impact = if scene.pulse.direction.0 < 0.0 { criteria::Impact::Rear } else { criteria::Impact::Frontal };
-    Some(criteria::evaluate(table, dummy, impact, &criteria::LimitSets::shipped()))
+    Some(criteria::evaluate(&occupant_table(scene, table, k), dummy, impact, &criteria::LimitSets::shipped()))
+}
+
+/// The criteria of a run's channels against the shipped limit sets for the scene's first occupant
+/// (frontal or rear sets by the pulse direction); None without an occupant or samples.
+pub fn criteria_for(scene: &Scene, table: &ChannelTable) -> Option<criteria::Report> {
+    occupant_criteria(scene, table, 0)
 }
 
 /// Why a run failed.
@@ -109,8 +152,11 @@ pub struct Report {
     pub dt_s: f64,
     /// Key peaks (headline numbers, g and kN where named so).
     pub headline: Vec<(String, f64)>,
-    /// Injury criteria against the shipped limit sets (None without an occupant).
+    /// Injury criteria of the first occupant against the shipped limit sets (None without one).
     pub criteria: Option<criteria::Report>,
+    /// With several occupants, every occupant's criteria by name (the first's equal `criteria`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub occupant_criteria: Vec<(String, criteria::Report)>,
     /// Peaks of every channel.
     pub peaks: Vec<Peak>,
     /// Error that ended the run early, if any.
@@ -247,6 +293,7 @@ pub fn run_scene(
         columns,
     };
     let criteria = criteria_for(scene, &table);
+    let occupant_criteria = if scene.occupants.len() > 1 { criteria_per_occupant(scene, &table) } else { Vec::new() };
     if let (Some(dir), Some(d)) = (opts.iso_mme_dir, dummy) {
         let units: Vec<&str> = world.channels().iter().map(|c| c.unit).collect();
         iso_mme::write(dir, &scene.name, &scene.name, &table, &units, d).map_err(io(dir))?;
@@ -260,8 +307,9 @@ pub fn run_scene(
         pulse_peak_g: peak_g,
         steps: done,
         dt_s: world.dt_s(),
-        headline: headline(&peaks),
+        headline: headline(&peaks, &occupant_prefixes(scene)),
         criteria,
+        occupant_criteria,
         peaks,
         error: error.as_ref().map(ToString::to_string),
         recording: None,
@@ -284,19 +332,15 @@ pub fn run_scene(
 }
 
 /// Headline peaks: accelerations in g, forces in kN.
-fn headline(peaks: &[Peak]) -> Vec<(String, f64)> {
-    let g = crate::sim::pulse::G0;
+fn headline(peaks: &[Peak], prefixes: &[String]) -> Vec<(String, f64)> {
     let mut out = Vec::new();
-    let find = |name: &str| peaks.iter().find(|p| p.channel == name);
-    for (label, ch, scale, use_min) in [
-        ("head resultant acceleration [g]", "head.acc.vehicle.res", 1.0 / g, false),
-        ("chest (thorax) resultant acceleration [g]", "thorax.acc.vehicle.res", 1.0 / g, false),
-        ("pelvis resultant acceleration [g]", "pelvis.acc.vehicle.res", 1.0 / g, false),
-        ("upper neck tension (OC, -Fz min) [kN]", "joint.atlanto_occipital_OC.force.local.z", -1e-3, true),
-        ("head forward excursion [mm]", "head.disp.vehicle.x", 1e3, false),
-    ] {
-        if let Some(p) = find(ch) {
-            out.push((label.to_owned(), if use_min { p.min * scale } else { p.max * scale }));
+    for p in prefixes {
+        let find = |name: &str| peaks.iter().find(|k| k.channel.strip_prefix(p.as_str()) == Some(name));
+        let who = p.strip_suffix('.').map_or(String::new(), |n| format!("{n}: "));
+        for (label, ch, scale, use_min) in HEADLINE {
+            if let Some(k) = find(ch) {
+                out.push((format!("{who}{label}"), if use_min { k.min * scale } else { k.max * scale }));
+            }
         }
     }
     for p in peaks.iter().filter(|p| p.channel.starts_with("belt.") && p.channel.ends_with(".tension")) {
@@ -304,6 +348,24 @@ fn headline(peaks: &[Peak]) -> Vec<(String, f64)> {
     }
     out
 }
+
+/// The channel-name prefixes of a scene's occupants (one empty prefix for a lone occupant).
+pub fn occupant_prefixes(scene: &Scene) -> Vec<String> {
+    if scene.occupants.len() > 1 {
+        scene.occupants.iter().map(|o| format!("{}.", o.name)).collect()
+    } else {
+        vec![String::new()]
+    }
+}
+
+/// Headline quantities: label, channel, scale, whether the minimum is the peak.
+const HEADLINE: [(&str, &str, f64, bool); 5] = [
+    ("head resultant acceleration [g]", "head.acc.vehicle.res", 1.0 / crate::sim::pulse::G0, false),
+    ("chest (thorax) resultant acceleration [g]", "thorax.acc.vehicle.res", 1.0 / crate::sim::pulse::G0, false),
+    ("pelvis resultant acceleration [g]", "pelvis.acc.vehicle.res", 1.0 / crate::sim::pulse::G0, false),
+    ("upper neck tension (OC, -Fz min) [kN]", "joint.atlanto_occipital_OC.force.local.z", -1e-3, true),
+    ("head forward excursion [mm]", "head.disp.vehicle.x", 1e3, false),
+];
 
 /// Formats the headline peaks as a table for the terminal.
 pub fn headline_table(report: &Report) -> String {

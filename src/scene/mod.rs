@@ -296,11 +296,11 @@ pub struct PlateDesc {
     pub name: Option<String>,
     /// Centre of the contact face.
     pub center_mm: (f64, f64, f64),
-    /// Outward normal of the face (normalised on load; must not be parallel to y).
+    /// Outward normal of the face (normalised on load; non-zero).
     pub normal: (f64, f64, f64),
-    /// Half extent in the face along the direction normal × y.
+    /// Half extent in the face along the direction normal × y (for a face towards ±y: along x).
     pub half_length_mm: f64,
-    /// Half extent in the face along y (projected).
+    /// Half extent in the face along y projected into it (for a face towards ±y, as a door: along z).
     pub half_width_mm: f64,
     /// Penetrations deeper than this are not contacts.
     pub thickness_mm: f64,
@@ -654,7 +654,8 @@ pub struct SettlingDesc {
     pub enabled: bool,
     /// Settling time step.
     pub dt_ms: f64,
-    /// Kinetic energy (relative to the vehicle) under which the occupant counts as settled.
+    /// Kinetic energy (relative to the vehicle) under which the occupants count as settled: each
+    /// occupant's own, and that of everything else together.
     pub kinetic_energy_threshold_j: f64,
     /// Settling runs at least this long.
     pub min_duration_ms: f64,
@@ -773,9 +774,9 @@ mod tests {
         assert!(e.contains("seat.cushion_law.stiffness_n_per_m"), "{e}");
         let mut s = default_scene();
         if let Some(f) = s.interior.floor.as_mut() {
-            f.normal = (0.0, 1.0, 0.0);
+            f.normal = (0.0, 0.0, 0.0);
         }
-        let e = validate(&s, Path::new("x.ron")).expect_err("normal along y").to_string();
+        let e = validate(&s, Path::new("x.ron")).expect_err("zero normal").to_string();
         assert!(e.contains("interior.floor.normal"), "{e}");
     }
 

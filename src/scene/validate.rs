@@ -7,6 +7,16 @@ use super::{
 };
 use crate::anthropometry::SEGMENT_NAMES;
 
+/// Occupants one seat (bench) takes.
+const MAX_OCCUPANTS: usize = 4;
+
+/// Closest lateral spacing of two occupants' mid-sagittal planes.
+const MIN_OCCUPANT_SPACING_MM: f64 = 300.0;
+
+/// Channel roots an occupant name must not shadow.
+const RESERVED_NAMES: [&str; 10] =
+    ["vehicle", "seat", "belt", "contact", "pair", "tether", "energy", "joint", "t1", "plate"];
+
 struct Checker<'a> {
     file: &'a Path,
 }
@@ -102,12 +112,8 @@ impl Checker<'_> {
         self.point(&format!("{field}.center_mm"), p.center_mm)?;
         let (nx, ny, nz) = p.normal;
         let len = (nx * nx + ny * ny + nz * nz).sqrt();
-        if !len.is_finite() || len < 1e-6 || (nx * nx + nz * nz).sqrt() / len < 1e-3 {
-            return Err(self.err(
-                &format!("{field}.normal"),
-                format!("{:?}", p.normal),
-                "a non-zero vector not parallel to the y axis",
-            ));
+        if !len.is_finite() || len < 1e-6 {
+            return Err(self.err(&format!("{field}.normal"), format!("{:?}", p.normal), "a non-zero finite vector"));
         }
         self.positive(&format!("{field}.half_length_mm"), p.half_length_mm, 10_000.0)?;
         self.positive(&format!("{field}.half_width_mm"), p.half_width_mm, 10_000.0)?;
@@ -135,12 +141,46 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
         body_names.push(rb.name.clone());
     }
 
-    if scene.occupants.len() > 1 {
+    if scene.occupants.len() > MAX_OCCUPANTS {
         return Err(c.err(
             "occupants",
             format!("{} occupants", scene.occupants.len()),
-            "0 or 1 occupant in this version (one seat)",
+            &format!("at most {MAX_OCCUPANTS} occupants, side by side on the one seat"),
         ));
+    }
+    if scene.occupants.len() > 1 {
+        for (i, o) in scene.occupants.iter().enumerate() {
+            let f = format!("occupants[{i}].name");
+            let ok = o.name.chars().next().is_some_and(|ch| ch.is_ascii_lowercase())
+                && o.name.chars().all(|ch| ch.is_ascii_lowercase() || ch.is_ascii_digit() || ch == '_')
+                && !RESERVED_NAMES.contains(&o.name.as_str())
+                && !SEGMENT_NAMES.contains(&o.name.as_str());
+            if !ok {
+                return Err(c.err(
+                    &f,
+                    format!("{:?}", o.name),
+                    &format!(
+                        "with several occupants each name prefixes its channels: lowercase letters, digits and _, \
+                         starting with a letter, not one of {RESERVED_NAMES:?} or a segment name"
+                    ),
+                ));
+            }
+            for (j, other) in scene.occupants.iter().enumerate().take(i) {
+                if other.name == o.name {
+                    return Err(c.err(&f, format!("{:?}", o.name), &format!("unique (occupants[{j}] has it too)")));
+                }
+                if (other.y_mm - o.y_mm).abs() < MIN_OCCUPANT_SPACING_MM {
+                    return Err(c.err(
+                        &format!("occupants[{i}].y_mm"),
+                        o.y_mm,
+                        &format!(
+                            "at least {MIN_OCCUPANT_SPACING_MM} mm from occupants[{j}].y_mm = {} (they would overlap)",
+                            other.y_mm
+                        ),
+                    ));
+                }
+            }
+        }
     }
     for (i, o) in scene.occupants.iter().enumerate() {
         let f = format!("occupants[{i}]");

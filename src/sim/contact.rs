@@ -107,7 +107,7 @@ pub struct Plate {
     pub normal: DVec3,
     /// In-plane unit axis of `half_length_m`.
     pub u: DVec3,
-    /// In-plane unit axis of `half_width_m` (closest to y).
+    /// In-plane unit axis of `half_width_m` (closest to y; to z for a face towards ±y).
     pub w: DVec3,
     /// Half length.
     pub half_length_m: f64,
@@ -128,7 +128,7 @@ pub struct Plate {
 }
 
 impl Plate {
-    /// Builds a plate from its description (the normal must not be parallel to y: validated).
+    /// Builds a plate from its description (a non-zero normal: validated).
     pub fn from_desc(default_name: &str, d: &PlateDesc) -> Self {
         let v = |t: (f64, f64, f64)| DVec3::new(t.0, t.1, t.2);
         let normal = v(d.normal).normalize_or_zero();
@@ -158,7 +158,9 @@ impl Plate {
         friction: FrictionDesc,
         bodies: Vec<String>,
     ) -> Self {
-        let w = (DVec3::Y - DVec3::Y.dot(normal) * normal).normalize_or_zero();
+        // The width runs along y projected into the face; for a face towards ±y (a door) along z.
+        let across = if normal.y.abs() > 0.999 { DVec3::Z } else { DVec3::Y };
+        let w = (across - across.dot(normal) * normal).normalize_or_zero();
         let u = w.cross(normal);
         Self {
             name,

@@ -100,6 +100,8 @@ pub struct SettleReport {
 
 struct Body {
     name: String,
+    /// Segment name without the occupant prefix (the body name for rigid bodies).
+    segment: String,
     handle: RigidBodyHandle,
     mass_kg: f64,
     inertia_local: DVec3,
@@ -122,6 +124,11 @@ struct Body {
 }
 
 impl Body {
+    /// Whether `plate` contacts this body (its list names the body or its segment, or is empty).
+    fn touches(&self, plate: &Plate) -> bool {
+        plate.applies_to(&self.name) || plate.applies_to(&self.segment)
+    }
+
     fn point_velocity(&self, p: DVec3) -> DVec3 {
         self.vel + self.angvel.cross(p - self.pos)
     }
@@ -228,6 +235,9 @@ const SEGMENT_PAIRS: [(&str, &str); 7] = [
     ("L_shank", "R_shank"),
 ];
 
+/// Segments of one occupant that can meet its neighbour on a bench (`{side}`: the facing side).
+const NEIGHBOUR_SEGMENTS: [&str; 5] = ["{side}_upper_arm", "{side}_forearm", "{side}_hand", "thorax", "head"];
+
 /// Belt fitting: segments into which the webbing between two points on one segment is laid.
 const SURFACE_POINTS: usize = 4;
 
@@ -241,7 +251,9 @@ const PRE_ROLL_S: f64 = 0.02;
 pub struct World {
     physics: PhysicsWorld,
     bodies: Vec<Body>,
-    /// Number of occupant segments at the start of `bodies` (0 or 20).
+    /// The occupants; their segments come first in `bodies`, 20 each, in scene order.
+    occupants: Vec<OccupantSlot>,
+    /// Number of occupant segments at the start of `bodies`.
     occupant_segments: usize,
     joints: Vec<JointElem>,
     plates: Vec<Plate>,
@@ -280,6 +292,17 @@ pub struct World {
     joint_force: Vec<DVec3>,
     joint_moment: Vec<DVec3>,
     scratch_torque: Vec<DVec3>,
+}
+
+/// One occupant's place in the world.
+struct OccupantSlot {
+    /// Prefix of its body and channel names (`name.` with several occupants, else empty).
+    prefix: String,
+    /// Index of its first segment in `bodies`.
+    first: usize,
+    /// Lateral position of its mid-sagittal plane.
+    y_m: f64,
+    /// Head position and head-to-thorax rotation at t = 0.
     head_pos0: DVec3,
     head_rel_rot0: DQuat,
 }
@@ -309,7 +332,7 @@ impl World {
         let mut plates: Vec<Plate> = Vec::new();
         let mut bodies: Vec<Body> = Vec::new();
         let mut joints = Vec::new();
-        let mut occupant_segments = 0;
+        let mut occupants: Vec<OccupantSlot> = Vec::new();
 
         let interior = &scene.interior;
         for (name, p) in [
@@ -328,7 +351,9 @@ impl World {
         }
 
         if let Some(seat) = &scene.seat {
-            let y_m = scene.occupants.first().map_or(0.0, |o| o.y_mm * 1e-3);
+            // A bench is centred between its occupants.
+            let n_occ = scene.occupants.len().max(1) as f64;
+            let y_m = scene.occupants.iter().map(|o| o.y_mm * 1e-3).sum::<f64>() / n_occ;
             let bight = DVec3::new(seat.bight_mm.0 * 1e-3, y_m, seat.bight_mm.1 * 1e-3);
             let (ca, ba) = (seat.cushion_angle_deg.to_radians(), seat.backrest_angle_deg.to_radians());
             let corner = 0.03;
@@ -360,7 +385,10 @@ impl World {
                 seat.friction.clone(),
                 Vec::new(),
             );
-            if let Some(occ) = scene.occupants.first() {
+            let multi = scene.occupants.len() > 1;
+            for occ in &scene.occupants {
+                let base = bodies.len();
+                let prefix = if multi { format!("{}.", occ.name) } else { String::new() };
                 let model = OccupantModel::load(occ.size, occ.stature_mm.map(|h| h * 1e-3), occ.mass_kg)?;
                 let floor = plates.iter().find(|p| p.name == "floor");
                 let planes = positioning::SeatPlanes {
@@ -381,8 +409,11 @@ impl World {
                     let face_top = top_z + h.height_mm * 1e-3;
                     let zc = face_top - 0.5 * h.face_height_mm * 1e-3;
                     let xc = back.x - h.backset_mm * 1e-3 + (zc - back.z) * tilt.tan();
+                    // With several occupants each headrest is the occupant's own.
+                    let only: Vec<String> =
+                        if multi { SEGMENT_NAMES.iter().map(|n| format!("{prefix}{n}")).collect() } else { Vec::new() };
                     plates.push(Plate::new(
-                        "headrest".into(),
+                        format!("{prefix}headrest"),
                         DVec3::new(xc, occ.y_mm * 1e-3, zc),
                         DVec3::new(tilt.cos(), 0.0, -tilt.sin()),
                         0.5 * h.face_height_mm * 1e-3,
@@ -390,11 +421,11 @@ impl World {
                         h.thickness_mm * 1e-3,
                         h.law.clone(),
                         h.friction.clone(),
-                        Vec::new(),
+                        only,
                     ));
-                }
-                if let Some(h) = plates.last_mut().filter(|p| p.name == "headrest") {
-                    h.on_seat = true;
+                    if let Some(h) = plates.last_mut() {
+                        h.on_seat = true;
+                    }
                 }
 
                 for (i, seg) in model.segments.iter().enumerate() {
@@ -410,12 +441,13 @@ impl World {
                         .build();
                     let handle = physics.bodies.insert(rb);
                     bodies.push(Body {
-                        name: seg.name.clone(),
+                        name: format!("{prefix}{}", seg.name),
+                        segment: seg.name.clone(),
                         handle,
                         mass_kg: seg.mass_kg,
                         inertia_local: seg.inertia_kg_m2,
                         shape: positioning::shape(&model, i),
-                        parent: seg.parent,
+                        parent: seg.parent.map(|p| p + base),
                         joint_in_child_m: seg.joint_in_child_m,
                         pos: pose.centers_m[i],
                         rot,
@@ -442,18 +474,24 @@ impl World {
                                 res.axes[k].damping_nms_per_rad as f32,
                             );
                         }
-                        let (h1, h2) = (bodies[p].handle, handle);
+                        let (h1, h2) = (bodies[base + p].handle, handle);
                         physics.impulse_joints.insert(h1, h2, sj.build(), true);
                         joints.push(JointElem {
-                            child: i,
-                            parent: p,
+                            child: base + i,
+                            parent: base + p,
                             neutral: pose.rotations[p].inverse() * rot,
                             resistance: res,
                             torque_world: DVec3::ZERO,
                         });
                     }
                 }
-                occupant_segments = bodies.len();
+                occupants.push(OccupantSlot {
+                    prefix,
+                    first: base,
+                    y_m: occ.y_mm * 1e-3,
+                    head_pos0: DVec3::ZERO,
+                    head_rel_rot0: DQuat::IDENTITY,
+                });
             }
             let (mut cushion, mut backrest) = (cushion, backrest);
             cushion.on_seat = true;
@@ -478,6 +516,7 @@ impl World {
             let handle = physics.bodies.insert(rb);
             bodies.push(Body {
                 name: rbd.name.clone(),
+                segment: rbd.name.clone(),
                 handle,
                 mass_kg: rbd.mass_kg,
                 inertia_local: inertia,
@@ -499,40 +538,55 @@ impl World {
         }
 
         let body_index = |name: &str| bodies.iter().position(|b| b.name == name);
-        let pairs: Vec<PairElem> = if occupant_segments > 0 {
-            SEGMENT_PAIRS
-                .iter()
-                .filter_map(|(a, b)| {
-                    Some(PairElem {
-                        a: body_index(a)?,
-                        b: body_index(b)?,
-                        law: ContactLaw::Linear { stiffness_n_per_m: 3.0e4, damping_n_s_per_m: 100.0 },
-                        friction: FrictionDesc { mu: 0.3, v0_m_per_s: 0.01 },
-                        state: ContactState::default(),
-                        normal_n: 0.0,
-                    })
+        // Segment pairs within each occupant, and between neighbours: the facing side of the
+        // occupant further left (+y) against the facing side of the one to its right.
+        let mut pair_names: Vec<(String, String)> = Vec::new();
+        for o in &occupants {
+            pair_names
+                .extend(SEGMENT_PAIRS.iter().map(|(a, b)| (format!("{}{a}", o.prefix), format!("{}{b}", o.prefix))));
+        }
+        for (i, a) in occupants.iter().enumerate() {
+            for b in &occupants[i + 1..] {
+                let (left, right) = if a.y_m >= b.y_m { (a, b) } else { (b, a) };
+                for l in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "R")) {
+                    for r in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "L")) {
+                        pair_names.push((format!("{}{l}", left.prefix), format!("{}{r}", right.prefix)));
+                    }
+                }
+            }
+        }
+        let pairs: Vec<PairElem> = pair_names
+            .iter()
+            .filter_map(|(a, b)| {
+                Some(PairElem {
+                    a: body_index(a)?,
+                    b: body_index(b)?,
+                    law: ContactLaw::Linear { stiffness_n_per_m: 3.0e4, damping_n_s_per_m: 100.0 },
+                    friction: FrictionDesc { mu: 0.3, v0_m_per_s: 0.01 },
+                    state: ContactState::default(),
+                    normal_n: 0.0,
                 })
-                .collect()
-        } else {
-            Vec::new()
-        };
+            })
+            .collect();
 
         let mut belts = Vec::new();
         let mut belt_fixed = Vec::new();
         let mut seat_belt_nodes: Vec<(usize, usize, DVec3)> = Vec::new();
-        let seat_origin = scene.seat.as_ref().map_or(DVec3::ZERO, |st| {
-            let y = scene.occupants.first().map_or(0.0, |o| o.y_mm);
-            DVec3::new(st.bight_mm.0, y, st.bight_mm.1) * 1e-3
-        });
-        let fixed = |a: &AnchorPoint| match a {
-            AnchorPoint::Vehicle(p) => v3(*p) * 1e-3,
-            AnchorPoint::Seat(p) => seat_origin + v3(*p) * 1e-3,
-        };
         for (bi, b) in scene.belts.iter().enumerate() {
+            // Seat points are relative to the bight in the plane of the belt's occupant.
+            let seat_origin = scene.seat.as_ref().map_or(DVec3::ZERO, |st| {
+                let y = scene.occupants.get(b.occupant).map_or(0.0, |o| o.y_mm);
+                DVec3::new(st.bight_mm.0, y, st.bight_mm.1) * 1e-3
+            });
+            let fixed = |a: &AnchorPoint| match a {
+                AnchorPoint::Vehicle(p) => v3(*p) * 1e-3,
+                AnchorPoint::Seat(p) => seat_origin + v3(*p) * 1e-3,
+            };
+            let prefix = occupants.get(b.occupant).map_or("", |o| o.prefix.as_str());
             let mut nodes: Vec<NodeKind> = Vec::new();
             let mut fixed_pos: Vec<Option<DVec3>> = Vec::new();
             let surface_point = |qi: usize, segment: &str, y_mm: f64, z_mm: f64| {
-                let body = body_index(segment).unwrap_or(0);
+                let body = body_index(&format!("{prefix}{segment}")).or_else(|| body_index(segment)).unwrap_or(0);
                 let (y, z) = (y_mm * 1e-3, z_mm * 1e-3);
                 bodies[body].shape.front_x(y, z).map(|x| (body, DVec3::new(x, y, z))).ok_or_else(|| {
                     SimError::BeltPoint {
@@ -649,7 +703,8 @@ impl World {
         let mut world = Self {
             physics,
             bodies,
-            occupant_segments,
+            occupant_segments: occupants.len() * SEGMENT_NAMES.len(),
+            occupants,
             joints,
             plates,
             contact_state,
@@ -679,8 +734,6 @@ impl World {
             joint_force: vec![DVec3::ZERO; n],
             joint_moment: vec![DVec3::ZERO; n],
             scratch_torque: Vec::with_capacity(n),
-            head_pos0: DVec3::ZERO,
-            head_rel_rot0: DQuat::IDENTITY,
         };
         world.read_state();
         world.fill_sample(true);
@@ -833,6 +886,22 @@ impl World {
         self.bodies.iter().map(Body::kinetic_energy_j).sum::<f64>() + seat
     }
 
+    /// What settling must bring under its threshold: the largest kinetic energy of any one
+    /// occupant, and of everything else (rigid bodies, a free seat) together.
+    fn settling_energy_j(&self) -> f64 {
+        let n = self.occupant_segments;
+        let per_occupant = self
+            .occupants
+            .iter()
+            .map(|o| {
+                self.bodies[o.first..o.first + SEGMENT_NAMES.len()].iter().map(Body::kinetic_energy_j).sum::<f64>()
+            })
+            .fold(0.0, f64::max);
+        let seat = self.suspension.as_ref().map_or(0.0, |sp| 0.5 * sp.mass_kg * sp.v_m_per_s * sp.v_m_per_s);
+        let rest = self.bodies[n..].iter().map(Body::kinetic_energy_j).sum::<f64>() + seat;
+        per_occupant.max(rest)
+    }
+
     /// Runs the settling phase (if enabled), then fits belts and sets t = 0.
     pub fn settle(&mut self, mut progress: impl FnMut(f64)) -> Result<SettleReport, SimError> {
         let st = self.settle.clone();
@@ -843,7 +912,7 @@ impl World {
             let mut quiet_since: Option<f64> = None;
             loop {
                 self.advance(self.dt_settle_s)?;
-                let ke = self.kinetic_energy_j();
+                let ke = self.settling_energy_j();
                 if ke < st.kinetic_energy_threshold_j {
                     let since = *quiet_since.get_or_insert(self.time_s);
                     if self.time_s >= min_s && self.time_s - since >= SETTLE_WINDOW_S {
@@ -885,7 +954,7 @@ impl World {
         let mut best: Option<(String, String, f64)> = None;
         for plate in &self.plates {
             for b in &self.bodies {
-                if !plate.applies_to(&b.name) {
+                if !b.touches(plate) {
                     continue;
                 }
                 if let Some((d, _)) = plate.penetration(&b.shape, &DMat3::from_quat(b.rot), b.pos) {
@@ -917,19 +986,19 @@ impl World {
         }
         self.phase = Phase::Crash;
         self.time_s = 0.0;
-        if let Some(h) = self.head_index() {
-            self.head_pos0 = self.bodies[h].pos;
-            self.head_rel_rot0 = self.head_rel_rot(h);
+        for k in 0..self.occupants.len() {
+            let first = self.occupants[k].first;
+            let head_pos = self.bodies[first + seg("head")].pos;
+            let rel = self.head_rel_rot(first);
+            let o = &mut self.occupants[k];
+            o.head_pos0 = head_pos;
+            o.head_rel_rot0 = rel;
         }
     }
 
-    fn head_index(&self) -> Option<usize> {
-        (self.occupant_segments > 0).then(|| segment_index("head")).flatten()
-    }
-
-    fn head_rel_rot(&self, head: usize) -> DQuat {
-        let thorax = segment_index("thorax").unwrap_or(2);
-        self.bodies[thorax].rot.inverse() * self.bodies[head].rot
+    /// Head orientation relative to the thorax of the occupant whose segments start at `first`.
+    fn head_rel_rot(&self, first: usize) -> DQuat {
+        self.bodies[first + seg("thorax")].rot.inverse() * self.bodies[first + seg("head")].rot
     }
 
     /// One crash step of `dt`: forces at t, rapier step, sensors; the sample is stamped t.
@@ -1095,7 +1164,7 @@ impl World {
             *total = DVec3::ZERO;
             for (bi, b) in self.bodies.iter_mut().enumerate() {
                 self.contact_out[pi][bi] = (0.0, 0.0);
-                if !plate.applies_to(&b.name) {
+                if !b.touches(plate) {
                     continue;
                 }
                 let r = b.rot_m;
@@ -1226,23 +1295,29 @@ impl World {
     /// Joint loads by free-body balance, leaves to root: force and moment (about the joint centre)
     /// that the parent exerts on each child, vehicle frame.
     fn joint_loads(&mut self) {
-        let n = self.occupant_segments;
-        let mut sum_f = [DVec3::ZERO; 20];
-        let mut sum_m = [DVec3::ZERO; 20];
-        for i in (0..n).rev() {
+        for first in self.occupants.iter().map(|o| o.first).collect::<Vec<_>>() {
+            self.occupant_joint_loads(first);
+        }
+    }
+
+    fn occupant_joint_loads(&mut self, first: usize) {
+        let mut sum_f = [DVec3::ZERO; SEGMENT_NAMES.len()];
+        let mut sum_m = [DVec3::ZERO; SEGMENT_NAMES.len()];
+        for local in (0..SEGMENT_NAMES.len()).rev() {
+            let i = first + local;
             let b = &self.bodies[i];
             let resid_f = b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext;
             let r = b.rot_m;
             let iw = r * DMat3::from_diagonal(b.inertia_local) * r.transpose();
             let resid_m = iw * b.angacc + b.angvel.cross(iw * b.angvel) - b.m_ext;
-            let f = resid_f + sum_f[i];
+            let f = resid_f + sum_f[local];
             let joint_pt = b.pos + b.rot * b.joint_in_child_m;
-            let m = resid_m - (joint_pt - b.pos).cross(f) + sum_m[i];
+            let m = resid_m - (joint_pt - b.pos).cross(f) + sum_m[local];
             self.joint_force[i] = f;
             self.joint_moment[i] = m;
             if let Some(p) = b.parent {
-                sum_f[p] += f;
-                sum_m[p] += m + (joint_pt - self.bodies[p].pos).cross(f);
+                sum_f[p - first] += f;
+                sum_m[p - first] += m + (joint_pt - self.bodies[p].pos).cross(f);
             }
         }
     }
@@ -1261,66 +1336,67 @@ impl World {
         s.values.clear();
         let t = self.time_s;
         s.push(|| "vehicle.decel".into(), "g", self.pulse.decel_g(t));
-        if self.occupant_segments > 0 {
-            for seg in ["head", "thorax", "pelvis"] {
-                let Some(i) = segment_index(seg) else { continue };
-                let b = &self.bodies[i];
+        for o in &self.occupants {
+            let (first, p) = (o.first, o.prefix.as_str());
+            for name in ["head", "thorax", "pelvis"] {
+                let b = &self.bodies[first + seg(name)];
                 let a = b.acc;
                 for (ax, v) in ["x", "y", "z"].iter().zip(a.to_array()) {
-                    s.push(|| format!("{seg}.acc.vehicle.{ax}"), "m/s^2", v);
+                    s.push(|| format!("{p}{name}.acc.vehicle.{ax}"), "m/s^2", v);
                 }
-                s.push(|| format!("{seg}.acc.vehicle.res"), "m/s^2", a.length());
+                s.push(|| format!("{p}{name}.acc.vehicle.res"), "m/s^2", a.length());
                 let al = b.rot.inverse() * a;
                 for (ax, v) in ["x", "y", "z"].iter().zip(al.to_array()) {
-                    s.push(|| format!("{seg}.acc.local.{ax}"), "m/s^2", v);
+                    s.push(|| format!("{p}{name}.acc.local.{ax}"), "m/s^2", v);
                 }
             }
-            let head = segment_index("head").unwrap_or(5);
+            let head = first + seg("head");
             let hb = &self.bodies[head];
             let w_local = hb.rot.inverse() * hb.angvel;
             for (ax, v) in ["x", "y", "z"].iter().zip(w_local.to_array()) {
-                s.push(|| format!("head.angvel.local.{ax}"), "rad/s", v);
+                s.push(|| format!("{p}head.angvel.local.{ax}"), "rad/s", v);
             }
             // T1: the thorax point at the C7/T1 joint, a = a_cg + α × r + ω × (ω × r), thorax frame.
-            let ln = segment_index("lower_neck").unwrap_or(3);
-            let th = &self.bodies[segment_index("thorax").unwrap_or(2)];
+            let ln = first + seg("lower_neck");
+            let th = &self.bodies[first + seg("thorax")];
             let r = self.bodies[ln].pos + self.bodies[ln].rot * self.bodies[ln].joint_in_child_m - th.pos;
             let a_t1 = th.acc + th.angacc.cross(r) + th.angvel.cross(th.angvel.cross(r));
             for (ax, v) in ["x", "y", "z"].iter().zip((th.rot.inverse() * a_t1).to_array()) {
-                s.push(|| format!("t1.acc.local.{ax}"), "m/s^2", v);
+                s.push(|| format!("{p}t1.acc.local.{ax}"), "m/s^2", v);
             }
-            let d = self.bodies[head].pos - self.head_pos0;
+            let d = self.bodies[head].pos - o.head_pos0;
             for (ax, v) in ["x", "y", "z"].iter().zip(d.to_array()) {
-                s.push(|| format!("head.disp.vehicle.{ax}"), "m", v);
+                s.push(|| format!("{p}head.disp.vehicle.{ax}"), "m", v);
             }
-            let rel = self.head_rel_rot(head) * self.head_rel_rot0.inverse();
+            let rel = self.head_rel_rot(first) * o.head_rel_rot0.inverse();
             let th = rel.to_scaled_axis();
             for (ax, v) in ["x", "y", "z"].iter().zip(th.to_array()) {
-                s.push(|| format!("head.rot_rel_thorax.{ax}"), "rad", v);
+                s.push(|| format!("{p}head.rot_rel_thorax.{ax}"), "rad", v);
             }
-            for (i, joint) in SEGMENT_JOINTS.iter().enumerate().take(self.occupant_segments).skip(1) {
+            for (local, joint) in SEGMENT_JOINTS.iter().enumerate().skip(1) {
+                let i = first + local;
                 let b = &self.bodies[i];
                 let fl = b.rot.inverse() * self.joint_force[i];
                 let ml = b.rot.inverse() * self.joint_moment[i];
                 for (ax, v) in ["x", "y", "z"].iter().zip(fl.to_array()) {
-                    s.push(|| format!("joint.{joint}.force.local.{ax}"), "N", v);
+                    s.push(|| format!("{p}joint.{joint}.force.local.{ax}"), "N", v);
                 }
                 for (ax, v) in ["x", "y", "z"].iter().zip(ml.to_array()) {
-                    s.push(|| format!("joint.{joint}.moment.local.{ax}"), "N*m", v);
+                    s.push(|| format!("{p}joint.{joint}.moment.local.{ax}"), "N*m", v);
                 }
             }
-            for (bone, seg, distal) in [
+            for (bone, thigh, distal) in [
                 ("L_femur", "L_thigh", "L_shank"),
                 ("R_femur", "R_thigh", "R_shank"),
                 ("L_tibia", "L_shank", "L_foot"),
                 ("R_tibia", "R_shank", "R_foot"),
             ] {
-                let (Some(i), Some(k)) = (segment_index(seg), segment_index(distal)) else { continue };
+                let (i, k) = (first + seg(thigh), first + seg(distal));
                 let b = &self.bodies[i];
                 let f_mid = 0.5 * b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext_distal
                     + self.joint_force[k];
                 let axis = b.rot * DVec3::Z;
-                s.push(|| format!("{bone}.axial"), "N", f_mid.dot(axis));
+                s.push(|| format!("{p}{bone}.axial"), "N", f_mid.dot(axis));
             }
         }
         for b in self.bodies.iter().skip(self.occupant_segments) {
@@ -1382,13 +1458,15 @@ impl World {
         }
         for (pi, plate) in self.plates.iter().enumerate() {
             for (bi, b) in self.bodies.iter().enumerate() {
-                if !plate.applies_to(&b.name) {
+                if !b.touches(plate) {
                     continue;
                 }
                 let (fn_, ft) = self.contact_out[pi][bi];
-                let (pn, bn) = (&plate.name, &b.name);
-                s.push(|| format!("contact.{pn}.{bn}.normal"), "N", fn_);
-                s.push(|| format!("contact.{pn}.{bn}.friction"), "N", ft);
+                // An occupant's contacts carry its prefix in front: `rear_left.contact.cushion.pelvis.normal`.
+                let p = b.name.strip_suffix(b.segment.as_str()).unwrap_or("");
+                let (pn, bn) = (plate.name.strip_prefix(p).unwrap_or(&plate.name), &b.segment);
+                s.push(|| format!("{p}contact.{pn}.{bn}.normal"), "N", fn_);
+                s.push(|| format!("{p}contact.{pn}.{bn}.friction"), "N", ft);
             }
         }
         for pair in &self.pairs {
@@ -1428,6 +1506,11 @@ const SEGMENT_JOINTS: [&str; 20] = [
 ];
 
 const _: () = assert!(SEGMENT_JOINTS.len() == SEGMENT_NAMES.len());
+
+/// Index of a segment within an occupant (the names are SeatLab's own constants).
+fn seg(name: &str) -> usize {
+    segment_index(name).unwrap_or(0)
+}
 
 struct Sink {
     layout: bool,

@@ -22,6 +22,19 @@ pub struct SweepOptions<'a> {
     pub record: bool,
 }
 
+/// Criterion columns of several occupants: each column and failed limit named `occupant: …`.
+fn occupant_columns(
+    reports: &[(String, crate::criteria::Report)],
+) -> (std::collections::BTreeMap<String, f64>, Vec<String>) {
+    let (mut values, mut fails) = (std::collections::BTreeMap::new(), Vec::new());
+    for (name, r) in reports {
+        let (v, f) = criterion_columns(r);
+        values.extend(v.into_iter().map(|(k, x)| (format!("{name}: {k}"), x)));
+        fails.extend(f.into_iter().map(|x| format!("{name}: {x}")));
+    }
+    (values, fails)
+}
+
 /// Parses `i/n` (0 ≤ i < n).
 pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     let (i, n) = s.split_once('/').ok_or_else(|| format!("shard `{s}`: expected i/n, e.g. 0/4"))?;
@@ -64,8 +77,11 @@ pub fn run_sweep(
                             let ro = RunOptions { record: rec.as_deref(), ..RunOptions::default() };
                             let (status, criteria, fails) = match run_scene(&scene, &plan.base_path, &ro, |_, _| {}) {
                                 Ok(report) => {
-                                    let (mut v, f) =
-                                        report.criteria.as_ref().map(criterion_columns).unwrap_or_default();
+                                    let (mut v, f) = if report.occupant_criteria.is_empty() {
+                                        report.criteria.as_ref().map(criterion_columns).unwrap_or_default()
+                                    } else {
+                                        occupant_columns(&report.occupant_criteria)
+                                    };
                                     v.extend(plan.desc.outputs.iter().filter_map(|o| o.value(&report)));
                                     ("ok".to_owned(), v, f)
                                 }

@@ -298,8 +298,8 @@ impl ResultsTable {
 /// failed a limit in any run.
 pub fn summary_text(t: &ResultsTable) -> String {
     let mut s = String::new();
-    let key = t.criterion_names().into_iter().find(|c| c.starts_with("hic36"));
-    if let Some(k) = &key {
+    // HIC36 (each occupant's, `name: hic36 [-]`, with several).
+    for k in t.criterion_names().iter().filter(|c| c.starts_with("hic36") || c.contains(": hic36")) {
         let _ = writeln!(s, "Pearson r with {k} (all runs):");
         for c in t.correlations().iter().filter(|c| c.group == "all" && &c.criterion == k) {
             let r = c.r.map_or("   —  ".to_owned(), |r| format!("{r:+.3}"));
