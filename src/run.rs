@@ -173,13 +173,25 @@ pub fn run_scene(
     opts: &RunOptions<'_>,
     mut progress: impl FnMut(&str, f64),
 ) -> Result<Report, RunError> {
-    let out_dir = opts.out_dir;
     let mut world = World::new(scene, scene_path)?;
+    let settle = world.settle(|f| progress("settling", f))?;
+    run_settled(world, settle, scene, opts, progress)
+}
+
+/// The crash phase of a run whose world is already settled (built from `scene`, or a settled
+/// world of an equal [`crate::sim::settling_key`] given `scene`'s crash settings).
+pub fn run_settled(
+    mut world: World,
+    settle: crate::sim::SettleReport,
+    scene: &Scene,
+    opts: &RunOptions<'_>,
+    mut progress: impl FnMut(&str, f64),
+) -> Result<Report, RunError> {
+    let out_dir = opts.out_dir;
     let io = |path: &Path| {
         let path = path.to_owned();
         move |source| RunError::Io { path: path.clone(), source }
     };
-    let settle = world.settle(|f| progress("settling", f))?;
     let mut csv = match out_dir {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(io(dir))?;

@@ -23,7 +23,35 @@ def f(x, d=1):
     return "—" if x in (None, "") else f"{float(x):.{d}f}"
 
 
+def hic36_key(r):
+    """HIC36 column: the left rear passenger's on the two-occupant bench, else the lone occupant's."""
+    return "rear_left: hic36 [-]" if "rear_left: hic36 [-]" in r[0] else "hic36 [-]"
+
+
 out = []
+# Seed 002
+G0 = 9.80665
+out.append("| belt on | k [kN/m] | c [N·s/m] | HIC15 | head peak [g] | cushion Fz peak [kN] | guide peak [kN] | spring+damper+stop peak [kN] | travel down / up [mm] | head rotation rel. thorax peak [°] |")
+out.append("|---|---|---|---|---|---|---|---|---|---|")
+for cfg in ["seat", "vehicle"]:
+    for x in rows(f"seed002_belt_on_{cfg}"):
+        out.append(
+            f"| {cfg} | {float(x['seat.suspension.stiffness_n_per_m']) / 1e3:g} | {float(x['seat.suspension.damping_n_s_per_m']):g} | "
+            f"{f(x['hic15 [-]'])} | {f(float(x['max head.acc.vehicle.res [m/s^2]']) / G0)} | "
+            f"{f(float(x['max contact.cushion.total.vehicle.z [N]']) / 1e3, 2)} | {f(float(x['max seat.guide.force.res [N]']) / 1e3, 2)} | "
+            f"{f(float(x['absmax seat.suspension.force [N]']) / 1e3, 2)} | "
+            f"{f(-float(x['min seat.suspension.disp [m]']) * 1e3)} / {f(float(x['max seat.suspension.disp [m]']) * 1e3)} | "
+            f"{f(float(x['absmax head.rot_rel_thorax.y [rad]']) * 57.29578)} |"
+        )
+rep = json.loads((root / "seed002_rigid_seat" / "report.json").read_text())
+pk = {p["channel"]: p for p in rep["peaks"]}
+hic15 = next(x["value"] for x in rep["criteria"]["rows"] if x["criterion"] == "hic15")
+rot = max(abs(pk["head.rot_rel_thorax.y"]["max"]), abs(pk["head.rot_rel_thorax.y"]["min"]))
+out.append(
+    f"| seat, no suspension | — | — | {f(hic15)} | {f(pk['head.acc.vehicle.res']['max'] / G0)} | "
+    f"{f(pk['contact.cushion.total.vehicle.z']['max'] / 1e3, 2)} | — | — | — | {f(rot * 57.29578)} |"
+)
+out.append("")
 # Seed 004, Table 1
 r = rows("seed004_table1_headrest")
 c = corr("seed004_table1_headrest")
@@ -36,8 +64,8 @@ paper1 = [-0.955, -0.842, -0.866, -1.000, -0.101, -1.000, -0.933, -0.929, -0.123
 i = 0
 for k in ["20000", "15000", "10000", "5000"]:
     for t in ["0", "5", "10", "15"]:
-        h = {x[B]: x["hic36 [-]"] for x in r if x[K] == k and x[T] == t}
-        g = [x for x in c if x["group"] == f"{K}={k}; {T}={t}" and x["parameter"] == B and x["criterion"] == "hic36 [-]"]
+        h = {x[B]: x[hic36_key(r)] for x in r if x[K] == k and x[T] == t}
+        g = [x for x in c if x["group"] == f"{K}={k}; {T}={t}" and x["parameter"] == B and x["criterion"] == hic36_key(r)]
         rr = -float(g[0]["pearson_r"]) if g and g[0]["pearson_r"] else None
         out.append(f"| {k} N/m | {t}° | {f(h.get('35'))} | {f(h.get('25'))} | {f(h.get('15'))} | {f(rr, 3)} | {paper1[i]:+.3f} |")
         i += 1
@@ -52,8 +80,8 @@ out.append("|---|---|---|---|---|---|---|---|")
 i = 0
 for s in ["0", "5", "10", "15"]:
     for b, op in [("35", "OP55"), ("25", "OP65"), ("15", "OP75")]:
-        h = {x[K]: x["hic36 [-]"] for x in r if x[S] == s and x[B] == b}
-        g = [x for x in c if x["group"] == f"{S}={s}; {B}={b}" and x["parameter"] == K and x["criterion"] == "hic36 [-]"]
+        h = {x[K]: x[hic36_key(r)] for x in r if x[S] == s and x[B] == b}
+        g = [x for x in c if x["group"] == f"{S}={s}; {B}={b}" and x["parameter"] == K and x["criterion"] == hic36_key(r)]
         rr = -float(g[0]["pearson_r"]) if g and g[0]["pearson_r"] else None
         vals = " | ".join(f(h.get(k)) for k in ["20000", "15000", "10000", "5000"])
         out.append(f"| s{s} | {op} | {vals} | {f(rr, 3)} | {paper2[i]:+.3f} |")

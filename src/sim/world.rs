@@ -98,6 +98,7 @@ pub struct SettleReport {
     pub max_penetration: Option<(String, String, f64)>,
 }
 
+#[derive(Clone)]
 struct Body {
     name: String,
     /// Segment name without the occupant prefix (the body name for rigid bodies).
@@ -147,6 +148,7 @@ impl Body {
     }
 }
 
+#[derive(Clone)]
 struct JointElem {
     child: usize,
     parent: usize,
@@ -155,6 +157,7 @@ struct JointElem {
     torque_world: DVec3,
 }
 
+#[derive(Clone)]
 struct Tether {
     name: String,
     body: usize,
@@ -168,6 +171,7 @@ struct Tether {
 /// The seat on its suspension: one degree of freedom along `axis`, integrated by SeatLab
 /// (semi-implicit Euler, the same step as the bodies), loaded by the reactions of the seat's
 /// contacts and seat-fixed belt points.
+#[derive(Clone)]
 struct SeatSuspension {
     axis: DVec3,
     mass_kg: f64,
@@ -215,6 +219,7 @@ impl SeatSuspension {
     }
 }
 
+#[derive(Clone)]
 struct PairElem {
     a: usize,
     b: usize,
@@ -274,6 +279,8 @@ pub struct World {
     has_seat: bool,
     /// Whether a step has been taken (contacts present at the first step count, however deep).
     stepped: bool,
+    /// Whether a headrest carried load during settling.
+    headrest_loaded_settling: bool,
     /// Seat-fixed belt nodes: (belt, node, design position).
     seat_belt_nodes: Vec<(usize, usize, DVec3)>,
     /// Total contact force of each plate on the bodies, latest step.
@@ -295,6 +302,7 @@ pub struct World {
 }
 
 /// One occupant's place in the world.
+#[derive(Clone)]
 struct OccupantSlot {
     /// Prefix of its body and channel names (`name.` with several occupants, else empty).
     prefix: String,
@@ -569,95 +577,8 @@ impl World {
             })
             .collect();
 
-        let mut belts = Vec::new();
-        let mut belt_fixed = Vec::new();
-        let mut seat_belt_nodes: Vec<(usize, usize, DVec3)> = Vec::new();
-        for (bi, b) in scene.belts.iter().enumerate() {
-            // Seat points are relative to the bight in the plane of the belt's occupant.
-            let seat_origin = scene.seat.as_ref().map_or(DVec3::ZERO, |st| {
-                let y = scene.occupants.get(b.occupant).map_or(0.0, |o| o.y_mm);
-                DVec3::new(st.bight_mm.0, y, st.bight_mm.1) * 1e-3
-            });
-            let fixed = |a: &AnchorPoint| match a {
-                AnchorPoint::Vehicle(p) => v3(*p) * 1e-3,
-                AnchorPoint::Seat(p) => seat_origin + v3(*p) * 1e-3,
-            };
-            let prefix = occupants.get(b.occupant).map_or("", |o| o.prefix.as_str());
-            let mut nodes: Vec<NodeKind> = Vec::new();
-            let mut fixed_pos: Vec<Option<DVec3>> = Vec::new();
-            let surface_point = |qi: usize, segment: &str, y_mm: f64, z_mm: f64| {
-                let body = body_index(&format!("{prefix}{segment}")).or_else(|| body_index(segment)).unwrap_or(0);
-                let (y, z) = (y_mm * 1e-3, z_mm * 1e-3);
-                bodies[body].shape.front_x(y, z).map(|x| (body, DVec3::new(x, y, z))).ok_or_else(|| {
-                    SimError::BeltPoint {
-                        file: scene_path.to_owned(),
-                        belt: bi,
-                        point: qi,
-                        segment: segment.to_owned(),
-                        y_mm,
-                        z_mm,
-                    }
-                })
-            };
-            let mut prev_body_point: Option<(usize, f64, f64)> = None;
-            for (qi, node) in b.path.iter().enumerate() {
-                if let BeltNodeDesc::Anchor(a @ AnchorPoint::Seat(_))
-                | BeltNodeDesc::Retractor(a @ AnchorPoint::Seat(_))
-                | BeltNodeDesc::Ring { at: a @ AnchorPoint::Seat(_), .. } = node
-                {
-                    seat_belt_nodes.push((bi, nodes.len(), fixed(a)));
-                }
-                let (kind, pos) = match node {
-                    BeltNodeDesc::Anchor(a) | BeltNodeDesc::Retractor(a) => (NodeKind::Fixed, Some(fixed(a))),
-                    BeltNodeDesc::Ring { at, friction } => (NodeKind::Ring(*friction, None), Some(fixed(at))),
-                    BeltNodeDesc::BodyRing { segment, y_mm, z_mm, friction } => {
-                        let (body, local) = surface_point(qi, segment, *y_mm, *z_mm)?;
-                        (NodeKind::Ring(*friction, Some((body, local))), None)
-                    }
-                    BeltNodeDesc::Body { segment, y_mm, z_mm } => {
-                        let (body, local) = surface_point(qi, segment, *y_mm, *z_mm)?;
-                        // Belt fitting: between two points on the same segment the webbing is laid
-                        // on the surface through intermediate surface points.
-                        if let Some((_, py, pz)) = prev_body_point.filter(|p| p.0 == body) {
-                            for s in 1..SURFACE_POINTS {
-                                let f = s as f64 / SURFACE_POINTS as f64;
-                                let (y, z) = (py + f * (y_mm - py), pz + f * (z_mm - pz));
-                                if let Ok((_, l)) = surface_point(qi, segment, y, z) {
-                                    nodes.push(NodeKind::Body { body, local_m: l });
-                                    fixed_pos.push(None);
-                                }
-                            }
-                        }
-                        prev_body_point = Some((body, *y_mm, *z_mm));
-                        nodes.push(NodeKind::Body { body, local_m: local });
-                        fixed_pos.push(None);
-                        continue;
-                    }
-                };
-                prev_body_point = None;
-                nodes.push(kind);
-                fixed_pos.push(pos);
-            }
-            belts.push(Belt::new(b, nodes));
-            belt_fixed.push(fixed_pos);
-        }
-        let belt_body_force = belts
-            .iter()
-            .map(|b| {
-                b.nodes
-                    .iter()
-                    .filter_map(|n| match n {
-                        NodeKind::Body { body, .. } | NodeKind::Ring(_, Some((body, _))) => Some((*body, 0.0)),
-                        _ => None,
-                    })
-                    .fold(Vec::new(), |mut acc: Vec<(usize, f64)>, e| {
-                        if !acc.iter().any(|a| a.0 == e.0) {
-                            acc.push(e);
-                        }
-                        acc
-                    })
-            })
-            .collect();
+        let BeltSetup { belts, belt_fixed, seat_belt_nodes, belt_body_force } =
+            build_belts(scene, scene_path, &bodies, &occupants)?;
 
         let tethers = scene
             .tethers
@@ -718,6 +639,7 @@ impl World {
             seat_load_n: DVec3::ZERO,
             has_seat,
             stepped: false,
+            headrest_loaded_settling: false,
             seat_belt_nodes,
             plate_force_n: vec![DVec3::ZERO; n_plates],
             pulse: Pulse::from_desc(&scene.pulse)?,
@@ -738,6 +660,106 @@ impl World {
         world.read_state();
         world.fill_sample(true);
         Ok(world)
+    }
+
+    /// An independent copy of this world in its current state (rapier's bodies, joints and
+    /// islands cloned; its pipelines, which are workspace, new). Stepping the copy gives the
+    /// same bits as stepping the original (`tests/settle_cache.rs`).
+    pub fn duplicate(&self) -> Self {
+        let p = &self.physics;
+        let physics = PhysicsWorld {
+            gravity: p.gravity,
+            integration_parameters: p.integration_parameters,
+            physics_pipeline: PhysicsPipeline::new(),
+            collision_pipeline: CollisionPipeline::new(),
+            islands: p.islands.clone(),
+            broad_phase: p.broad_phase.clone(),
+            narrow_phase: p.narrow_phase.clone(),
+            bodies: p.bodies.clone(),
+            colliders: p.colliders.clone(),
+            impulse_joints: p.impulse_joints.clone(),
+            multibody_joints: p.multibody_joints.clone(),
+            soft_bodies: p.soft_bodies.clone(),
+            ccd_solver: p.ccd_solver.clone(),
+        };
+        Self {
+            physics,
+            bodies: self.bodies.clone(),
+            occupants: self.occupants.clone(),
+            occupant_segments: self.occupant_segments,
+            joints: self.joints.clone(),
+            plates: self.plates.clone(),
+            contact_state: self.contact_state.clone(),
+            contact_out: self.contact_out.clone(),
+            pairs: self.pairs.clone(),
+            belts: self.belts.clone(),
+            belt_fixed: self.belt_fixed.clone(),
+            belt_body_force: self.belt_body_force.clone(),
+            tethers: self.tethers.clone(),
+            suspension: self.suspension.clone(),
+            seat_load_n: self.seat_load_n,
+            has_seat: self.has_seat,
+            stepped: self.stepped,
+            headrest_loaded_settling: self.headrest_loaded_settling,
+            seat_belt_nodes: self.seat_belt_nodes.clone(),
+            plate_force_n: self.plate_force_n.clone(),
+            pulse: self.pulse.clone(),
+            gravity: self.gravity,
+            g_eff: self.g_eff,
+            dt_crash_s: self.dt_crash_s,
+            dt_settle_s: self.dt_settle_s,
+            duration_s: self.duration_s,
+            settle: self.settle.clone(),
+            phase: self.phase,
+            time_s: self.time_s,
+            channels: self.channels.clone(),
+            sample: self.sample.clone(),
+            joint_force: self.joint_force.clone(),
+            joint_moment: self.joint_moment.clone(),
+            scratch_torque: Vec::with_capacity(self.bodies.len()),
+        }
+    }
+
+    /// Takes a settled world's crash-only settings from `scene`: pulse, belts, headrest law,
+    /// suspension spring and damper (when the preload is automatic), duration. `scene` must equal
+    /// the world's own scene in everything [`settling_key`] keeps; the crash that follows then has
+    /// the bits of a world built and settled from `scene` itself.
+    pub fn apply_crash_settings(&mut self, scene: &Scene, scene_path: &Path) -> Result<(), SimError> {
+        let BeltSetup { belts, belt_fixed, seat_belt_nodes, belt_body_force } =
+            build_belts(scene, scene_path, &self.bodies, &self.occupants)?;
+        self.belts = belts;
+        self.belt_fixed = belt_fixed;
+        self.seat_belt_nodes = seat_belt_nodes;
+        self.belt_body_force = belt_body_force;
+        self.pulse = Pulse::from_desc(&scene.pulse)?;
+        self.duration_s = scene.simulation.duration_ms * 1e-3;
+        if let Some(seat) = &scene.seat {
+            if let Some(h) = &seat.headrest {
+                for p in self.plates.iter_mut().filter(|p| p.on_seat && p.name.ends_with("headrest")) {
+                    p.law = h.law.clone();
+                    p.friction = h.friction.clone();
+                }
+            }
+            if let (Some(sp), Some(d)) = (self.suspension.as_mut(), &seat.suspension) {
+                sp.stiffness_n_per_m = d.stiffness_n_per_m;
+                sp.damping_n_s_per_m = d.damping_n_s_per_m;
+            }
+        }
+        self.place_seat();
+        if self.phase == Phase::Crash {
+            // Settling is over: fit the new belts as `start_crash` fits them.
+            for bi in 0..self.belts.len() {
+                let pos = self.belt_node_positions(bi);
+                self.belts[bi].fit(&pos);
+            }
+        }
+        self.fill_sample(true);
+        Ok(())
+    }
+
+    /// Whether any headrest carried load during settling (then its law shaped the settled state).
+    pub fn headrest_loaded_while_settling(&self) -> bool {
+        self.headrest_loaded_settling
     }
 
     /// Gives up the rapier world: the same bodies and joints without SeatLab's force elements
@@ -1195,6 +1217,9 @@ impl World {
                 let ft = friction_force_n(&plate.friction, fn_, v_t);
                 b.apply(fn_ * plate.normal + ft, at);
                 *total += fn_ * plate.normal + ft;
+                if !crash && fn_ > 0.0 && plate.on_seat && plate.name.ends_with("headrest") {
+                    self.headrest_loaded_settling = true;
+                }
                 self.contact_out[pi][bi] = (fn_, ft.length());
             }
         }
@@ -1479,6 +1504,134 @@ impl World {
         }
         self.sample = s.values;
     }
+}
+
+/// What the settled state of a scene depends on, as text: the scene without the settings that
+/// act only after t = 0 (name, pulse, belts, crash duration, headrest law and friction, and the
+/// suspension's spring and damper when its preload is automatic: the seat is held while settling).
+/// Scenes with equal keys settle to the same bits, unless a headrest carried load while settling.
+pub fn settling_key(scene: &Scene) -> String {
+    let mut s = scene.clone();
+    s.name = String::new();
+    s.pulse = crate::scene::PulseDesc { direction: (1.0, 0.0, 0.0), shape: crate::scene::PulseShape::None };
+    s.belts.clear();
+    s.simulation.duration_ms = 0.0;
+    if let Some(seat) = s.seat.as_mut() {
+        if let Some(h) = seat.headrest.as_mut() {
+            h.law = ContactLaw::Linear { stiffness_n_per_m: 0.0, damping_n_s_per_m: 0.0 };
+            h.friction = FrictionDesc::default();
+        }
+        if let Some(sp) = seat.suspension.as_mut().filter(|sp| sp.preload_n.is_none()) {
+            sp.stiffness_n_per_m = 0.0;
+            sp.damping_n_s_per_m = 0.0;
+        }
+    }
+    serde_json::to_string(&s).unwrap_or_default()
+}
+
+/// A scene's belts built on the world's bodies (points on segments in their body frames).
+struct BeltSetup {
+    belts: Vec<Belt>,
+    belt_fixed: Vec<Vec<Option<DVec3>>>,
+    seat_belt_nodes: Vec<(usize, usize, DVec3)>,
+    belt_body_force: Vec<Vec<(usize, f64)>>,
+}
+
+fn build_belts(
+    scene: &Scene,
+    scene_path: &Path,
+    bodies: &[Body],
+    occupants: &[OccupantSlot],
+) -> Result<BeltSetup, SimError> {
+    let body_index = |name: &str| bodies.iter().position(|b| b.name == name);
+    let mut belts = Vec::new();
+    let mut belt_fixed = Vec::new();
+    let mut seat_belt_nodes: Vec<(usize, usize, DVec3)> = Vec::new();
+    for (bi, b) in scene.belts.iter().enumerate() {
+        // Seat points are relative to the bight in the plane of the belt's occupant.
+        let seat_origin = scene.seat.as_ref().map_or(DVec3::ZERO, |st| {
+            let y = scene.occupants.get(b.occupant).map_or(0.0, |o| o.y_mm);
+            DVec3::new(st.bight_mm.0, y, st.bight_mm.1) * 1e-3
+        });
+        let fixed = |a: &AnchorPoint| match a {
+            AnchorPoint::Vehicle(p) => v3(*p) * 1e-3,
+            AnchorPoint::Seat(p) => seat_origin + v3(*p) * 1e-3,
+        };
+        let prefix = occupants.get(b.occupant).map_or("", |o| o.prefix.as_str());
+        let mut nodes: Vec<NodeKind> = Vec::new();
+        let mut fixed_pos: Vec<Option<DVec3>> = Vec::new();
+        let surface_point = |qi: usize, segment: &str, y_mm: f64, z_mm: f64| {
+            let body = body_index(&format!("{prefix}{segment}")).or_else(|| body_index(segment)).unwrap_or(0);
+            let (y, z) = (y_mm * 1e-3, z_mm * 1e-3);
+            bodies[body].shape.front_x(y, z).map(|x| (body, DVec3::new(x, y, z))).ok_or_else(|| SimError::BeltPoint {
+                file: scene_path.to_owned(),
+                belt: bi,
+                point: qi,
+                segment: segment.to_owned(),
+                y_mm,
+                z_mm,
+            })
+        };
+        let mut prev_body_point: Option<(usize, f64, f64)> = None;
+        for (qi, node) in b.path.iter().enumerate() {
+            if let BeltNodeDesc::Anchor(a @ AnchorPoint::Seat(_))
+            | BeltNodeDesc::Retractor(a @ AnchorPoint::Seat(_))
+            | BeltNodeDesc::Ring { at: a @ AnchorPoint::Seat(_), .. } = node
+            {
+                seat_belt_nodes.push((bi, nodes.len(), fixed(a)));
+            }
+            let (kind, pos) = match node {
+                BeltNodeDesc::Anchor(a) | BeltNodeDesc::Retractor(a) => (NodeKind::Fixed, Some(fixed(a))),
+                BeltNodeDesc::Ring { at, friction } => (NodeKind::Ring(*friction, None), Some(fixed(at))),
+                BeltNodeDesc::BodyRing { segment, y_mm, z_mm, friction } => {
+                    let (body, local) = surface_point(qi, segment, *y_mm, *z_mm)?;
+                    (NodeKind::Ring(*friction, Some((body, local))), None)
+                }
+                BeltNodeDesc::Body { segment, y_mm, z_mm } => {
+                    let (body, local) = surface_point(qi, segment, *y_mm, *z_mm)?;
+                    // Belt fitting: between two points on the same segment the webbing is laid
+                    // on the surface through intermediate surface points.
+                    if let Some((_, py, pz)) = prev_body_point.filter(|p| p.0 == body) {
+                        for s in 1..SURFACE_POINTS {
+                            let f = s as f64 / SURFACE_POINTS as f64;
+                            let (y, z) = (py + f * (y_mm - py), pz + f * (z_mm - pz));
+                            if let Ok((_, l)) = surface_point(qi, segment, y, z) {
+                                nodes.push(NodeKind::Body { body, local_m: l });
+                                fixed_pos.push(None);
+                            }
+                        }
+                    }
+                    prev_body_point = Some((body, *y_mm, *z_mm));
+                    nodes.push(NodeKind::Body { body, local_m: local });
+                    fixed_pos.push(None);
+                    continue;
+                }
+            };
+            prev_body_point = None;
+            nodes.push(kind);
+            fixed_pos.push(pos);
+        }
+        belts.push(Belt::new(b, nodes));
+        belt_fixed.push(fixed_pos);
+    }
+    let belt_body_force = belts
+        .iter()
+        .map(|b| {
+            b.nodes
+                .iter()
+                .filter_map(|n| match n {
+                    NodeKind::Body { body, .. } | NodeKind::Ring(_, Some((body, _))) => Some((*body, 0.0)),
+                    _ => None,
+                })
+                .fold(Vec::new(), |mut acc: Vec<(usize, f64)>, e| {
+                    if !acc.iter().any(|a| a.0 == e.0) {
+                        acc.push(e);
+                    }
+                    acc
+                })
+        })
+        .collect();
+    Ok(BeltSetup { belts, belt_fixed, seat_belt_nodes, belt_body_force })
 }
 
 /// Joint name of each segment's parent joint, in [`SEGMENT_NAMES`] order.

@@ -1,0 +1,84 @@
+//! Settled worlds shared between runs: a duplicated world steps to the same bits, and a sweep
+//! that settles once per settling-relevant configuration gives the bits of separate runs.
+
+mod common;
+
+use common::root;
+use seatlab::scene::Scene;
+use seatlab::sim::World;
+
+fn crash_samples(w: &mut World, steps: usize) -> Vec<Vec<u64>> {
+    (0..steps)
+        .map(|_| {
+            w.step().unwrap_or_else(|e| panic!("{e}"));
+            w.sample().iter().map(|v| v.to_bits()).collect()
+        })
+        .collect()
+}
+
+#[test]
+fn a_duplicated_settled_world_steps_to_the_same_bits() {
+    for name in ["frontal_50m_3pt.ron", "seed002_suspension_belt_on_seat.ron", "rear_bench_2x50m.ron"] {
+        let path = root().join("scenes").join(name);
+        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let mut a = World::new(&scene, &path).unwrap_or_else(|e| panic!("{e}"));
+        a.settle(|_| {}).unwrap_or_else(|e| panic!("{e}"));
+        let mut b = a.duplicate();
+        let (sa, sb) = (crash_samples(&mut a, 600), crash_samples(&mut b, 600));
+        assert!(sa == sb, "{name}: the duplicate diverged");
+    }
+}
+
+/// Runs a small sweep through the library and each of its runs on its own; every criterion
+/// must agree to the bit.
+fn sweep_equals_separate_runs(backset_mm: f64) -> bool {
+    use seatlab::sweep::{SweepOptions, run_sweep};
+    let dir = std::env::temp_dir().join(format!("seatlab-settle-cache-{}-{backset_mm}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let text = std::fs::read_to_string(root().join("scenes/rear_50m_headrest.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let text = text.replacen("duration_ms: 200.0", "duration_ms: 80.0", 1).replacen(
+        "backset_mm: 40.0",
+        &format!("backset_mm: {backset_mm:.1}"),
+        1,
+    );
+    std::fs::write(dir.join("base.ron"), text).unwrap_or_else(|e| panic!("{e}"));
+    let sweep = dir.join("s.sweep.ron");
+    std::fs::write(
+        &sweep,
+        r#"(name: "cache", base: "base.ron", blocks: [(design: Factorial, parameters: [
+            (path: "seat.headrest.law.Linear.stiffness_n_per_m", values: List([5000.0, 20000.0])),
+            (path: "pulse.shape.Triangle.peak_g", values: List([8.0, 12.0])),
+            (path: "belts[0].stiffness_scale", values: List([0.8, 1.2])),
+        ])])"#,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let plan = seatlab::sweep::Plan::load(&sweep).unwrap_or_else(|e| panic!("{e}"));
+    let table = run_sweep(&plan, &SweepOptions { threads: 2, ..SweepOptions::default() }, |_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(table.rows.len(), 8);
+    let mut loaded = false;
+    for (run, row) in plan.runs.iter().zip(&table.rows) {
+        let scene = plan.scene_for(run).unwrap_or_else(|e| panic!("{e}"));
+        let mut w = World::new(&scene, &plan.base_path).unwrap_or_else(|e| panic!("{e}"));
+        w.settle(|_| {}).unwrap_or_else(|e| panic!("{e}"));
+        loaded |= w.headrest_loaded_while_settling();
+        let report = seatlab::run::run_scene(&scene, &plan.base_path, &Default::default(), |_, _| {})
+            .unwrap_or_else(|e| panic!("{e}"));
+        let (alone, _) = seatlab::sweep::results::criterion_columns(report.criteria.as_ref().expect("criteria"));
+        assert_eq!(row.status, "ok");
+        assert_eq!(alone.len(), row.criteria.len(), "run {}", run.index);
+        for (k, v) in &alone {
+            assert_eq!(row.criteria.get(k).map(|x| x.to_bits()), Some(v.to_bits()), "run {}: {k}", run.index);
+        }
+    }
+    loaded
+}
+
+#[test]
+fn sweeps_that_share_a_settling_give_the_bits_of_separate_runs() {
+    // 40 mm backset: the head is clear of the headrest while settling, all 8 runs share one.
+    assert!(!sweep_equals_separate_runs(40.0), "the head should not load the headrest while settling");
+    // Head against the headrest while settling: its stiffness shapes the settled state, so runs
+    // of different stiffness settle on their own; still the bits of separate runs.
+    assert!(sweep_equals_separate_runs(0.0), "the head should load the headrest while settling");
+}
