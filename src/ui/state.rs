@@ -70,7 +70,11 @@ fn series_from(table: &ChannelTable) -> Series {
     let n = table.columns.first().map_or(0, Vec::len);
     let t_ms: Vec<f64> = (0..n).step_by(every).map(|k| (table.t0_s + k as f64 * table.dt_s) * 1e3).collect();
     let mut curves = Vec::new();
-    let col = |name: &str| table.names.iter().position(|n| n == name);
+    // With several occupants, the first one's channels (`name.head.acc…`).
+    let col = |name: &str| {
+        let suffix = format!(".{name}");
+        table.names.iter().position(|n| n == name).or_else(|| table.names.iter().position(|n| n.ends_with(&suffix)))
+    };
     for (group, label, ch, scale) in PLOTTED {
         if let Some(i) = col(ch) {
             curves.push((
