@@ -16,7 +16,11 @@ use seatlab::ui::{AppState, UiState, draw};
 type State = (AppState, UiState);
 
 fn harness(renderer: bool) -> Harness<'static, State> {
-    let path = root().join("scenes/frontal_50m_3pt.ron");
+    harness_for("frontal_50m_3pt.ron", renderer)
+}
+
+fn harness_for(scene_file: &str, renderer: bool) -> Harness<'static, State> {
+    let path = root().join("scenes").join(scene_file);
     let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut ui = UiState::default();
     // One backend everywhere (Mesa's GL is on every machine): the same pictures on any of them.
@@ -87,6 +91,35 @@ fn changing_the_backrest_angle_resimulates_and_changes_the_criteria_table() {
     // Undo goes back to the original angle.
     h.state_mut().0.undo();
     assert_eq!(h.state().0.scene.seat.as_ref().map(|s| s.backrest_angle_deg), Some(25.0));
+}
+
+#[test]
+fn editing_the_seat_suspension_resimulates_with_the_new_damping() {
+    let mut h = harness_for("seed002_suspension_belt_on_seat.ron", false);
+    settle(&mut h);
+    let damping = |h: &Harness<'_, State>| {
+        h.state().0.scene.seat.as_ref().and_then(|s| s.suspension.as_ref()).map(|sp| sp.damping_n_s_per_m)
+    };
+    // Highest rise of the cushion over the run, from the frames the viewport plays.
+    let rise_m = |h: &Harness<'_, State>| {
+        let frames = h.state().0.result.as_ref().map(|r| r.frames.clone()).unwrap_or_default();
+        let z: Vec<f32> = frames
+            .iter()
+            .filter_map(|f| f.plates.iter().find(|p| p.name == "cushion"))
+            .map(|p| p.center_m[2])
+            .collect();
+        z.iter().copied().fold(f32::MIN, f32::max) - z.first().copied().unwrap_or(0.0)
+    };
+    assert_eq!(damping(&h), Some(450.0));
+    let rise_before = rise_m(&h);
+    type_into(&mut h, "suspension damping [N*s/m]", "1800");
+    assert_eq!(damping(&h), Some(1800.0));
+    assert!(h.state().0.busy(), "the edit re-simulates");
+    settle(&mut h);
+    let rise_after = rise_m(&h);
+    assert!(rise_before > 0.04 && rise_after < rise_before - 0.02, "seat rise {rise_before} m -> {rise_after} m");
+    type_into(&mut h, "suspension stroke down [mm]", "900");
+    assert!(h.state().0.message.contains("seat.suspension.stroke_mm.0"), "{}", h.state().0.message);
 }
 
 #[test]

@@ -394,7 +394,28 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
                     }
                 }
             }
-            ui.label(RichText::new("suspension: not modelled (seat fixed to the vehicle)").small());
+            match &seat.suspension {
+                Some(sp) => {
+                    let fields: [(&str, &str, f64, fn(&mut crate::scene::SuspensionDesc, f64)); 4] = [
+                        ("sk", "suspension stiffness [N/m]", sp.stiffness_n_per_m, |d, v| d.stiffness_n_per_m = v),
+                        ("sc", "suspension damping [N*s/m]", sp.damping_n_s_per_m, |d, v| d.damping_n_s_per_m = v),
+                        ("sd", "suspension stroke down [mm]", sp.stroke_mm.0, |d, v| d.stroke_mm.0 = v),
+                        ("su", "suspension stroke up [mm]", sp.stroke_mm.1, |d, v| d.stroke_mm.1 = v),
+                    ];
+                    for (id, label, value, set) in fields {
+                        if let Some(v) = number(ui, b, id, label, value) {
+                            edit = Some(Box::new(move |s| {
+                                for d in s.seat.iter_mut().flat_map(|x| &mut x.suspension) {
+                                    set(d, v);
+                                }
+                            }));
+                        }
+                    }
+                }
+                None => {
+                    ui.label(RichText::new("no suspension (seat fixed to the vehicle)").small());
+                }
+            }
         } else {
             ui.label("no seat");
         }
