@@ -316,6 +316,9 @@ fn timeline(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     });
 }
 
+/// Sets one field of a seat suspension.
+type SetSuspension = fn(&mut crate::scene::SuspensionDesc, f64);
+
 /// The k-th interior plate (floor, foot stop, knee bolster, dashboard, front seatback).
 fn interior_slot(s: &mut Scene, k: usize) -> Option<&mut crate::scene::PlateDesc> {
     let i = &mut s.interior;
@@ -396,7 +399,7 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
             }
             match &seat.suspension {
                 Some(sp) => {
-                    let fields: [(&str, &str, f64, fn(&mut crate::scene::SuspensionDesc, f64)); 4] = [
+                    let fields: [(&str, &str, f64, SetSuspension); 4] = [
                         ("sk", "suspension stiffness [N/m]", sp.stiffness_n_per_m, |d, v| d.stiffness_n_per_m = v),
                         ("sc", "suspension damping [N*s/m]", sp.damping_n_s_per_m, |d, v| d.damping_n_s_per_m = v),
                         ("sd", "suspension stroke down [mm]", sp.stroke_mm.0, |d, v| d.stroke_mm.0 = v),
