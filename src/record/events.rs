@@ -40,6 +40,17 @@ fn retractor_state_name(code: f64) -> &'static str {
     }
 }
 
+/// `contact.PLATE.BODY.normal`, or `OCCUPANT.contact.PLATE.SEGMENT.normal` with several
+/// occupants: (the `OCCUPANT.` prefix or "", `PLATE.BODY`).
+fn contact_channel(name: &str) -> Option<(&str, &str)> {
+    let i = name.find("contact.")?;
+    let (who, rest) = name.split_at(i);
+    if !(who.is_empty() || (who.ends_with('.') && !who[..who.len() - 1].contains('.'))) {
+        return None;
+    }
+    Some((who, rest.strip_prefix("contact.")?.strip_suffix(".normal")?))
+}
+
 impl EventDetector {
     /// A detector for a run with these channel names.
     pub fn new(channels: &[&str]) -> Self {
@@ -47,9 +58,10 @@ impl EventDetector {
         for (i, name) in channels.iter().enumerate() {
             if let Some(belt) = name.strip_prefix("belt.").and_then(|r| r.strip_suffix(".retractor_state")) {
                 watches.push((i, Watch::Retractor { belt: belt.to_owned() }));
-            } else if let Some(rest) = name.strip_prefix("contact.").and_then(|r| r.strip_suffix(".normal")) {
+            } else if let Some((who, rest)) = contact_channel(name) {
                 if let Some((plate, body)) = rest.split_once('.') {
-                    watches.push((i, Watch::Contact { plate: plate.to_owned(), body: body.to_owned() }));
+                    // With several occupants the body is named `occupant.segment`.
+                    watches.push((i, Watch::Contact { plate: plate.to_owned(), body: format!("{who}{body}") }));
                 }
             }
         }
@@ -118,5 +130,19 @@ mod tests {
         assert_eq!(kinds, ["retractor", "pretensioner_fired", "retractor", "contact_start", "contact_end"]);
         assert_eq!(ev[3].subject, "headrest/head");
         assert_eq!(ev[4].time_s, 0.003);
+    }
+
+    #[test]
+    fn contact_channels_of_one_or_several_occupants() {
+        assert_eq!(contact_channel("contact.headrest.head.normal"), Some(("", "headrest.head")));
+        assert_eq!(contact_channel("rear_left.contact.cushion.pelvis.normal"), Some(("rear_left.", "cushion.pelvis")));
+        assert_eq!(contact_channel("contact.cushion.pelvis.friction"), None);
+        assert_eq!(contact_channel("a.b.contact.cushion.pelvis.normal"), None);
+        let mut d = EventDetector::new(&["rear_left.contact.headrest.head.normal"]);
+        let mut ev = Vec::new();
+        d.push(0.0, &[0.0], &mut ev);
+        d.push(0.001, &[5.0], &mut ev);
+        assert_eq!(ev.len(), 1);
+        assert_eq!(ev[0].subject, "headrest/rear_left.head");
     }
 }
