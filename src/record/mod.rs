@@ -1,9 +1,10 @@
 //! Recording runs to MCAP with Foxglove's schemas, and reading them back: seek, replay, recover.
 //!
 //! One file per run. Topics (log time = crash time, step k at k·dt):
-//! - `/tf` — `foxglove.FrameTransforms`, every body's pose in the `vehicle` frame, every step;
+//! - `/tf` — `foxglove.FrameTransforms`, every body's pose in the `vehicle` frame, every step,
+//!   then the frame `seatlab/seat` when the seat rides on a suspension;
 //! - `/scene` — `foxglove.SceneUpdate` once at t = 0: segment surfaces frame-locked to their
-//!   body frames, seat and interior plates as boxes;
+//!   body frames, seat and interior plates as boxes (a suspended seat's locked to its frame);
 //! - `/scene/dynamic` — `foxglove.SceneUpdate` every step: belt parts as line strips coloured
 //!   by tension (tension in the entity metadata), contact-force arrows;
 //! - `/channels` — `seatlab.Channels` (protobuf, descriptor embedded): every sensor channel as a
