@@ -123,6 +123,26 @@ fn editing_the_seat_suspension_resimulates_with_the_new_damping() {
 }
 
 #[test]
+fn a_bench_shows_the_chosen_occupants_criteria_and_belts() {
+    let mut h = harness_for("rear_bench_2x50m.ron", false);
+    settle(&mut h);
+    assert!(h.query_by_label("occupant shown").is_some(), "an occupant selector");
+    let belts = |h: &Harness<'_, State>| -> Vec<String> {
+        let r = h.state().0.result.as_ref().map(|r| r.series.curves.clone()).unwrap_or_default();
+        r.into_iter().filter(|c| c.0.starts_with("belt")).map(|c| c.1).collect()
+    };
+    assert!(belts(&h).iter().all(|b| b.starts_with("belt_left.")), "{:?}", belts(&h));
+    let views = h.state().0.result.as_ref().map(|r| r.occupants.clone()).unwrap_or_default();
+    assert_eq!(views.iter().map(|v| v.name.as_str()).collect::<Vec<_>>(), ["rear_left", "rear_right"]);
+    h.state_mut().0.select_occupant(1);
+    h.step();
+    assert!(belts(&h).iter().all(|b| b.starts_with("belt_right.")), "{:?}", belts(&h));
+    let shown = h.state().0.result.as_ref().and_then(|r| r.report.clone());
+    assert_eq!(shown, views[1].report, "the table shows rear_right's criteria");
+    assert_eq!(h.state().0.occupant, 1);
+}
+
+#[test]
 fn dragging_an_anchor_changes_its_coordinates() {
     let mut h = harness(false);
     settle(&mut h);

@@ -570,6 +570,20 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
 }
 
 fn results_panel(ui: &mut Ui, app: &mut AppState) {
+    // With several occupants: whose plots and criteria are shown.
+    let names: Vec<String> =
+        app.result.as_ref().map(|r| r.occupants.iter().map(|o| o.name.clone()).collect()).unwrap_or_default();
+    if names.len() > 1 {
+        let mut k = app.occupant.min(names.len() - 1);
+        egui::ComboBox::from_label("occupant shown").selected_text(names[k].as_str()).show_ui(ui, |ui| {
+            for (i, n) in names.iter().enumerate() {
+                ui.selectable_value(&mut k, i, n.as_str());
+            }
+        });
+        if k != app.occupant {
+            app.select_occupant(k);
+        }
+    }
     let Some(r) = &app.result else {
         ui.label(if app.busy() { "simulating..." } else { "no run" });
         return;

@@ -40,9 +40,43 @@ pub struct RunResult {
     pub elapsed_s: f64,
     /// Error that ended the run early.
     pub error: Option<String>,
+    /// With several occupants, each one's curves and criteria (`series` and `report` show one).
+    pub occupants: Vec<OccupantView>,
+}
+
+/// One occupant's plots and criteria.
+#[derive(Clone, Debug, Default)]
+pub struct OccupantView {
+    /// Occupant name.
+    pub name: String,
+    /// Its plot curves (its own belts only).
+    pub series: Series,
+    /// Its criteria.
+    pub report: Option<criteria::Report>,
+}
+
+/// Each occupant's view of a run with several occupants (empty for one).
+fn occupant_views(scene: Option<&Scene>, table: &ChannelTable) -> Vec<OccupantView> {
+    let Some(scene) = scene.filter(|s| s.occupants.len() > 1) else { return Vec::new() };
+    let reports = crate::run::criteria_per_occupant(scene, table);
+    (0..scene.occupants.len())
+        .map(|k| OccupantView {
+            name: scene.occupants[k].name.clone(),
+            series: series_from(&crate::run::occupant_table(scene, table, k)),
+            report: reports.get(k).map(|(_, r)| r.clone()),
+        })
+        .collect()
 }
 
 impl RunResult {
+    /// Shows occupant `k`'s curves and criteria (nothing changes with one occupant).
+    pub fn show_occupant(&mut self, k: usize) {
+        if let Some(v) = self.occupants.get(k) {
+            self.series = v.series.clone();
+            self.report = v.report.clone();
+        }
+    }
+
     /// The HIC15 window (t1, t2) in ms, if evaluated.
     pub fn hic_window_ms(&self) -> Option<(f64, f64)> {
         let r = self.report.as_ref()?.rows.iter().find(|r| r.criterion == "hic15")?;
@@ -143,6 +177,7 @@ pub fn simulate(scene: &Scene, path: &Path) -> RunResult {
     };
     out.series = series_from(&table);
     out.report = criteria_for(scene, &table);
+    out.occupants = occupant_views(Some(scene), &table);
     out.elapsed_s = start.elapsed().as_secs_f64();
     out
 }
@@ -177,6 +212,8 @@ pub struct AppState {
     pub replaying: Option<PathBuf>,
     /// A reference run to compare with (ghost in the viewport, dashed curves, a table column).
     pub reference: Option<RunResult>,
+    /// Which occupant the plots and criteria show (with several).
+    pub occupant: usize,
 }
 
 impl AppState {
@@ -198,6 +235,7 @@ impl AppState {
             last_latency_s: None,
             path_input: String::new(),
             replaying: None,
+            occupant: 0,
             reference: None,
         };
         s.resimulate();
@@ -273,6 +311,14 @@ impl AppState {
         self.job.is_some()
     }
 
+    /// Shows occupant `k`'s plots and criteria (also for the reference run and later runs).
+    pub fn select_occupant(&mut self, k: usize) {
+        self.occupant = k;
+        for r in self.result.iter_mut().chain(self.reference.iter_mut()) {
+            r.show_occupant(k);
+        }
+    }
+
     /// Takes a finished simulation; true when the shown result changed.
     pub fn poll(&mut self) -> bool {
         let Some((generation, rx, started)) = &self.job else { return false };
@@ -285,6 +331,8 @@ impl AppState {
                         None => format!("simulated in {:.2} s", result.elapsed_s),
                     };
                     self.time_s = self.time_s.min(result.duration_s());
+                    let mut result = result;
+                    result.show_occupant(self.occupant);
                     self.result = Some(result);
                 }
                 self.job = None;
@@ -376,14 +424,17 @@ impl AppState {
         let report = scene.as_ref().and_then(|s| criteria_for(s, &table));
         self.generation += 1;
         self.job = None;
-        self.result = Some(RunResult {
+        let mut result = RunResult {
             frames,
             series: series_from(&table),
             report,
             source: path.display().to_string(),
             elapsed_s: start.elapsed().as_secs_f64(),
             error: rec.recovery().map(|r| format!("damaged recording: {r}")),
-        });
+            occupants: occupant_views(scene.as_ref(), &table),
+        };
+        result.show_occupant(self.occupant);
+        self.result = Some(result);
         self.replaying = Some(path.to_owned());
         self.time_s = 0.0;
         self.message = format!("replaying {}", path.display());
