@@ -1,8 +1,8 @@
 //! ISO/TS 13499 (ISO-MME) channel codes for SeatLab's channels, and the ISO-MME export of a run
 //! (`.mme` file plus a `Channel/` folder with one file per channel).
 //!
-//! Codes are 16 characters: test object `1`, position `1` (the first occupant) or `0` (the
-//! sled), main location, fine locations 1–3 (the third is the dummy: `H3` 50th male, `HF` 5th
+//! Codes are 16 characters: test object `1`, position `1` for a lone occupant, the occupant's
+//! `iso_position` (default: its 1-based index) with several, or `0` (the sled), main location, fine locations 1–3 (the third is the dummy: `H3` 50th male, `HF` 5th
 //! female, `HM` 95th male), physical dimension, direction, filter class (`0`: unfiltered — SeatLab
 //! writes raw samples; the criteria filter them by class).
 //!
@@ -35,9 +35,16 @@ fn dummy_code(d: Dummy) -> &'static str {
     }
 }
 
-/// The ISO code of a SeatLab channel, where one exists.
+/// The ISO code of a SeatLab channel of a lone occupant (position 1), where one exists.
 pub fn iso_channel(name: &str, dummy: Dummy) -> Option<IsoChannel> {
+    iso_channel_at(name, dummy, 1)
+}
+
+/// The ISO code of a channel (named as for a lone occupant) of the occupant at seat `position`
+/// (ISO/TS 13499: 1 driver, 3 front passenger, 4–6 rear left, centre, right; 0–9).
+pub fn iso_channel_at(name: &str, dummy: Dummy, position: u8) -> Option<IsoChannel> {
     let dm = dummy_code(dummy);
+    let to = format!("1{}", position.min(9));
     let axis_sign = |ax: &str| match ax {
         "x" => Some(("X", 1.0)),
         "y" => Some(("Y", -1.0)),
@@ -55,7 +62,7 @@ pub fn iso_channel(name: &str, dummy: Dummy) -> Option<IsoChannel> {
                 _ => "PELV",
             };
             let (d, f) = axis_sign(ax)?;
-            mk(format!("11{loc}0000{dm}AC{d}0"), f)
+            mk(format!("{to}{loc}0000{dm}AC{d}0"), f)
         }
         [seg @ ("head" | "thorax" | "pelvis"), "acc", "vehicle", "res"] => {
             let loc = match *seg {
@@ -63,15 +70,15 @@ pub fn iso_channel(name: &str, dummy: Dummy) -> Option<IsoChannel> {
                 "thorax" => "CHST",
                 _ => "PELV",
             };
-            mk(format!("11{loc}0000{dm}ACR0"), 1.0)
+            mk(format!("{to}{loc}0000{dm}ACR0"), 1.0)
         }
         ["head", "angvel", "local", ax] => {
             let (d, f) = axis_sign(ax)?;
-            mk(format!("11HEAD0000{dm}AV{d}0"), f)
+            mk(format!("{to}HEAD0000{dm}AV{d}0"), f)
         }
         ["head", "disp", "vehicle", ax] => {
             let (d, f) = axis_sign(ax)?;
-            mk(format!("11HEAD0000{dm}DS{d}0"), f)
+            mk(format!("{to}HEAD0000{dm}DS{d}0"), f)
         }
         ["joint", joint @ ("atlanto_occipital_OC" | "cervicothoracic_C7T1"), kind, "local", ax] => {
             let fl = if *joint == "atlanto_occipital_OC" { "UP" } else { "LO" };
@@ -84,7 +91,7 @@ pub fn iso_channel(name: &str, dummy: Dummy) -> Option<IsoChannel> {
                 ("moment", "z") => ("MOZ", -1.0),
                 _ => return None,
             };
-            mk(format!("11NECK{fl}00{dm}{dim}0"), factor)
+            mk(format!("{to}NECK{fl}00{dm}{dim}0"), factor)
         }
         [bone, "axial"] => {
             let (side, loc, fl2) = match *bone {
@@ -94,7 +101,7 @@ pub fn iso_channel(name: &str, dummy: Dummy) -> Option<IsoChannel> {
                 "R_tibia" => ("RI", "TIBI", "MI"),
                 _ => return None,
             };
-            mk(format!("11{loc}{side}{fl2}{dm}FOZ0"), 1.0)
+            mk(format!("{to}{loc}{side}{fl2}{dm}FOZ0"), 1.0)
         }
         ["belt", _, part, "tension"] => {
             let b = match *part {
@@ -103,7 +110,7 @@ pub fn iso_channel(name: &str, dummy: Dummy) -> Option<IsoChannel> {
                 "lap" => "B6",
                 _ => return None,
             };
-            mk(format!("11SEBE0000{b}FO00"), 1.0)
+            mk(format!("{to}SEBE0000{b}FO00"), 1.0)
         }
         _ => None,
     }
@@ -131,16 +138,12 @@ pub fn write(
     title: &str,
     table: &ChannelTable,
     units: &[&str],
-    dummy: Dummy,
+    codes: &[Option<IsoChannel>],
 ) -> std::io::Result<usize> {
     let chan_dir = dir.join("Channel");
     std::fs::create_dir_all(&chan_dir)?;
-    let mut coded = Vec::new();
-    for (k, name) in table.names.iter().enumerate() {
-        if let Some(c) = iso_channel(name, dummy) {
-            coded.push((k, c));
-        }
-    }
+    let coded: Vec<(usize, IsoChannel)> =
+        codes.iter().enumerate().filter_map(|(k, c)| Some((k, c.clone()?))).take(table.names.len()).collect();
     let mut mme = std::io::BufWriter::new(std::fs::File::create(dir.join(format!("{test}.mme")))?);
     header_line(&mut mme, "Data format edition number", "1.6")?;
     header_line(&mut mme, "Laboratory name", "SeatLab (simulation)")?;

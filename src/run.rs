@@ -39,6 +39,47 @@ pub fn dummy_of_occupant(scene: &Scene, k: usize) -> Option<Dummy> {
     })
 }
 
+/// The ISO-MME code of each channel (None where there is none): a lone occupant's at position 1
+/// (or its `iso_position`); with several, each occupant's and its belts' at its position. Each
+/// code is given to one channel only (the first that has it).
+pub fn iso_codes(scene: &Scene, names: &[&str]) -> Vec<Option<iso_mme::IsoChannel>> {
+    let position = |k: usize| {
+        let o = &scene.occupants[k];
+        o.iso_position.unwrap_or(if scene.occupants.len() > 1 { (k + 1).min(9) as u8 } else { 1 })
+    };
+    let several = scene.occupants.len() > 1;
+    names
+        .iter()
+        .map(|name| {
+            if *name == "vehicle.decel" {
+                return dummy_of(scene).and_then(|d| iso_mme::iso_channel(name, d));
+            }
+            // Whose channel: an occupant's (prefixed when there are several) or a belt's.
+            let (k, local) = if several {
+                if let Some((k, rest)) = scene
+                    .occupants
+                    .iter()
+                    .enumerate()
+                    .find_map(|(k, o)| name.strip_prefix(&format!("{}.", o.name)).map(|r| (k, r)))
+                {
+                    (k, rest)
+                } else {
+                    let belt = scene.belts.iter().find(|b| name.starts_with(&format!("belt.{}.", b.name)))?;
+                    (belt.occupant, *name)
+                }
+            } else {
+                (0, *name)
+            };
+            iso_mme::iso_channel_at(local, dummy_of_occupant(scene, k)?, position(k))
+        })
+        .scan(std::collections::BTreeSet::new(), |seen, code| {
+            // A code names one channel: a second channel with it (two shoulder belts of one
+            // occupant) keeps SeatLab's name.
+            Some(code.filter(|c| seen.insert(c.code.clone())))
+        })
+        .collect()
+}
+
 /// Occupant `k`'s view of a run's channels, named as for a lone occupant: with several
 /// occupants its `name.` prefix is dropped, the other occupants' channels and belts left out.
 pub fn occupant_table<'a>(scene: &Scene, table: &'a ChannelTable, k: usize) -> std::borrow::Cow<'a, ChannelTable> {
@@ -202,8 +243,8 @@ pub fn run_settled(
     };
     let dummy = dummy_of(scene);
     // Column names: the ISO-MME code where one exists (values converted to its signs), else ours.
-    let coded: Vec<Option<iso_mme::IsoChannel>> =
-        world.channels().iter().map(|c| dummy.and_then(|d| iso_mme::iso_channel(&c.name, d))).collect();
+    let names: Vec<&str> = world.channels().iter().map(|c| c.name.as_str()).collect();
+    let coded = iso_codes(scene, &names);
     let factors: Vec<f64> = coded.iter().map(|c| c.as_ref().map_or(1.0, |c| c.factor)).collect();
     if let (Some((w, p)), Some(dir)) = (&mut csv, out_dir) {
         let mut header = String::from("time [s]");
@@ -306,9 +347,9 @@ pub fn run_settled(
     };
     let criteria = criteria_for(scene, &table);
     let occupant_criteria = if scene.occupants.len() > 1 { criteria_per_occupant(scene, &table) } else { Vec::new() };
-    if let (Some(dir), Some(d)) = (opts.iso_mme_dir, dummy) {
+    if let (Some(dir), Some(_)) = (opts.iso_mme_dir, dummy) {
         let units: Vec<&str> = world.channels().iter().map(|c| c.unit).collect();
-        iso_mme::write(dir, &scene.name, &scene.name, &table, &units, d).map_err(io(dir))?;
+        iso_mme::write(dir, &scene.name, &scene.name, &table, &units, &coded).map_err(io(dir))?;
     }
     let report = Report {
         scene: scene.name.clone(),

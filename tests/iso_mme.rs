@@ -65,3 +65,26 @@ fn iso_mme_export_reads_back_in_pyisomme_with_the_same_values() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn bench_occupants_get_codes_at_their_seat_positions_each_code_once() {
+    let path = root().join("scenes/rear_bench_2x50m.ron");
+    let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut w = seatlab::sim::World::new(&scene, &path).unwrap_or_else(|e| panic!("{e}"));
+    w.settle(|_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<&str> = w.channels().iter().map(|c| c.name.as_str()).collect();
+    let codes = seatlab::run::iso_codes(&scene, &names);
+    let code_of = |ch: &str| {
+        let i = names.iter().position(|n| *n == ch).unwrap_or_else(|| panic!("no channel {ch}"));
+        codes[i].as_ref().map(|c| c.code.clone())
+    };
+    assert_eq!(code_of("rear_left.head.acc.local.x").as_deref(), Some("14HEAD0000H3ACX0"));
+    assert_eq!(code_of("rear_right.head.acc.local.x").as_deref(), Some("16HEAD0000H3ACX0"));
+    assert_eq!(code_of("belt.belt_left.lap.tension").as_deref(), Some("14SEBE0000B6FO00"));
+    assert_eq!(code_of("belt.belt_right.shoulder.tension").as_deref(), Some("16SEBE0000B3FO00"));
+    assert_eq!(code_of("vehicle.decel").as_deref(), Some("10SLED000000ACX0"));
+    let all: Vec<&String> = codes.iter().flatten().map(|c| &c.code).collect();
+    let unique: std::collections::BTreeSet<&String> = all.iter().copied().collect();
+    assert_eq!(all.len(), unique.len(), "every code names one channel");
+    assert!(all.len() > 60, "{} coded channels", all.len());
+}

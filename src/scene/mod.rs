@@ -89,6 +89,10 @@ pub struct OccupantDesc {
     /// Seated posture (segment angles in the side view).
     #[serde(default)]
     pub posture: PostureDesc,
+    /// ISO/TS 13499 seat position of its ISO-MME channel codes (1 driver, 3 front passenger,
+    /// 4–6 rear left, centre, right); None: 1 for a lone occupant, else its 1-based index.
+    #[serde(default)]
+    pub iso_position: Option<u8>,
 }
 
 fn default_occupant_name() -> String {

@@ -191,6 +191,12 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
             c.range(&format!("{f}.mass_kg"), m, 20.0, 200.0)?;
         }
         c.range(&format!("{f}.y_mm"), o.y_mm, -2000.0, 2000.0)?;
+        if let Some(p) = o.iso_position {
+            c.range(&format!("{f}.iso_position"), f64::from(p), 1.0, 9.0)?;
+            if let Some(j) = scene.occupants[..i].iter().position(|x| x.iso_position == Some(p)) {
+                return Err(c.err(&format!("{f}.iso_position"), p, &format!("unique (occupants[{j}] has it too)")));
+            }
+        }
         let p = &o.posture;
         if let Some(a) = p.thigh_angle_deg {
             c.range(&format!("{f}.posture.thigh_angle_deg"), a, -30.0, 45.0)?;
