@@ -115,12 +115,17 @@ pub fn criteria_per_occupant(scene: &Scene, table: &ChannelTable) -> Vec<(String
 }
 
 fn occupant_criteria(scene: &Scene, table: &ChannelTable, k: usize) -> Option<criteria::Report> {
+    criteria_of_view(scene, &occupant_table(scene, table, k), k)
+}
+
+/// Occupant `k`'s criteria from its view of the channels ([`occupant_table`]).
+pub fn criteria_of_view(scene: &Scene, view: &ChannelTable, k: usize) -> Option<criteria::Report> {
     let dummy = dummy_of_occupant(scene, k)?;
-    if table.is_empty() {
+    if view.is_empty() {
         return None;
     }
     let impact = if scene.pulse.direction.0 < 0.0 { criteria::Impact::Rear } else { criteria::Impact::Frontal };
-    Some(criteria::evaluate(&occupant_table(scene, table, k), dummy, impact, &criteria::LimitSets::shipped()))
+    Some(criteria::evaluate(view, dummy, impact, &criteria::LimitSets::shipped()))
 }
 
 /// The criteria of a run's channels against the shipped limit sets for the scene's first occupant
@@ -345,8 +350,11 @@ pub fn run_settled(
         names: world.channels().iter().map(|c| c.name.clone()).collect(),
         columns,
     };
-    let criteria = criteria_for(scene, &table);
     let occupant_criteria = if scene.occupants.len() > 1 { criteria_per_occupant(scene, &table) } else { Vec::new() };
+    let criteria = match occupant_criteria.first() {
+        Some((_, first)) => Some(first.clone()),
+        None => criteria_for(scene, &table),
+    };
     if let (Some(dir), Some(_)) = (opts.iso_mme_dir, dummy) {
         let units: Vec<&str> = world.channels().iter().map(|c| c.unit).collect();
         iso_mme::write(dir, &scene.name, &scene.name, &table, &units, &coded).map_err(io(dir))?;

@@ -201,6 +201,10 @@ struct SeatSuspension {
 }
 
 impl SeatSuspension {
+    fn kinetic_energy_j(&self) -> f64 {
+        0.5 * self.mass_kg * self.v_m_per_s * self.v_m_per_s
+    }
+
     fn offset_m(&self) -> DVec3 {
         self.axis * self.s_m
     }
@@ -275,6 +279,8 @@ pub struct World {
     suspension: Option<SeatSuspension>,
     /// Force of the occupants on the seat (seat contacts and seat-fixed belt points), latest step.
     seat_load_n: DVec3,
+    /// Webbing forces on the seat-fixed belt points (in `seat_belt_nodes` order), latest step.
+    seat_belt_forces_n: Vec<DVec3>,
     /// Whether there is a seat (its load channels are written).
     has_seat: bool,
     /// Whether a step has been taken (contacts present at the first step count, however deep).
@@ -637,6 +643,7 @@ impl World {
             tethers,
             suspension,
             seat_load_n: DVec3::ZERO,
+            seat_belt_forces_n: Vec::new(),
             has_seat,
             stepped: false,
             headrest_loaded_settling: false,
@@ -698,6 +705,7 @@ impl World {
             tethers: self.tethers.clone(),
             suspension: self.suspension.clone(),
             seat_load_n: self.seat_load_n,
+            seat_belt_forces_n: self.seat_belt_forces_n.clone(),
             has_seat: self.has_seat,
             stepped: self.stepped,
             headrest_loaded_settling: self.headrest_loaded_settling,
@@ -904,7 +912,7 @@ impl World {
 
     /// Kinetic energy relative to the vehicle.
     pub fn kinetic_energy_j(&self) -> f64 {
-        let seat = self.suspension.as_ref().map_or(0.0, |sp| 0.5 * sp.mass_kg * sp.v_m_per_s * sp.v_m_per_s);
+        let seat = self.suspension.as_ref().map_or(0.0, SeatSuspension::kinetic_energy_j);
         self.bodies.iter().map(Body::kinetic_energy_j).sum::<f64>() + seat
     }
 
@@ -919,7 +927,7 @@ impl World {
                 self.bodies[o.first..o.first + SEGMENT_NAMES.len()].iter().map(Body::kinetic_energy_j).sum::<f64>()
             })
             .fold(0.0, f64::max);
-        let seat = self.suspension.as_ref().map_or(0.0, |sp| 0.5 * sp.mass_kg * sp.v_m_per_s * sp.v_m_per_s);
+        let seat = self.suspension.as_ref().map_or(0.0, SeatSuspension::kinetic_energy_j);
         let rest = self.bodies[n..].iter().map(Body::kinetic_energy_j).sum::<f64>() + seat;
         per_occupant.max(rest)
     }
@@ -1121,14 +1129,8 @@ impl World {
                 load -= self.plate_force_n[pi];
             }
         }
-        for &(bi, node, _) in &self.seat_belt_nodes {
-            let belt = &self.belts[bi];
-            if belt.fitted() {
-                let pos = self.belt_node_positions(bi);
-                if let Some((_, f)) = belt.fixed_node_forces(&pos).into_iter().find(|(i, _)| *i == node) {
-                    load += f;
-                }
-            }
+        for f in &self.seat_belt_forces_n {
+            load += *f;
         }
         self.seat_load_n = load;
         let g_eff = self.g_eff;
@@ -1138,16 +1140,11 @@ impl World {
             *sum += applied.dot(sp.axis);
             *n += 1;
         }
-        if sp.held {
-            sp.axial_n = -applied.dot(sp.axis);
-            sp.guide_n = -(applied - applied.dot(sp.axis) * sp.axis);
-            sp.a_rel_m_per_s2 = 0.0;
-            return;
-        }
-        sp.axial_n = sp.axial_force_n();
-        let along = applied.dot(sp.axis) + sp.axial_n;
-        sp.guide_n = -(applied - applied.dot(sp.axis) * sp.axis);
-        sp.a_rel_m_per_s2 = along / sp.mass_kg;
+        let along = applied.dot(sp.axis);
+        sp.guide_n = -(applied - along * sp.axis);
+        // Held: the suspension carries the load along the axis and the seat does not move.
+        sp.axial_n = if sp.held { -along } else { sp.axial_force_n() };
+        sp.a_rel_m_per_s2 = if sp.held { 0.0 } else { (along + sp.axial_n) / sp.mass_kg };
     }
 
     /// Semi-implicit Euler step of the seat along its axis.
@@ -1175,6 +1172,7 @@ impl World {
     }
 
     fn compute_forces(&mut self, crash: bool, dt: f64) {
+        self.seat_belt_forces_n.clear();
         for b in &mut self.bodies {
             b.f_ext = DVec3::ZERO;
             b.m_ext = DVec3::ZERO;
@@ -1252,6 +1250,13 @@ impl World {
                 let pos = self.belt_node_positions(bi);
                 self.belts[bi].update(self.time_s, self.dt_crash_s, decel, &pos);
                 let forces = self.belts[bi].node_forces(&pos);
+                if self.seat_belt_nodes.iter().any(|n| n.0 == bi) {
+                    for (node, f) in self.belts[bi].fixed_node_forces(&pos) {
+                        if self.seat_belt_nodes.iter().any(|n| n.0 == bi && n.1 == node) {
+                            self.seat_belt_forces_n.push(f);
+                        }
+                    }
+                }
                 for slot in &mut self.belt_body_force[bi] {
                     slot.1 = 0.0;
                 }

@@ -58,14 +58,29 @@ pub struct OccupantView {
 /// Each occupant's view of a run with several occupants (empty for one).
 fn occupant_views(scene: Option<&Scene>, table: &ChannelTable) -> Vec<OccupantView> {
     let Some(scene) = scene.filter(|s| s.occupants.len() > 1) else { return Vec::new() };
-    let reports = crate::run::criteria_per_occupant(scene, table);
     (0..scene.occupants.len())
-        .map(|k| OccupantView {
-            name: scene.occupants[k].name.clone(),
-            series: series_from(&crate::run::occupant_table(scene, table, k)),
-            report: reports.get(k).map(|(_, r)| r.clone()),
+        .map(|k| {
+            let view = crate::run::occupant_table(scene, table, k);
+            OccupantView {
+                name: scene.occupants[k].name.clone(),
+                series: series_from(&view),
+                report: crate::run::criteria_of_view(scene, &view, k),
+            }
         })
         .collect()
+}
+
+/// The curves and criteria a run shows first, and each occupant's view when there are several
+/// (the first occupant's is shown): every criterion evaluated once.
+fn curves_and_criteria(
+    scene: Option<&Scene>,
+    table: &ChannelTable,
+) -> (Series, Option<criteria::Report>, Vec<OccupantView>) {
+    let views = occupant_views(scene, table);
+    match views.first() {
+        Some(v) => (v.series.clone(), v.report.clone(), views),
+        None => (series_from(table), scene.and_then(|s| criteria_for(s, table)), views),
+    }
 }
 
 impl RunResult {
@@ -175,9 +190,7 @@ pub fn simulate(scene: &Scene, path: &Path) -> RunResult {
         names: world.channels().iter().map(|c| c.name.clone()).collect(),
         columns,
     };
-    out.series = series_from(&table);
-    out.report = criteria_for(scene, &table);
-    out.occupants = occupant_views(Some(scene), &table);
+    (out.series, out.report, out.occupants) = curves_and_criteria(Some(scene), &table);
     out.elapsed_s = start.elapsed().as_secs_f64();
     out
 }
@@ -421,17 +434,17 @@ impl AppState {
         let frames = rec.frames_with_history(&times).map_err(|e| e.to_string())?;
         let table = rec.channel_table().map_err(|e| e.to_string())?;
         let scene = rec.scene_ron().and_then(|t| Scene::from_ron_str(&t, path).ok());
-        let report = scene.as_ref().and_then(|s| criteria_for(s, &table));
+        let (series, report, occupants) = curves_and_criteria(scene.as_ref(), &table);
         self.generation += 1;
         self.job = None;
         let mut result = RunResult {
             frames,
-            series: series_from(&table),
+            series,
             report,
             source: path.display().to_string(),
             elapsed_s: start.elapsed().as_secs_f64(),
             error: rec.recovery().map(|r| format!("damaged recording: {r}")),
-            occupants: occupant_views(scene.as_ref(), &table),
+            occupants,
         };
         result.show_occupant(self.occupant);
         self.result = Some(result);
