@@ -20,7 +20,9 @@ pub mod anthropometry;
 pub mod app;
 pub mod criteria;
 pub mod frame;
+pub mod fuzzing;
 pub mod iso_mme;
+pub mod outputs;
 pub mod record;
 pub mod render;
 pub mod render_cli;
@@ -30,3 +32,30 @@ pub mod scene;
 pub mod sim;
 pub mod sweep;
 pub mod ui;
+
+/// Longest quoted value in a message, in characters.
+pub const CLIP_CHARS: usize = 200;
+
+/// `s` for quoting in a message: cut to [`CLIP_CHARS`] characters with the number left out.
+pub fn clip(s: &str) -> std::borrow::Cow<'_, str> {
+    match s.char_indices().nth(CLIP_CHARS) {
+        None => std::borrow::Cow::Borrowed(s),
+        Some((i, _)) => std::borrow::Cow::Owned(format!("{}… ({} more characters)", &s[..i], s[i..].chars().count())),
+    }
+}
+
+/// `msg` with every `back-quoted` value longer than [`CLIP_CHARS`] cut (see [`clip`]), and the
+/// whole message cut to 20 times that: what SeatLab prints of an error.
+pub fn clip_quoted(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len().min(CLIP_CHARS * 20));
+    for (i, part) in msg.split('`').enumerate() {
+        if i > 0 {
+            out.push('`');
+        }
+        if i % 2 == 1 { out.push_str(&clip(part)) } else { out.push_str(part) }
+    }
+    match out.char_indices().nth(CLIP_CHARS * 20) {
+        Some((i, _)) => format!("{}… (message cut)", &out[..i]),
+        None => out,
+    }
+}

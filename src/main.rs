@@ -180,6 +180,24 @@ fn has_display() -> bool {
     std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some()
 }
 
+/// Why a command failed, and its exit code: 2 when the user's input (a file, field, value or
+/// path) is wrong, 1 when the work itself failed.
+struct Fail {
+    code: u8,
+    message: String,
+}
+
+impl Fail {
+    fn input(message: impl std::fmt::Display) -> Self {
+        Self { code: 2, message: message.to_string() }
+    }
+    fn work(message: impl std::fmt::Display) -> Self {
+        Self { code: 1, message: message.to_string() }
+    }
+}
+
+type Outcome = Result<(), Fail>;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let command = cli.command.unwrap_or_else(|| {
@@ -196,101 +214,67 @@ fn main() -> ExitCode {
             }
         }
     });
+    match dispatch(command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {}", seatlab::clip_quoted(&f.message));
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+fn load_scene(path: &std::path::Path) -> Result<Scene, Fail> {
+    Scene::load(path).map_err(Fail::input)
+}
+
+fn dispatch(command: Command) -> Outcome {
     match command {
         Command::App { scene, exit_after_frames, screenshot } => {
             let scene = scene.unwrap_or_else(default_scene);
-            if let Err(e) = Scene::load(&scene) {
-                eprintln!("error: {e}");
-                return ExitCode::from(2);
+            load_scene(&scene)?;
+            if let Some(p) = &screenshot {
+                seatlab::outputs::check_file(p)
+                    .map_err(|e| Fail::input(format!("{}: screenshot: {e}", p.display())))?;
             }
-            match seatlab::app::run(&scene, exit_after_frames, screenshot) {
-                Ok(n) => {
-                    say(&format!("drew {n} frames"));
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
+            let n = seatlab::app::run(&scene, exit_after_frames, screenshot).map_err(Fail::work)?;
+            say(&format!("drew {n} frames"));
+            Ok(())
         }
         Command::View { scene, exit_after_frames } => {
-            let s = match Scene::load(&scene) {
-                Ok(s) => s,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            };
+            let s = load_scene(&scene)?;
             let times: Vec<f64> = (0..=(s.simulation.duration_ms.round() as usize)).map(|k| k as f64 * 1e-3).collect();
-            let frames = match seatlab::render_cli::frames_at(&s, &scene, &times) {
-                Ok(f) => f,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::FAILURE;
-                }
-            };
-            match seatlab::render::window::play(frames, &format!("SeatLab — {}", s.name), exit_after_frames) {
-                Ok(n) => {
-                    say(&format!("drew {n} frames"));
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
+            let frames = seatlab::render_cli::frames_at(&s, &scene, &times).map_err(Fail::work)?;
+            let n = seatlab::render::window::play(frames, &format!("SeatLab — {}", s.name), exit_after_frames)
+                .map_err(Fail::work)?;
+            say(&format!("drew {n} frames"));
+            Ok(())
         }
         Command::Render { scene, frames } => {
-            let bad = |msg: String| {
-                eprintln!("error: {msg}");
-                ExitCode::from(2)
-            };
-            let s = match Scene::load(&scene) {
-                Ok(s) => s,
-                Err(e) => return bad(e.to_string()),
-            };
-            let FrameSpec { times, view, size, msaa } = match frames.parse() {
-                Ok(f) => f,
-                Err(e) => return bad(e),
-            };
+            let s = load_scene(&scene)?;
+            let FrameSpec { times, view, size, msaa } = frames.parse().map_err(Fail::input)?;
             let output = &frames.output;
-            match seatlab::render_cli::render_to_png(&s, &scene, &times, view, size, msaa, output) {
-                Ok(adapter) => {
-                    say(&format!("rendered {} frame(s) on {adapter} to {}", times.len(), output.display()));
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
+            check_output(output, "image (-o)")?;
+            let adapter =
+                seatlab::render_cli::render_to_png(&s, &scene, &times, view, size, msaa, output).map_err(Fail::work)?;
+            say(&format!("rendered {} frame(s) on {adapter} to {}", times.len(), output.display()));
+            Ok(())
         }
-        Command::Check { scene } => match Scene::load(&scene) {
-            Ok(s) => {
-                say(&s.to_ron_string());
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
-        },
+        Command::Check { scene } => {
+            let s = load_scene(&scene)?;
+            // Everything building the world checks (belt points on segment surfaces, …) too.
+            seatlab::sim::World::new(&s, &scene).map_err(|e| {
+                let e = seatlab::run::RunError::from(e);
+                if e.is_input_error() { Fail::input(e) } else { Fail::work(e) }
+            })?;
+            say(&s.to_ron_string());
+            Ok(())
+        }
         Command::Sweep { sweep, out, threads, shard, record, quiet } => {
-            let shard = match shard.as_deref().map(seatlab::sweep::exec::parse_shard).transpose() {
-                Ok(s) => s,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
+            let sweep_err = |e: seatlab::sweep::SweepError| {
+                if e.is_input_error() { Fail::input(e) } else { Fail::work(e) }
             };
-            let plan = match seatlab::sweep::Plan::load(&sweep) {
-                Ok(p) => p,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return if e.is_input_error() { ExitCode::from(2) } else { ExitCode::FAILURE };
-                }
-            };
+            let shard = shard.as_deref().map(seatlab::sweep::exec::parse_shard).transpose().map_err(Fail::input)?;
+            let plan = seatlab::sweep::Plan::load(&sweep).map_err(sweep_err)?;
             let bar = (!quiet && std::io::stderr().is_terminal())
                 .then(|| indicatif::ProgressBar::new(plan.runs.len() as u64));
             let opts = seatlab::sweep::SweepOptions { out_dir: Some(&out), threads, shard, record };
@@ -304,167 +288,137 @@ fn main() -> ExitCode {
             if let Some(b) = &bar {
                 b.finish_and_clear();
             }
-            match result {
-                Ok(table) => {
-                    let failed = table.rows.iter().filter(|r| r.status != "ok").count();
-                    say(&seatlab::sweep::results::summary_text(&table));
-                    say(&format!(
-                        "{} runs ({} failed) in {:.2} s; wrote {}/results.csv and {}/correlation.csv",
-                        table.rows.len(),
-                        failed,
-                        start.elapsed().as_secs_f64(),
-                        out.display(),
-                        out.display()
-                    ));
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    if e.is_input_error() { ExitCode::from(2) } else { ExitCode::FAILURE }
-                }
-            }
+            let table = result.map_err(sweep_err)?;
+            let failed = table.rows.iter().filter(|r| r.status != "ok").count();
+            say(&seatlab::sweep::results::summary_text(&table));
+            say(&format!(
+                "{} runs ({} failed) in {:.2} s; wrote {}/results.csv and {}/correlation.csv",
+                table.rows.len(),
+                failed,
+                start.elapsed().as_secs_f64(),
+                out.display(),
+                out.display()
+            ));
+            Ok(())
         }
-        Command::Merge { dirs, out } => match seatlab::sweep::merge_dirs(&dirs).and_then(|t| t.write(&out).map(|()| t))
-        {
-            Ok(t) => {
-                say(&format!(
-                    "merged {} of {} runs from {} folders into {}/results.csv",
-                    t.rows.len(),
-                    t.total_runs,
-                    dirs.len(),
-                    out.display()
-                ));
-                if t.rows.len() < t.total_runs {
-                    eprintln!("warning: {} runs are missing (a shard not merged?)", t.total_runs - t.rows.len());
-                }
-                ExitCode::SUCCESS
+        Command::Merge { dirs, out } => {
+            let t = seatlab::sweep::merge_dirs(&dirs).map_err(Fail::input)?;
+            check_output_dir(&out)?;
+            t.write(&out).map_err(Fail::work)?;
+            say(&format!(
+                "merged {} of {} runs from {} folders into {}/results.csv",
+                t.rows.len(),
+                t.total_runs,
+                dirs.len(),
+                out.display()
+            ));
+            if t.rows.len() < t.total_runs {
+                eprintln!("warning: {} runs are missing (a shard not merged?)", t.total_runs - t.rows.len());
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
-        },
-        Command::Inspect { recording } => match seatlab::record::Recording::open(&recording) {
-            Ok(rec) => {
-                say(&seatlab::replay_cli::inspect_text(&rec));
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
-        },
-        Command::Recover { recording, output } => match seatlab::record::recover_file(&recording, &output) {
-            Ok(r) => {
-                say(&format!("{r}\nwrote {}", output.display()));
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
-        },
+            Ok(())
+        }
+        Command::Inspect { recording } => {
+            let rec = seatlab::record::Recording::open(&recording).map_err(Fail::input)?;
+            say(&seatlab::replay_cli::inspect_text(&rec));
+            Ok(())
+        }
+        Command::Recover { recording, output } => {
+            check_output(&output, "recovered file (-o)")?;
+            let bytes = std::fs::read(&recording).map_err(|e| Fail::input(format!("{}: {e}", recording.display())))?;
+            let (fixed, r) = seatlab::record::recover_bytes(&recording, &bytes).map_err(Fail::input)?;
+            seatlab::outputs::write_atomic(&output, &fixed)
+                .map_err(|e| Fail::work(format!("{}: cannot write: {e}", output.display())))?;
+            say(&format!("{}: {r}\nwrote {}", recording.display(), output.display()));
+            Ok(())
+        }
         Command::Replay { recording, frames: args } => {
-            let bad = |msg: String| {
-                eprintln!("error: {msg}");
-                ExitCode::from(2)
-            };
-            let FrameSpec { times, view, size, msaa } = match args.parse() {
-                Ok(f) => f,
-                Err(e) => return bad(e),
-            };
+            let FrameSpec { times, view, size, msaa } = args.parse().map_err(Fail::input)?;
             let output = &args.output;
-            let rec = match seatlab::record::Recording::open(&recording) {
-                Ok(r) => r,
-                Err(e) => return bad(e.to_string()),
-            };
+            check_output(output, "image (-o)")?;
+            let rec = seatlab::record::Recording::open(&recording).map_err(Fail::input)?;
             if let Some(r) = rec.recovery() {
                 eprintln!("note: {}: {r}", recording.display());
             }
             if let Some(t) = times.iter().find(|t| **t > rec.duration_s() + 0.5 * rec.dt_s()) {
-                return bad(format!(
+                return Err(Fail::input(format!(
                     "{}: time {:.1} ms is after the end of the recording ({:.1} ms)",
                     recording.display(),
                     t * 1e3,
                     rec.duration_s() * 1e3
-                ));
+                )));
             }
-            let frames = match rec.frames_with_history(&times) {
-                Ok(f) => f,
-                Err(e) => return bad(e.to_string()),
-            };
-            match seatlab::render_cli::frames_to_png(&frames, view, size, msaa, output) {
-                Ok(adapter) => {
-                    say(&format!(
-                        "rendered {} frame(s) from the recording on {adapter} to {}",
-                        times.len(),
-                        output.display()
-                    ));
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
+            let frames = rec.frames_with_history(&times).map_err(Fail::input)?;
+            let adapter = seatlab::render_cli::frames_to_png(&frames, view, size, msaa, output).map_err(Fail::work)?;
+            say(&format!("rendered {} frame(s) from the recording on {adapter} to {}", times.len(), output.display()));
+            Ok(())
         }
         Command::Run { scene, out, iso_mme, record, quiet } => {
-            let s = match Scene::load(&scene) {
-                Ok(s) => s,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            };
-            let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
-                let b = indicatif::ProgressBar::new(1000);
-                b.set_style(
-                    indicatif::ProgressStyle::with_template("{msg:>9} [{bar:40}] {percent:>3}%")
-                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-                );
-                b
-            });
-            let opts = seatlab::run::RunOptions {
-                out_dir: Some(&out),
-                iso_mme_dir: iso_mme.as_deref(),
-                record: record.as_deref(),
-            };
-            let result = seatlab::run::run_scene(&s, &scene, &opts, |phase, f| {
-                if let Some(b) = &bar {
-                    b.set_message(phase.to_owned());
-                    b.set_position((f * 1000.0) as u64);
-                }
-            });
-            if let Some(b) = &bar {
-                b.finish_and_clear();
-            }
-            match result {
-                Ok(report) => {
-                    say(&seatlab::run::headline_table(&report));
-                    if report.occupant_criteria.is_empty() {
-                        if let Some(c) = &report.criteria {
-                            say(&c.table());
-                        }
-                    }
-                    for (name, c) in &report.occupant_criteria {
-                        say(&format!("occupant {name}:\n{}", c.table()));
-                    }
-                    say(&format!("wrote {}/channels.csv and {}/report.json", out.display(), out.display()));
-                    if let Some((p, bytes)) = &report.recording {
-                        say(&format!("recorded {} ({:.1} MB)", p.display(), *bytes as f64 / 1e6));
-                    }
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    if e.is_input_error() {
-                        ExitCode::from(2)
-                    } else {
-                        eprintln!("(samples before the error are kept in {}/channels.csv)", out.display());
-                        ExitCode::FAILURE
-                    }
-                }
-            }
+            run(&scene, &out, iso_mme.as_deref(), record.as_deref(), quiet)
         }
     }
+}
+
+/// Exit 2 naming `path` when a file cannot be written there.
+fn check_output(path: &std::path::Path, what: &str) -> Outcome {
+    seatlab::outputs::check_file(path)
+        .map_err(|e| Fail::input(format!("{}: {what} cannot be written there: {e}", path.display())))
+}
+
+/// Exit 2 naming `dir` when it cannot hold new files.
+fn check_output_dir(dir: &std::path::Path) -> Outcome {
+    seatlab::outputs::check_dir(dir)
+        .map_err(|e| Fail::input(format!("{}: output folder cannot be written there: {e}", dir.display())))
+}
+
+fn run(
+    scene: &std::path::Path,
+    out: &std::path::Path,
+    iso_mme: Option<&std::path::Path>,
+    record: Option<&std::path::Path>,
+    quiet: bool,
+) -> Outcome {
+    let s = load_scene(scene)?;
+    let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{msg:>9} [{bar:40}] {percent:>3}%")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let opts = seatlab::run::RunOptions { out_dir: Some(out), iso_mme_dir: iso_mme, record };
+    let result = seatlab::run::run_scene(&s, scene, &opts, |phase, f| {
+        if let Some(b) = &bar {
+            b.set_message(phase.to_owned());
+            b.set_position((f * 1000.0) as u64);
+        }
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let report = match result {
+        Ok(r) => r,
+        Err(e) if e.is_input_error() => return Err(Fail::input(e)),
+        Err(e) if e.is_divergence() => {
+            return Err(Fail::work(format!(
+                "{e}\n(the samples before the error and a report naming it are in {})",
+                out.display()
+            )));
+        }
+        Err(e) => return Err(Fail::work(format!("{e}\n(nothing was replaced in {})", out.display()))),
+    };
+    say(&seatlab::run::headline_table(&report));
+    if report.occupant_criteria.is_empty() {
+        if let Some(c) = &report.criteria {
+            say(&c.table());
+        }
+    }
+    for (name, c) in &report.occupant_criteria {
+        say(&format!("occupant {name}:\n{}", c.table()));
+    }
+    say(&format!("wrote {}/channels.csv and {}/report.json", out.display(), out.display()));
+    if let Some((p, bytes)) = &report.recording {
+        say(&format!("recorded {} ({:.1} MB)", p.display(), *bytes as f64 / 1e6));
+    }
+    Ok(())
 }

@@ -1,7 +1,9 @@
 //! Headless run: settle, simulate the crash, write `channels.csv` and `report.json`.
 //!
-//! The CSV is streamed and flushed as the run goes, so a run that diverges keeps every sample
-//! written before the error; the report then records the error.
+//! Every output path is checked before anything is simulated. The outputs are written beside
+//! their places ([`crate::outputs`]) and moved in when the run ends, so a run that fails to
+//! write leaves the previous outputs whole; a run that diverges still keeps every sample before
+//! the error, and its report records the error.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -23,6 +25,27 @@ pub struct RunOptions<'a> {
     pub iso_mme_dir: Option<&'a Path>,
     /// MCAP recording of the run (poses every step, geometry, channels, events, report).
     pub record: Option<&'a Path>,
+}
+
+impl RunOptions<'_> {
+    /// Checks every output path (folders can hold new files, the recording's folder too) before
+    /// anything is simulated.
+    pub fn check(&self) -> Result<(), RunError> {
+        let bad = |path: &Path, what: &str, e: std::io::Error| RunError::Output {
+            path: path.to_owned(),
+            message: format!("{what} cannot be written there: {e}"),
+        };
+        if let Some(d) = self.out_dir {
+            crate::outputs::check_dir(d).map_err(|e| bad(d, "output folder (--out)", e))?;
+        }
+        if let Some(d) = self.iso_mme_dir {
+            crate::outputs::check_dir(d).map_err(|e| bad(d, "ISO-MME folder (--iso-mme)", e))?;
+        }
+        if let Some(p) = self.record {
+            crate::outputs::check_file(p).map_err(|e| bad(p, "recording (--record)", e))?;
+        }
+        Ok(())
+    }
 }
 
 /// The dummy whose limits apply to a scene's first occupant.
@@ -143,6 +166,14 @@ pub enum RunError {
     /// The recording could not be written.
     #[error(transparent)]
     Record(#[from] crate::record::RecordError),
+    /// An output path given by the user cannot be written (found before simulating).
+    #[error("{path}: {message}")]
+    Output {
+        /// Path.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
     /// Output could not be written.
     #[error("{path}: cannot write: {source}")]
     Io {
@@ -156,7 +187,12 @@ pub enum RunError {
 impl RunError {
     /// Whether the error is the user's input (exit code 2) rather than a run failure.
     pub fn is_input_error(&self) -> bool {
-        matches!(self, Self::Sim(SimError::Scene(_) | SimError::BeltPoint { .. }))
+        matches!(self, Self::Sim(SimError::Scene(_) | SimError::BeltPoint { .. }) | Self::Output { .. })
+    }
+
+    /// Whether the run itself diverged (its samples up to then are kept in the outputs).
+    pub fn is_divergence(&self) -> bool {
+        matches!(self, Self::Sim(SimError::Diverged { .. }))
     }
 }
 
@@ -219,6 +255,7 @@ pub fn run_scene(
     opts: &RunOptions<'_>,
     mut progress: impl FnMut(&str, f64),
 ) -> Result<Report, RunError> {
+    opts.check()?;
     let mut world = World::new(scene, scene_path)?;
     let settle = world.settle(|f| progress("settling", f))?;
     run_settled(world, settle, scene, opts, progress)
@@ -233,25 +270,32 @@ pub fn run_settled(
     opts: &RunOptions<'_>,
     mut progress: impl FnMut(&str, f64),
 ) -> Result<Report, RunError> {
-    let out_dir = opts.out_dir;
     let io = |path: &Path| {
         let path = path.to_owned();
         move |source| RunError::Io { path: path.clone(), source }
     };
-    let mut csv = match out_dir {
-        Some(dir) => {
-            std::fs::create_dir_all(dir).map_err(io(dir))?;
-            let p = dir.join("channels.csv");
-            Some((BufWriter::new(File::create(&p).map_err(io(&p))?), p))
+    let mut stage = opts.out_dir.map(|d| crate::outputs::Staging::new(d).map_err(io(d))).transpose()?;
+    let mut iso_stage = match (opts.iso_mme_dir, dummy_of(scene)) {
+        (Some(d), Some(_)) => Some(crate::outputs::Staging::new(d).map_err(io(d))?),
+        _ => None,
+    };
+    let mut staged = |rel: &str| -> Result<Option<PathBuf>, RunError> {
+        match &mut stage {
+            Some(s) => Ok(Some(s.file(rel).map_err(io(s.dest()))?)),
+            None => Ok(None),
         }
+    };
+    let (csv_path, index_path, report_path) =
+        (staged("channels.csv")?, staged("channels_index.csv")?, staged("report.json")?);
+    let mut csv = match &csv_path {
+        Some(p) => Some((BufWriter::new(File::create(p).map_err(io(p))?), p.clone())),
         None => None,
     };
-    let dummy = dummy_of(scene);
     // Column names: the ISO-MME code where one exists (values converted to its signs), else ours.
     let names: Vec<&str> = world.channels().iter().map(|c| c.name.as_str()).collect();
     let coded = iso_codes(scene, &names);
     let factors: Vec<f64> = coded.iter().map(|c| c.as_ref().map_or(1.0, |c| c.factor)).collect();
-    if let (Some((w, p)), Some(dir)) = (&mut csv, out_dir) {
+    if let (Some((w, p)), Some(ip)) = (&mut csv, &index_path) {
         let mut header = String::from("time [s]");
         let mut index = String::from("column,seatlab_channel,unit,iso_factor\n");
         for (c, code) in world.channels().iter().zip(&coded) {
@@ -260,8 +304,7 @@ pub fn run_settled(
             index.push_str(&format!("{col},{},{},{}\n", c.name, c.unit, code.as_ref().map_or(1.0, |k| k.factor)));
         }
         writeln!(w, "{header}").map_err(io(p))?;
-        let ip = dir.join("channels_index.csv");
-        std::fs::write(&ip, index).map_err(io(&ip))?;
+        std::fs::write(ip, index).map_err(io(ip))?;
     }
     let mut recorder = match opts.record {
         Some(path) => {
@@ -277,7 +320,8 @@ pub fn run_settled(
             };
             let channels: Vec<(String, String)> =
                 world.channels().iter().map(|c| (c.name.clone(), c.unit.to_owned())).collect();
-            Some(crate::record::Recorder::create(path, info, world.statics(), &channels)?)
+            let partial = crate::outputs::partial_path(path);
+            Some(crate::record::Recorder::create(&partial, info, world.statics(), &channels)?)
         }
         None => None,
     };
@@ -355,9 +399,11 @@ pub fn run_settled(
         Some((_, first)) => Some(first.clone()),
         None => criteria_for(scene, &table),
     };
-    if let (Some(dir), Some(_)) = (opts.iso_mme_dir, dummy) {
+    if let Some(st) = &mut iso_stage {
         let units: Vec<&str> = world.channels().iter().map(|c| c.unit).collect();
-        iso_mme::write(dir, &scene.name, &scene.name, &table, &units, &coded).map_err(io(dir))?;
+        let dir = st.stage_dir().to_owned();
+        iso_mme::write(&dir, &scene.name, &scene.name, &table, &units, &coded).map_err(io(&dir))?;
+        st.adopt_all().map_err(io(&dir))?;
     }
     let report = Report {
         scene: scene.name.clone(),
@@ -379,12 +425,21 @@ pub fn run_settled(
     if let (Some(r), Some(path)) = (recorder, opts.record) {
         let json = serde_json::to_string_pretty(&report).ok();
         let stats = r.finish(json)?;
+        let partial = crate::outputs::partial_path(path);
+        std::fs::rename(&partial, path).map_err(io(path))?;
         report.recording = Some((path.to_owned(), stats.bytes));
     }
-    if let Some(dir) = out_dir {
-        let p = dir.join("report.json");
+    if let Some(p) = &report_path {
         let text = serde_json::to_string_pretty(&report).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        std::fs::write(&p, text).map_err(io(&p))?;
+        std::fs::write(p, text).map_err(io(p))?;
+    }
+    if let Some(st) = iso_stage {
+        let d = st.dest().to_owned();
+        st.commit().map_err(io(&d))?;
+    }
+    if let Some(st) = stage {
+        let d = st.dest().to_owned();
+        st.commit().map_err(io(&d))?;
     }
     match error {
         Some(e) => Err(e.into()),

@@ -283,21 +283,25 @@ fn a_run_killed_mid_recording_leaves_a_readable_file() {
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap_or_else(|e| panic!("{e}"));
+    // Until the run ends the recording is written as `killed.mcap.partial` (so a failed run
+    // never replaces an earlier `killed.mcap`); that is the file a killed run leaves.
+    let partial = dir.join("killed.mcap.partial");
     let start = std::time::Instant::now();
-    while std::fs::metadata(&mcap).map_or(0, |m| m.len()) < 3_000_000 {
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 3_000_000 {
         assert!(start.elapsed().as_secs() < 120, "recording did not grow");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     child.kill().unwrap_or_else(|e| panic!("{e}"));
     let _ = child.wait();
-    let rec = open(&mcap);
+    assert!(!mcap.exists(), "an unfinished recording does not take the final name");
+    let rec = open(&partial);
     let r = rec.recovery().unwrap_or_else(|| panic!("a killed run has no summary"));
     assert!(r.messages > 100 && r.chunks >= 1, "{r}");
     assert!(rec.report_json().is_none());
     let f = rec.frame_at(rec.duration_s()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(f.bodies.len(), 20);
     let out = dir.join("fixed.mcap");
-    let again = seatlab::record::recover_file(&mcap, &out).unwrap_or_else(|e| panic!("{e}"));
+    let again = seatlab::record::recover_file(&partial, &out).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(again.messages, r.messages);
     assert!(open(&out).recovery().is_none(), "the recovered file is a complete MCAP");
 }

@@ -186,10 +186,11 @@ fn bad_suspension_values_name_the_field() {
 
 #[test]
 fn an_unstable_seat_stops_with_a_message_naming_time_and_seat() {
-    // A 1 g seat on a 1e8 N/m bump stop at 1 ms steps: ω·dt = 316, far past stability.
+    // A 1 g seat on a 1e8 N/m bump stop at 0.2 ms steps (the largest allowed): ω·dt = 63, far
+    // past stability.
     let text = ball_on_suspended_seat(2.0e4, 0.0, 0.0, 1.0e8)
         .replace("seat_mass_kg: 10", "seat_mass_kg: 0.001")
-        .replace("dt_ms: 0.1, duration_ms", "dt_ms: 1.0, duration_ms");
+        .replace("dt_ms: 0.1, duration_ms", "dt_ms: 0.2, duration_ms");
     let s = scene(&text);
     let mut w = World::new(&s, Path::new("s.ron")).unwrap_or_else(|e| panic!("{e}"));
     w.settle(|_| {}).unwrap_or_else(|e| panic!("{e}"));

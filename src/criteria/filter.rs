@@ -30,6 +30,18 @@ impl Cfc {
         }
     }
 
+    /// Lowest sample rate SeatLab filters this class at: 5 × CFC (5 kHz for CFC 1000). Below
+    /// it the bilinear prewarp tan(ωd·T/2) of J211's design approaches its pole at ωd·T/2 = π/2
+    /// (0.24 ms for CFC 1000) and then wraps, turning the filter into a much lower one.
+    pub fn min_sample_rate_hz(self) -> f64 {
+        5.0 * self.value()
+    }
+
+    /// Whether records sampled every `dt_s` can be filtered at this class.
+    pub fn accepts_dt(self, dt_s: f64) -> bool {
+        dt_s > 0.0 && dt_s * self.min_sample_rate_hz() <= 1.0 + 1e-9
+    }
+
     /// ISO/TS 13499 filter-class letter of the code's last character.
     pub fn iso_letter(self) -> char {
         match self {
@@ -113,6 +125,15 @@ mod tests {
         (50000.0, Cfc::C1000, 0.0143274273742, 1.63400508197, -0.69131479147, -0.446500586267, -2.98966354243),
         (100000.0, Cfc::C180, 0.000135753594859, 1.96677466082, -0.967317675201, -0.454135975817, -3.01017149175),
     ];
+
+    #[test]
+    fn coarse_sampling_is_refused_before_the_prewarp_wraps() {
+        assert!(Cfc::C1000.accepts_dt(1e-4) && Cfc::C1000.accepts_dt(2e-4));
+        assert!(!Cfc::C1000.accepts_dt(2.5e-4) && Cfc::C60.accepts_dt(1e-3));
+        // At the limit the prewarp is still well below its pole.
+        let wd = 2.0 * PI * 1000.0 * 2.0775;
+        assert!(wd * 2e-4 / 2.0 < 0.85 * PI / 2.0);
+    }
 
     #[test]
     fn coefficients_and_gains_match_reference_table() {

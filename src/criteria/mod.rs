@@ -36,7 +36,11 @@ impl ChannelTable {
         self.names.iter().position(|n| n == name).map(|i| self.columns[i].as_slice())
     }
 
+    /// A channel filtered at `cfc`; None when it is missing or sampled too coarsely for the class.
     fn filtered(&self, name: &str, cfc: Cfc) -> Option<Vec<f64>> {
+        if !cfc.accepts_dt(self.dt_s) {
+            return None;
+        }
         self.get(name).map(|c| cfc_filter(c, self.dt_s, cfc))
     }
 
@@ -273,6 +277,20 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
     let mut values: Vec<Value> = Vec::new();
     let mut not_evaluated: Vec<(String, String)> = Vec::new();
     let mut rows: Vec<CriterionResult> = Vec::new();
+    for cfc in [Cfc::C1000, Cfc::C600, Cfc::C180, Cfc::C60] {
+        if !cfc.accepts_dt(dt) {
+            not_evaluated.push((
+                format!("every CFC {} criterion", cfc.value()),
+                format!(
+                    "sample period {:.3} ms: CFC {} needs at least {:.0} Hz (at most {:.3} ms)",
+                    dt * 1e3,
+                    cfc.value(),
+                    cfc.min_sample_rate_hz(),
+                    1e3 / cfc.min_sample_rate_hz()
+                ),
+            ));
+        }
+    }
 
     if let Some(head) = resultant_g(table, "head.acc.local", Cfc::C1000) {
         for (key, w) in [("hic15", 0.015), ("hic36", 0.036)] {
@@ -452,9 +470,9 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
         let (v, t) = peak(&ry.iter().map(|r| r.to_degrees()).collect::<Vec<_>>(), dt, t0);
         values.push(val("head_rotation_forward", v, "deg", Some(t), None, "head relative to thorax, flexion"));
     }
-    for (k, name) in table.names.iter().enumerate() {
+    for name in &table.names {
         if let Some(part) = name.strip_prefix("belt.").and_then(|n| n.strip_suffix(".tension")) {
-            let f = cfc_filter(&table.columns[k], dt, Cfc::C60);
+            let Some(f) = table.filtered(name, Cfc::C60) else { continue };
             let (v, t) = peak(&f, dt, t0);
             values.push(Value {
                 key: "belt_force",

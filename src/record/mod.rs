@@ -24,6 +24,7 @@ pub mod events;
 pub mod proto;
 pub mod reader;
 pub mod recover;
+pub mod scan;
 pub mod writer;
 
 use std::path::PathBuf;

@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 
 use foxglove::Decode;
 use foxglove::messages::{FrameTransform, FrameTransforms, Log, SceneUpdate};
-use mcap::sans_io::indexed_reader::{IndexedReadEvent, IndexedReader, IndexedReaderOptions};
 
 use super::proto::ChannelSchema;
-use super::recover::{Recovery, recover_bytes};
+use super::recover::Recovery;
+use super::scan::{self, Scan};
 use super::{RecordError, TOPIC_CHANNELS, TOPIC_DYNAMIC, TOPIC_EVENTS, TOPIC_GEOMETRY, TOPIC_TF, events::Event};
 use crate::criteria::ChannelTable;
 use crate::frame::{Frame, FrameStatics, History, Snapshot};
@@ -31,7 +31,7 @@ pub struct TopicInfo {
 pub struct Recording {
     path: PathBuf,
     bytes: Vec<u8>,
-    summary: mcap::Summary,
+    scan: Scan,
     metadata: BTreeMap<String, String>,
     statics: FrameStatics,
     channel_names: Vec<String>,
@@ -46,8 +46,8 @@ pub struct Recording {
     recovery: Option<Recovery>,
 }
 
-fn chan_id(summary: &mcap::Summary, topic: &str) -> Option<u16> {
-    summary.channels.values().find(|c| c.topic == topic).map(|c| c.id)
+fn chan_id(scan: &Scan, topic: &str) -> Option<u16> {
+    scan.channels.values().filter(|c| c.topic == topic).map(|c| c.id).min()
 }
 
 impl Recording {
@@ -57,37 +57,33 @@ impl Recording {
         Self::from_bytes(path, bytes)
     }
 
-    /// Opens a recording from its bytes (`path` names it in errors). A file without a summary
-    /// (a run killed mid-recording) is recovered from its complete chunks; `recovery` says so.
+    /// Opens a recording from its bytes (`path` names it in errors). The file is read in one
+    /// bounded pass ([`scan`]); a damaged or cut file (a run killed mid-recording) is read from its
+    /// intact chunks, and `recovery` says what was kept and lost.
     pub fn from_bytes(path: &Path, bytes: Vec<u8>) -> Result<Self, RecordError> {
         if !bytes.starts_with(mcap::MAGIC) {
             return Err(RecordError::invalid(path, "not an MCAP file (no MCAP magic at the start)"));
         }
-        let (bytes, summary, recovery) = match mcap::Summary::read(&bytes) {
-            Ok(Some(s)) if !s.chunk_indexes.is_empty() => (bytes, s, None),
-            _ => {
-                let (fixed, rec) = recover_bytes(path, &bytes)?;
-                let summary = mcap::Summary::read(&fixed)
-                    .ok()
-                    .flatten()
-                    .ok_or_else(|| RecordError::invalid(path, "recovered data has no summary"))?;
-                (fixed, summary, Some(rec))
-            }
-        };
+        let scan = scan::scan(&bytes);
+        let recovery = (!scan.is_complete()).then(|| super::recover::Recovery::of_scan(&scan, bytes.len()));
         let mut metadata = BTreeMap::new();
-        for idx in summary.metadata_indexes.iter().filter(|m| m.name == "seatlab") {
-            if let Ok(m) = mcap::read::metadata(&bytes, idx) {
-                metadata.extend(m.metadata);
-            }
+        for m in scan.metadata.iter().filter(|m| m.name == "seatlab") {
+            metadata.extend(m.metadata.clone());
         }
-        let dt_s: f64 =
-            metadata.get("dt_s").and_then(|v| v.parse().ok()).filter(|v: &f64| v.is_finite() && *v > 0.0).ok_or_else(
-                || RecordError::invalid(path, "not a SeatLab recording (no `seatlab` metadata with dt_s)"),
-            )?;
-        let channels = chan_id(&summary, TOPIC_CHANNELS);
+        let note = recovery.as_ref().map(ToString::to_string);
+        let damaged = |what: &str| match &note {
+            Some(r) => RecordError::invalid(path, format!("damaged recording: {r}; {what}")),
+            None => RecordError::invalid(path, what.to_owned()),
+        };
+        let dt_s: f64 = metadata
+            .get("dt_s")
+            .and_then(|v| v.parse().ok())
+            .filter(|v: &f64| v.is_finite() && *v > 0.0 && *v < 1.0)
+            .ok_or_else(|| damaged("not a SeatLab recording (no `seatlab` metadata with dt_s)"))?;
+        let channels = chan_id(&scan, TOPIC_CHANNELS);
         let (mut channel_names, mut channel_units) = (Vec::new(), Vec::new());
         if let Some(index) =
-            channels.and_then(|id| summary.channels.get(&id)).and_then(|c| c.metadata.get("channels").cloned())
+            channels.and_then(|id| scan.channels.get(&id)).and_then(|c| c.metadata.get("channels").cloned())
         {
             let list: Vec<serde_json::Value> =
                 serde_json::from_str(&index).map_err(|e| RecordError::invalid(path, format!("channel index: {e}")))?;
@@ -100,10 +96,10 @@ impl Recording {
         let mut rec = Self {
             path: path.to_owned(),
             bytes,
-            tf: chan_id(&summary, TOPIC_TF),
-            dynamic: chan_id(&summary, TOPIC_DYNAMIC),
+            tf: chan_id(&scan, TOPIC_TF),
+            dynamic: chan_id(&scan, TOPIC_DYNAMIC),
             channels,
-            summary,
+            scan,
             metadata,
             statics: FrameStatics::default(),
             channel_names,
@@ -119,41 +115,20 @@ impl Recording {
             geometry = Some(data.to_vec());
             Ok(false)
         })?;
-        let geometry = geometry.ok_or_else(|| match &rec.recovery {
-            Some(r) => {
-                RecordError::invalid(path, format!("damaged recording: {r}; no complete chunk holds the geometry"))
-            }
-            None => RecordError::invalid(path, "no /seatlab/geometry message"),
-        })?;
+        let geometry = geometry.ok_or_else(|| damaged("no /seatlab/geometry message"))?;
         rec.statics = serde_json::from_slice(&geometry)
             .map_err(|e| RecordError::invalid(path, format!("/seatlab/geometry: {e}")))?;
         let end_of = |id: Option<u16>| {
-            id.and_then(|id| {
-                rec.summary
-                    .chunk_indexes
-                    .iter()
-                    .filter(|c| c.message_index_offsets.contains_key(&id))
-                    .map(|c| c.message_end_time)
-                    .max()
-            })
+            id.and_then(|id| rec.scan.units.iter().filter(|u| u.counts.contains_key(&id)).map(|u| u.end_time).max())
         };
-        rec.last_step = match end_of(rec.tf) {
-            Some(t) => t / rec.dt_ns,
-            None => {
-                return Err(match &rec.recovery {
-                    Some(r) => {
-                        RecordError::invalid(path, format!("damaged recording: {r}; no complete chunk holds a pose"))
-                    }
-                    None => RecordError::invalid(path, "no /tf messages (no poses recorded)"),
-                });
-            }
-        };
+        rec.last_step =
+            end_of(rec.tf).map(|t| t / rec.dt_ns).ok_or_else(|| damaged("no /tf messages (no poses recorded)"))?;
         rec.last_sample_step = end_of(rec.channels).map(|t| t / rec.dt_ns);
         Ok(rec)
     }
 
     /// Calls `f(channel id, log time, data)` for the messages on `topics` in [start, end] ns, in
-    /// log-time order, until it returns false.
+    /// log-time order (file order among equal times), until it returns false.
     fn for_each(
         &self,
         topics: &[&str],
@@ -161,27 +136,43 @@ impl Recording {
         end_ns: u64,
         mut f: impl FnMut(u16, u64, &[u8]) -> Result<bool, RecordError>,
     ) -> Result<(), RecordError> {
-        let mcap_err = |source| RecordError::Mcap { path: self.path.clone(), source };
-        let opts = IndexedReaderOptions::new()
-            .include_topics(topics.iter().map(|t| (*t).to_owned()))
-            .starting_at(start_ns)
-            .ending_at(end_ns);
-        let mut reader = IndexedReader::new_with_options(&self.summary, opts).map_err(mcap_err)?;
-        while let Some(event) = reader.next_event() {
-            match event.map_err(mcap_err)? {
-                IndexedReadEvent::ReadChunkRequest { offset, length } => {
-                    let end = usize::try_from(offset).ok().and_then(|o| o.checked_add(length));
-                    let chunk = end
-                        .and_then(|e| self.bytes.get(offset as usize..e))
-                        .ok_or_else(|| RecordError::invalid(&self.path, "chunk index points past the end"))?;
-                    reader.insert_chunk_record_data(offset, chunk).map_err(mcap_err)?;
-                }
-                IndexedReadEvent::Message { header, data } => {
-                    if !f(header.channel_id, header.log_time, data)? {
-                        break;
-                    }
+        let ids: Vec<u16> =
+            self.scan.channels.values().filter(|c| topics.contains(&c.topic.as_str())).map(|c| c.id).collect();
+        let mut units: Vec<&scan::UnitInfo> = self
+            .scan
+            .units
+            .iter()
+            .filter(|u| {
+                u.start_time <= end_ns && u.end_time >= start_ns && ids.iter().any(|id| u.counts.contains_key(id))
+            })
+            .collect();
+        units.sort_by_key(|u| u.start_time);
+        // Units whose time ranges overlap are merged before sorting by log time.
+        let mut k = 0;
+        while k < units.len() {
+            let mut last = k + 1;
+            let mut end = units[k].end_time;
+            while last < units.len() && units[last].start_time < end {
+                end = end.max(units[last].end_time);
+                last += 1;
+            }
+            let mut buffers: Vec<Vec<u8>> = vec![Vec::new(); last - k];
+            let mut msgs = Vec::new();
+            for (u, buf) in units[k..last].iter().zip(buffers.iter_mut()) {
+                let m = scan::unit_messages(&self.bytes, &u.unit, buf)
+                    .map_err(|e| RecordError::invalid(&self.path, format!("chunk read again: {e}")))?;
+                msgs.extend(
+                    m.into_iter()
+                        .filter(|(h, _)| ids.contains(&h.channel_id) && h.log_time >= start_ns && h.log_time <= end_ns),
+                );
+            }
+            msgs.sort_by_key(|(h, _)| h.log_time);
+            for (h, data) in msgs {
+                if !f(h.channel_id, h.log_time, data)? {
+                    return Ok(());
                 }
             }
+            k = last;
         }
         Ok(())
     }
@@ -226,33 +217,32 @@ impl Recording {
         self.last_step
     }
 
-    /// Topics with schema, encoding and message count.
+    /// Topics with schema, encoding and message count (in the intact part of the file).
     pub fn topics(&self) -> Vec<TopicInfo> {
-        let counts = self.summary.stats.as_ref().map(|s| s.channel_message_counts.clone()).unwrap_or_default();
         let mut out: Vec<TopicInfo> = self
-            .summary
+            .scan
             .channels
             .values()
             .map(|c| TopicInfo {
                 topic: c.topic.clone(),
-                schema: c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
-                encoding: c.message_encoding.clone(),
-                messages: counts.get(&c.id).copied().unwrap_or(0),
+                schema: self.scan.schemas.get(&c.schema_id).map(|s| s.name.clone()).unwrap_or_default(),
+                encoding: c.encoding.clone(),
+                messages: self.scan.units.iter().filter_map(|u| u.counts.get(&c.id)).sum(),
             })
             .collect();
         out.sort_by(|a, b| a.topic.cmp(&b.topic));
         out
     }
 
-    /// An attachment's bytes by name.
+    /// An attachment's bytes by name (the last of that name).
     pub fn attachment(&self, name: &str) -> Option<Vec<u8>> {
-        let idx = self.summary.attachment_indexes.iter().rfind(|a| a.name == name)?;
-        mcap::read::attachment(&self.bytes, idx).ok().map(|a| a.data.into_owned())
+        let a = self.scan.attachments.iter().rfind(|a| a.name == name)?;
+        self.bytes.get(a.data.clone()).map(<[u8]>::to_vec)
     }
 
     /// Names of all attachments.
     pub fn attachment_names(&self) -> Vec<String> {
-        self.summary.attachment_indexes.iter().map(|a| a.name.clone()).collect()
+        self.scan.attachments.iter().map(|a| a.name.clone()).collect()
     }
 
     /// The embedded scene (RON text).

@@ -769,7 +769,7 @@ mod tests {
         let mut s = default_scene();
         s.simulation.dt_ms = 5.0;
         let e = validate(&s, Path::new("x.ron")).expect_err("dt too large").to_string();
-        assert!(e.contains("simulation.dt_ms") && e.contains("[0.001, 1]"), "{e}");
+        assert!(e.contains("simulation.dt_ms") && e.contains("[0.001, 0.2]"), "{e}");
         let mut s = default_scene();
         if let Some(seat) = &mut s.seat {
             seat.cushion_law = ContactLaw::Linear { stiffness_n_per_m: f64::NAN, damping_n_s_per_m: 0.0 };

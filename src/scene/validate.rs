@@ -17,6 +17,9 @@ const MIN_OCCUPANT_SPACING_MM: f64 = 300.0;
 const RESERVED_NAMES: [&str; 10] =
     ["vehicle", "seat", "belt", "contact", "pair", "tether", "energy", "joint", "t1", "plate"];
 
+/// Largest crash-phase step, ms: the sample period CFC 1000 still accepts (5 kHz).
+pub const MAX_DT_MS: f64 = 0.2;
+
 struct Checker<'a> {
     file: &'a Path,
 }
@@ -26,8 +29,8 @@ impl Checker<'_> {
         SceneError::Invalid {
             file: self.file.to_owned(),
             field: field.to_owned(),
-            value: value.to_string(),
-            allowed: allowed.to_owned(),
+            value: crate::clip(&value.to_string()).into_owned(),
+            allowed: crate::clip(allowed).into_owned(),
         }
     }
 
@@ -360,7 +363,18 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
     }
 
     let s = &scene.simulation;
-    c.range("simulation.dt_ms", s.dt_ms, 0.001, 1.0)?;
+    // The criteria filter head accelerations at CFC 1000, which needs a sample every 0.2 ms or
+    // less (`Cfc::min_sample_rate_hz`); channels are sampled every step.
+    if !(s.dt_ms.is_finite() && (0.001..=MAX_DT_MS).contains(&s.dt_ms)) {
+        return Err(c.err(
+            "simulation.dt_ms",
+            s.dt_ms,
+            &format!(
+                "allowed range [0.001, {MAX_DT_MS}] (channels are sampled every step and the CFC 1000 filter of the \
+                 head criteria needs at least 5 kHz)"
+            ),
+        ));
+    }
     c.range("simulation.duration_ms", s.duration_ms, s.dt_ms, 10_000.0)?;
     c.range("simulation.gravity_m_per_s2", s.gravity_m_per_s2, 0.0, 100.0)?;
     let st = &s.settling;

@@ -73,6 +73,57 @@ fn discrete(p: &ParameterDesc, i: usize) -> Result<Vec<f64>, FieldError> {
     Ok(v)
 }
 
+/// The number of runs a block expands to, computed without expanding it (checked arithmetic:
+/// `None` when it does not fit in 64 bits), so an oversized design is refused before anything is
+/// allocated.
+pub fn run_count(design: &Design, params: &[ParameterDesc]) -> Result<Option<u64>, FieldError> {
+    let len = |p: &ParameterDesc, i: usize| -> Result<u64, FieldError> {
+        let field = format!("parameters[{i}].values");
+        match &p.values {
+            Values::List(v) if v.is_empty() => Err((field, "at least one value, all finite".into())),
+            Values::List(v) => Ok(v.len() as u64),
+            Values::Range { steps, .. } if *steps < 2 => Err((field, format!("Range needs steps ≥ 2, found {steps}"))),
+            Values::Range { steps, .. } => Ok(*steps as u64),
+            Values::Uniform { .. } | Values::Normal { .. } => {
+                Err((field, "a distribution needs design LatinHypercube; use List or Range here".into()))
+            }
+        }
+    };
+    match design {
+        Design::Factorial => {
+            let mut n: Option<u64> = Some(1);
+            for (i, p) in params.iter().enumerate() {
+                let k = len(p, i)?;
+                n = n.and_then(|n| n.checked_mul(k));
+            }
+            Ok(n)
+        }
+        Design::List => {
+            let mut n = None;
+            for (i, p) in params.iter().enumerate() {
+                let k = len(p, i)?;
+                match n {
+                    None => n = Some(k),
+                    Some(n0) if n0 != k => {
+                        return Err((
+                            format!("parameters[{i}].values"),
+                            format!("design List needs lists of one length: {k} here, {n0} in parameters[0]"),
+                        ));
+                    }
+                    Some(_) => {}
+                }
+            }
+            Ok(Some(n.unwrap_or(0)))
+        }
+        Design::LatinHypercube { runs, .. } => {
+            if *runs < 1 {
+                return Err(("design.runs".into(), "at least 1 run".into()));
+            }
+            Ok(Some(*runs as u64))
+        }
+    }
+}
+
 /// SplitMix64: a small, well-mixed deterministic generator.
 struct Rng(u64);
 
@@ -203,6 +254,16 @@ mod tests {
         assert_eq!(rows[0], [1.0, 0.0]);
         assert_eq!(rows[1], [1.0, 0.5]);
         assert_eq!(rows[5], [2.0, 1.0]);
+    }
+
+    #[test]
+    fn run_count_is_arithmetic_and_checked() {
+        let r = |steps| p(Values::Range { start: 0.0, end: 1.0, steps });
+        assert_eq!(run_count(&Design::Factorial, &[r(3), p(Values::List(vec![1.0, 2.0]))]), Ok(Some(6)));
+        assert_eq!(run_count(&Design::Factorial, &[r(50_000), r(50_000), r(50_000)]), Ok(Some(125_000_000_000_000)));
+        assert_eq!(run_count(&Design::Factorial, &[r(usize::MAX), r(usize::MAX)]), Ok(None));
+        let lhs = Design::LatinHypercube { runs: 100_000_000_000, seed: 1 };
+        assert_eq!(run_count(&lhs, &[p(Values::Uniform { min: 0.0, max: 1.0 })]), Ok(Some(100_000_000_000)));
     }
 
     #[test]

@@ -102,9 +102,22 @@ pub fn run_sweep(
 ) -> Result<ResultsTable, SweepError> {
     let runs: Vec<&super::RunSpec> =
         plan.runs.iter().filter(|r| opts.shard.is_none_or(|(i, n)| r.index % n == i)).collect();
-    let record_dir = (opts.record || plan.desc.record).then(|| opts.out_dir.map(|d| d.join("runs"))).flatten();
-    if let Some(d) = &record_dir {
-        std::fs::create_dir_all(d).map_err(|e| SweepError::Io { path: d.clone(), message: e.to_string() })?;
+    let mut stage = match opts.out_dir {
+        Some(d) => Some(crate::outputs::Staging::new(d).map_err(|e| SweepError::Output {
+            path: d.to_owned(),
+            message: format!("output folder (--out) cannot be written there: {e}"),
+        })?),
+        None => None,
+    };
+    let record = opts.record || plan.desc.record;
+    // Every run's recording path in the staging folder, made before any run starts.
+    let mut record_paths: Vec<Option<std::path::PathBuf>> = vec![None; runs.len()];
+    if let (true, Some(st)) = (record, &mut stage) {
+        for (slot, run) in record_paths.iter_mut().zip(&runs) {
+            let rel = format!("runs/run_{:04}.mcap", run.index);
+            *slot =
+                Some(st.file(&rel).map_err(|e| SweepError::Io { path: st.dest().join(&rel), message: e.to_string() })?);
+        }
     }
     let threads = match opts.threads {
         0 => std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get),
@@ -124,8 +137,7 @@ pub fn run_sweep(
                     let Some(run) = runs.get(k) else { break };
                     let row = match plan.scene_for(run) {
                         Ok(scene) => {
-                            let rec = record_dir.as_ref().map(|d| d.join(format!("run_{:04}.mcap", run.index)));
-                            let ro = RunOptions { record: rec.as_deref(), ..RunOptions::default() };
+                            let ro = RunOptions { record: record_paths[k].as_deref(), ..RunOptions::default() };
                             let (status, criteria, fails) = match cache.run(&scene, &plan.base_path, &ro) {
                                 Ok(report) => {
                                     let (mut v, f) = if report.occupant_criteria.is_empty() {
@@ -174,8 +186,10 @@ pub fn run_sweep(
         group_by: plan.desc.group_by.clone(),
         rows,
     };
-    if let Some(d) = opts.out_dir {
-        table.write(d)?;
+    if let Some(mut st) = stage {
+        table.write_into(&mut st)?;
+        let d = st.dest().to_owned();
+        st.commit().map_err(|e| SweepError::Io { path: d, message: e.to_string() })?;
     }
     Ok(table)
 }

@@ -16,6 +16,9 @@ pub use design::{Design, Values};
 pub use exec::{SweepOptions, run_sweep};
 pub use results::{Correlation, ResultsTable, merge_dirs};
 
+/// Most runs a sweep may have (all blocks together).
+pub const MAX_RUNS: u64 = 100_000;
+
 /// One swept parameter.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -56,6 +59,26 @@ pub struct SweepDesc {
     /// like them: loads and strokes a study needs that no injury criterion gives.
     #[serde(default)]
     pub outputs: Vec<OutputDesc>,
+}
+
+impl SweepDesc {
+    /// Parses a sweep file's text (`file` names it in errors).
+    pub fn from_ron_str(text: &str, file: &Path) -> Result<Self, SweepError> {
+        ron::Options::default().from_str(text).map_err(|e| {
+            let mut message = e.code.to_string();
+            if matches!(e.code, ron::Error::SuggestRawIdentifier(_)) {
+                message.push_str(
+                    " — a value stands where a field name belongs: designs and values take named fields, e.g. \
+                     `LatinHypercube(runs: 100, seed: 1)`, `Range(start: 0.5, end: 1.5, steps: 5)`",
+                );
+            }
+            SweepError::Input {
+                file: file.to_owned(),
+                field: format!("line {}, column {}", e.span.start.line, e.span.start.col),
+                message,
+            }
+        })
+    }
 }
 
 /// A channel peak as a results column.
@@ -118,6 +141,14 @@ pub enum SweepError {
     /// The base scene or a modified scene is invalid (exit code 2).
     #[error("{0}")]
     Scene(#[from] SceneError),
+    /// An output path given by the user cannot be written (found before any run; exit code 2).
+    #[error("{path}: {message}")]
+    Output {
+        /// Path.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
     /// Output could not be written or read.
     #[error("{path}: {message}")]
     Io {
@@ -131,7 +162,7 @@ pub enum SweepError {
 impl SweepError {
     /// Whether the user's input is at fault (exit code 2).
     pub fn is_input_error(&self) -> bool {
-        matches!(self, Self::Input { .. } | Self::Scene(_))
+        matches!(self, Self::Input { .. } | Self::Scene(_) | Self::Output { .. })
     }
 }
 
@@ -168,13 +199,12 @@ pub struct Plan {
 impl Plan {
     /// Reads a sweep file and its base scene and expands the design.
     pub fn load(file: &Path) -> Result<Self, SweepError> {
-        let text = std::fs::read_to_string(file)
-            .map_err(|e| SweepError::Io { path: file.to_owned(), message: format!("cannot read: {e}") })?;
-        let desc: SweepDesc = ron::Options::default().from_str(&text).map_err(|e| SweepError::Input {
+        let text = std::fs::read_to_string(file).map_err(|e| SweepError::Input {
             file: file.to_owned(),
-            field: format!("line {}, column {}", e.span.start.line, e.span.start.col),
-            message: e.code.to_string(),
+            field: "(file)".into(),
+            message: format!("cannot read: {e}"),
         })?;
+        let desc = SweepDesc::from_ron_str(&text, file)?;
         let base_path = file.parent().unwrap_or_else(|| Path::new(".")).join(&desc.base);
         let base = Scene::load(&base_path)?;
         let base_text = std::fs::read(&base_path).unwrap_or_default();
@@ -227,6 +257,23 @@ impl Plan {
                 }
             }
         }
+        // The run count first, by arithmetic: a design too large is refused before it is expanded.
+        let mut total: Option<u64> = Some(0);
+        for (bi, block) in desc.blocks.iter().enumerate() {
+            let n = design::run_count(&block.design, &block.parameters)
+                .map_err(|(field, m)| bad(format!("blocks[{bi}].{field}"), m))?;
+            total = total.and_then(|t| n.and_then(|n| t.checked_add(n)));
+            if total.is_none_or(|t| t > MAX_RUNS) {
+                let count = match n {
+                    Some(n) => format!("{n} runs"),
+                    None => "more than 2^64 runs".to_owned(),
+                };
+                return Err(bad(
+                    format!("blocks[{bi}].design"),
+                    format!("this block expands to {count}; a sweep may have at most {MAX_RUNS} runs in all"),
+                ));
+            }
+        }
         let mut runs = Vec::new();
         for (bi, block) in desc.blocks.iter().enumerate() {
             let rows = design::expand(&block.design, &block.parameters)
@@ -241,12 +288,25 @@ impl Plan {
                 runs.push(RunSpec { index: runs.len(), block: bi, values });
             }
         }
-        if runs.len() > 100_000 {
-            return Err(bad("blocks".into(), format!("{} runs; at most 100000", runs.len())));
-        }
         let plan = Self { file: file.to_owned(), desc, base_path, base, columns, runs, hash };
+        // Every run's scene is validated, and built as a world wherever the parts that building
+        // checks (occupants, seat, belts) differ from a run already built: a bad belt point is
+        // refused here, up front, not as a failed row.
+        let mut built = std::collections::HashSet::new();
         for r in &plan.runs {
-            plan.scene_for(r)?;
+            let scene = plan.scene_for(r)?;
+            let key = serde_json::to_string(&(&scene.occupants, &scene.seat, &scene.belts, &scene.interior))
+                .unwrap_or_default();
+            if built.insert(key) {
+                crate::sim::World::new(&scene, &plan.base_path).map_err(|e| match e {
+                    crate::sim::SimError::Scene(e) => SweepError::Scene(e),
+                    other => SweepError::Input {
+                        file: plan.file.clone(),
+                        field: format!("run {} ({})", r.index, plan.describe(r)),
+                        message: other.to_string(),
+                    },
+                })?;
+            }
         }
         Ok(plan)
     }

@@ -283,12 +283,24 @@ impl ResultsTable {
         s
     }
 
-    /// Writes `results.csv` and `correlation.csv` into `dir`.
+    /// Writes `results.csv` and `correlation.csv` into `dir` (staged: a failure leaves the
+    /// previous results whole; files of an earlier sweep there that this one does not write,
+    /// such as its extra run recordings, are removed).
     pub fn write(&self, dir: &Path) -> Result<(), SweepError> {
-        std::fs::create_dir_all(dir).map_err(|e| SweepError::Io { path: dir.to_owned(), message: e.to_string() })?;
+        let io = |e: std::io::Error| SweepError::Io { path: dir.to_owned(), message: e.to_string() };
+        let mut stage = crate::outputs::Staging::new(dir).map_err(io)?;
+        self.write_into(&mut stage)?;
+        stage.commit().map_err(io)
+    }
+
+    /// Writes `results.csv` and `correlation.csv` into a staged output folder.
+    pub fn write_into(&self, stage: &mut crate::outputs::Staging) -> Result<(), SweepError> {
         for (name, text) in [("results.csv", self.to_csv()), ("correlation.csv", self.correlation_csv())] {
-            let p = dir.join(name);
-            std::fs::write(&p, text).map_err(|e| SweepError::Io { path: p.clone(), message: e.to_string() })?;
+            let p = stage
+                .file(name)
+                .map_err(|e| SweepError::Io { path: stage.dest().join(name), message: e.to_string() })?;
+            std::fs::write(&p, text)
+                .map_err(|e| SweepError::Io { path: stage.dest().join(name), message: e.to_string() })?;
         }
         Ok(())
     }
