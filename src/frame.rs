@@ -258,7 +258,7 @@ impl History {
         let mut f = frame.clone();
         f.head_trail_m = self.trail_m.clone();
         if self.samples > 0 {
-            f.caption.push(format!("head peak {:.1} g", self.head_peak_m_per_s2 / crate::sim::pulse::G0));
+            f.caption.push(format!("head peak {:.1} g", self.head_peak_m_per_s2 / crate::units::G0));
             f.caption.push(format!("belt peak {:.2} kn", self.belt_peak_n * 1e-3));
         }
         f

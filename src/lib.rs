@@ -32,6 +32,7 @@ pub mod scene;
 pub mod sim;
 pub mod sweep;
 pub mod ui;
+pub mod units;
 
 /// Longest quoted value in a message, in characters.
 pub const CLIP_CHARS: usize = 200;

@@ -399,7 +399,7 @@ fn run(
     let report = match result {
         Ok(r) => r,
         Err(e) if e.is_input_error() => return Err(Fail::input(e)),
-        Err(e) if e.is_divergence() => {
+        Err(e) if e.is_crash_divergence() => {
             return Err(Fail::work(format!(
                 "{e}\n(the samples before the error and a report naming it are in {})",
                 out.display()

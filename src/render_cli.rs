@@ -2,10 +2,9 @@
 
 use std::path::Path;
 
-use crate::frame::{Frame, History};
+use crate::frame::Frame;
 use crate::render::{Camera, Msaa, RenderOptions, Renderer, View};
 use crate::scene::Scene;
-use crate::sim::World;
 
 /// Parses a time like `80ms`, `0.08s` or `80` (ms).
 pub fn parse_time_s(s: &str) -> Result<f64, String> {
@@ -55,34 +54,7 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     }
 }
 
-/// Simulates `scene` and returns the frames at `times_s` (crash time, nearest step), each with the
-/// head trail up to its time.
-pub fn frames_at(scene: &Scene, path: &Path, times_s: &[f64]) -> Result<Vec<Frame>, crate::sim::SimError> {
-    let mut world = World::new(scene, path)?;
-    world.settle(|_| {})?;
-    let dt = world.dt_s();
-    let last = times_s.iter().copied().fold(0.0, f64::max).min(world.duration_s());
-    let steps = (last / dt).round() as usize;
-    let names: Vec<&str> = world.channels().iter().map(|c| c.name.as_str()).collect();
-    let mut history = History::new(world.body_names(), &names);
-    let mut out: Vec<(usize, Frame)> = Vec::new();
-    let wanted: Vec<usize> = times_s.iter().map(|t| ((t.min(last)) / dt).round() as usize).collect();
-    for k in 0..=steps {
-        let frame = world.frame();
-        history.push_frame(&frame);
-        for (i, &w) in wanted.iter().enumerate() {
-            if w == k {
-                out.push((i, history.decorate(&frame)));
-            }
-        }
-        if k < steps {
-            world.step()?;
-            history.push_sample(world.sample());
-        }
-    }
-    out.sort_by_key(|(i, _)| *i);
-    Ok(out.into_iter().map(|(_, f)| f).collect())
-}
+pub use crate::run::driver::frames_at;
 
 /// Renders one frame or a sheet to `out`; returns the adapter description.
 pub fn render_to_png(

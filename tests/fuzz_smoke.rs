@@ -42,6 +42,8 @@ fn report(name: &str, s: &fuzzing::FuzzStats) {
 fn fuzz_scene_parser_and_validation() {
     let mut seeds = files(&root().join("scenes"), ".ron");
     seeds.retain(|s| !String::from_utf8_lossy(s).contains("blocks:"));
+    // Inputs that once panicked run first, every time.
+    seeds.extend(files(&root().join("tests/data/fuzz_regressions/scene"), ".ron"));
     assert!(seeds.len() >= 10, "{} scene seeds", seeds.len());
     let (cases, time) = budget(1500);
     let s = fuzzing::fuzz(fuzzing::scene, &seeds, true, seed(), cases, time, &findings("scene"));
@@ -76,4 +78,29 @@ fn fuzz_mcap_reader_inspect_and_recover() {
     let (cases, time) = budget(400);
     let s = fuzzing::fuzz(fuzzing::mcap, &seeds, false, seed(), cases, time, &findings("mcap"));
     report("mcap", &s);
+}
+
+/// `SEATLAB_FUZZ_REPLAY=DIR` (files named by target: `scene`, `sweep` or `mcap` in the path)
+/// runs each saved input again with the panic message shown.
+#[test]
+fn replay_saved_findings() {
+    let Some(dir) = std::env::var_os("SEATLAB_FUZZ_REPLAY") else { return };
+    let dir = PathBuf::from(dir);
+    let target: fn(&[u8]) = match dir.to_string_lossy() {
+        d if d.contains("sweep") => fuzzing::sweep,
+        d if d.contains("mcap") => fuzzing::mcap,
+        _ => fuzzing::scene,
+    };
+    let mut paths: Vec<PathBuf> =
+        std::fs::read_dir(&dir).map(|r| r.filter_map(|e| e.ok().map(|e| e.path())).collect()).unwrap_or_default();
+    paths.sort();
+    let mut failed = 0;
+    for p in &paths {
+        let data = std::fs::read(p).unwrap_or_default();
+        if std::panic::catch_unwind(|| target(&data)).is_err() {
+            println!("^^^ {}", p.display());
+            failed += 1;
+        }
+    }
+    assert_eq!(failed, 0, "{failed} of {} saved inputs still panic", paths.len());
 }

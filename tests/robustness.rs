@@ -443,3 +443,13 @@ fn exit_codes_follow_one_rule_and_quoted_values_are_cut() {
         &stderr(&o)[..stderr(&o).len().min(3000)]
     );
 }
+
+#[test]
+fn a_belt_on_a_segment_without_an_occupant_is_refused_not_a_panic() {
+    // Found by the scene fuzzer: the occupant list emptied, the belts left on `pelvis`.
+    let bytes = std::fs::read(root().join("tests/data/fuzz_regressions/scene/belt_without_occupant.ron"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let bare = String::from_utf8_lossy(&bytes);
+    let e = seatlab::scene::Scene::from_ron_str(&bare, Path::new("bare.ron")).err().map(|e| e.to_string());
+    assert!(e.as_deref().is_some_and(|m| m.contains("bare.ron") && m.contains("segment")), "{e:?}");
+}

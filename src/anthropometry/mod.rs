@@ -5,7 +5,29 @@
 
 use glam::DVec3;
 
-use crate::scene::SizePreset;
+use serde::{Deserialize, Serialize};
+
+/// Anthropometric size presets shipped in `assets/occupants/`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SizePreset {
+    /// Hybrid III 5th-percentile female.
+    Female05,
+    /// Hybrid III 50th-percentile male.
+    Male50,
+    /// Hybrid III 95th-percentile male.
+    Male95,
+}
+
+impl SizePreset {
+    /// The asset file stem of the preset.
+    pub fn asset_stem(self) -> &'static str {
+        match self {
+            Self::Female05 => "occupant20_05F",
+            Self::Male50 => "occupant20_50M",
+            Self::Male95 => "occupant20_95M",
+        }
+    }
+}
 
 /// The 20 segment names, root first, in the order of the asset tables.
 pub const SEGMENT_NAMES: [&str; 20] = [

@@ -14,8 +14,7 @@ use serde::Serialize;
 
 use filter::{Cfc, cfc_filter};
 
-/// Standard gravity for converting to g.
-pub const G0: f64 = 9.806_65;
+pub use crate::units::G0;
 
 /// Uniformly sampled channels by name (SI units, SeatLab's channel names and frames).
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -46,27 +46,7 @@ pub struct Scene {
     pub simulation: SimulationDesc,
 }
 
-/// Anthropometric size presets shipped in `assets/occupants/`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum SizePreset {
-    /// Hybrid III 5th-percentile female.
-    Female05,
-    /// Hybrid III 50th-percentile male.
-    Male50,
-    /// Hybrid III 95th-percentile male.
-    Male95,
-}
-
-impl SizePreset {
-    /// The asset file stem of the preset.
-    pub fn asset_stem(self) -> &'static str {
-        match self {
-            Self::Female05 => "occupant20_05F",
-            Self::Male50 => "occupant20_50M",
-            Self::Male95 => "occupant20_95M",
-        }
-    }
-}
+pub use crate::anthropometry::SizePreset;
 
 /// One occupant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

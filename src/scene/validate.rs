@@ -139,7 +139,9 @@ impl Checker<'_> {
 /// Checks every field of `scene` against its allowed range.
 pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
     let c = Checker { file };
-    let mut body_names: Vec<String> = SEGMENT_NAMES.iter().map(|s| (*s).to_owned()).collect();
+    // Segment names name bodies only where there is an occupant to carry them.
+    let segments: &[&str] = if scene.occupants.is_empty() { &[] } else { &SEGMENT_NAMES };
+    let mut body_names: Vec<String> = segments.iter().map(|s| (*s).to_owned()).collect();
     for rb in &scene.rigid_bodies {
         body_names.push(rb.name.clone());
     }

@@ -4,8 +4,7 @@ use std::f64::consts::PI;
 
 use crate::scene::{PulseDesc, PulseShape, SceneError};
 
-/// Standard gravity used to convert g to m/s².
-pub const G0: f64 = 9.806_65;
+pub use crate::units::G0;
 
 /// A pulse ready to evaluate.
 #[derive(Clone, Debug, PartialEq)]

@@ -1566,9 +1566,10 @@ fn build_belts(
         let mut nodes: Vec<NodeKind> = Vec::new();
         let mut fixed_pos: Vec<Option<DVec3>> = Vec::new();
         let surface_point = |qi: usize, segment: &str, y_mm: f64, z_mm: f64| {
-            let body = body_index(&format!("{prefix}{segment}")).or_else(|| body_index(segment)).unwrap_or(0);
+            let body = body_index(&format!("{prefix}{segment}")).or_else(|| body_index(segment));
             let (y, z) = (y_mm * 1e-3, z_mm * 1e-3);
-            bodies[body].shape.front_x(y, z).map(|x| (body, DVec3::new(x, y, z))).ok_or_else(|| SimError::BeltPoint {
+            let point = body.and_then(|b| Some((b, bodies[b].shape.front_x(y, z)?)));
+            point.map(|(b, x)| (b, DVec3::new(x, y, z))).ok_or_else(|| SimError::BeltPoint {
                 file: scene_path.to_owned(),
                 belt: bi,
                 point: qi,

@@ -7,11 +7,10 @@ use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
 
 use crate::criteria::{self, ChannelTable};
-use crate::frame::{Frame, History};
+use crate::frame::Frame;
 use crate::record::Recording;
 use crate::run::criteria_for;
 use crate::scene::Scene;
-use crate::sim::World;
 
 /// Frames are kept every this many seconds of crash time for playback.
 pub const FRAME_STEP_S: f64 = 1e-3;
@@ -106,9 +105,9 @@ impl RunResult {
 
 /// Channels plotted: (group, label, channel, scale).
 const PLOTTED: &[(&str, &str, &str, f64)] = &[
-    ("acceleration [g]", "head", "head.acc.vehicle.res", 1.0 / crate::sim::pulse::G0),
-    ("acceleration [g]", "chest", "thorax.acc.vehicle.res", 1.0 / crate::sim::pulse::G0),
-    ("acceleration [g]", "pelvis", "pelvis.acc.vehicle.res", 1.0 / crate::sim::pulse::G0),
+    ("acceleration [g]", "head", "head.acc.vehicle.res", 1.0 / crate::units::G0),
+    ("acceleration [g]", "chest", "thorax.acc.vehicle.res", 1.0 / crate::units::G0),
+    ("acceleration [g]", "pelvis", "pelvis.acc.vehicle.res", 1.0 / crate::units::G0),
     ("upper neck [kN, N*m/100]", "Fz (OC)", "joint.atlanto_occipital_OC.force.local.z", 1e-3),
     ("upper neck [kN, N*m/100]", "Fx (OC)", "joint.atlanto_occipital_OC.force.local.x", 1e-3),
     ("upper neck [kN, N*m/100]", "My/100 (OC)", "joint.atlanto_occipital_OC.moment.local.y", 1e-2),
@@ -146,50 +145,29 @@ fn series_from(table: &ChannelTable) -> Series {
     Series { t_ms, curves }
 }
 
-/// Simulates `scene` (settle, crash), keeping frames every millisecond and every sample.
+/// Simulates `scene` (settle, crash) through the run driver, keeping frames every millisecond
+/// and every sample.
 pub fn simulate(scene: &Scene, path: &Path) -> RunResult {
+    use crate::run::driver::{self, FramesObserver, TableObserver};
     let start = Instant::now();
     let mut out = RunResult { source: scene.name.clone(), ..RunResult::default() };
-    let mut world = match World::new(scene, path) {
+    let (mut world, _) = match driver::settled(scene, path, |_| {}) {
         Ok(w) => w,
         Err(e) => {
             out.error = Some(e.to_string());
             return out;
         }
     };
-    if let Err(e) = world.settle(|_| {}) {
-        out.error = Some(e.to_string());
-        return out;
-    }
-    let names: Vec<&str> = world.channels().iter().map(|c| c.name.as_str()).collect();
-    let mut history = History::new(world.body_names(), &names);
-    let steps = (world.duration_s() / world.dt_s()).round() as usize;
+    let steps = driver::crash_steps(&world);
     let every = ((FRAME_STEP_S / world.dt_s()).round() as usize).max(1);
-    let mut columns = vec![Vec::with_capacity(steps); world.channels().len()];
-    for k in 0..=steps {
-        let frame = world.frame();
-        history.push_frame(&frame);
-        if k % every == 0 {
-            out.frames.push(history.decorate(&frame));
-        }
-        if k == steps {
-            break;
-        }
-        if let Err(e) = world.step() {
-            out.error = Some(e.to_string());
-            break;
-        }
-        history.push_sample(world.sample());
-        for (c, v) in columns.iter_mut().zip(world.sample()) {
-            c.push(*v);
-        }
+    let mut frames = FramesObserver::new(&world, move |k| k % every == 0);
+    let mut table = TableObserver::with_capacity(&world, steps);
+    match driver::drive(&mut world, steps, &mut [&mut frames, &mut table]) {
+        Ok(d) => out.error = d.error.map(|e| e.to_string()),
+        Err(e) => out.error = Some(e.to_string()),
     }
-    let table = ChannelTable {
-        dt_s: world.dt_s(),
-        t0_s: 0.0,
-        names: world.channels().iter().map(|c| c.name.clone()).collect(),
-        columns,
-    };
+    out.frames = frames.frames.into_iter().map(|(_, f)| f).collect();
+    let table = table.into_table(&world);
     (out.series, out.report, out.occupants) = curves_and_criteria(Some(scene), &table);
     out.elapsed_s = start.elapsed().as_secs_f64();
     out

@@ -11,6 +11,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+pub mod driver;
+pub mod settle_cache;
+
 use crate::criteria::{self, ChannelTable, Dummy};
 use crate::iso_mme;
 use crate::scene::{Scene, SizePreset};
@@ -190,9 +193,10 @@ impl RunError {
         matches!(self, Self::Sim(SimError::Scene(_) | SimError::BeltPoint { .. }) | Self::Output { .. })
     }
 
-    /// Whether the run itself diverged (its samples up to then are kept in the outputs).
-    pub fn is_divergence(&self) -> bool {
-        matches!(self, Self::Sim(SimError::Diverged { .. }))
+    /// Whether the crash phase diverged (its samples up to then and a report naming the error
+    /// are written; a divergence while settling writes nothing).
+    pub fn is_crash_divergence(&self) -> bool {
+        matches!(self, Self::Sim(SimError::Diverged { phase: "crash", .. }))
     }
 }
 
@@ -306,7 +310,7 @@ pub fn run_settled(
         writeln!(w, "{header}").map_err(io(p))?;
         std::fs::write(ip, index).map_err(io(ip))?;
     }
-    let mut recorder = match opts.record {
+    let recorder = match opts.record {
         Some(path) => {
             let (scene_ron, files) = crate::record::writer::embed_scene(scene)?;
             let info = crate::record::RecordingInfo {
@@ -325,55 +329,29 @@ pub fn run_settled(
         }
         None => None,
     };
-    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); world.channels().len()];
-    let n = world.channels().len();
-    let mut peaks: Vec<(f64, f64, f64, f64)> = vec![(f64::NEG_INFINITY, 0.0, f64::INFINITY, 0.0); n];
-    let steps = (world.duration_s() / world.dt_s()).round() as usize;
-    let mut error = None;
-    let mut line = String::new();
-    let mut done = 0;
-    for k in 0..steps {
-        let t = world.time_s();
-        let snap = recorder.as_ref().map(|_| world.snapshot());
-        if let Err(e) = world.step() {
-            error = Some(e);
-            break;
+    let steps = driver::crash_steps(&world);
+    let mut table = driver::TableObserver::with_capacity(&world, steps);
+    let mut peaks = PeaksObserver::new(&world);
+    let mut csv = csv.map(|(w, path)| CsvObserver { w, path, factors, line: String::new() });
+    let mut recorder = recorder.map(|r| RecorderObserver { r, pending: None });
+    let mut prog = driver::ProgressObserver::new(steps, |f| progress("crash", f));
+    let driven = {
+        let mut obs: Vec<&mut dyn driver::Observer> = vec![&mut table, &mut peaks];
+        if let Some(c) = &mut csv {
+            obs.push(c);
         }
-        if let (Some(r), Some(snap)) = (&mut recorder, snap) {
-            r.step(k as u64, snap, Some(world.sample()))?;
+        if let Some(r) = &mut recorder {
+            obs.push(r);
         }
-        done += 1;
-        for (col, &v) in columns.iter_mut().zip(world.sample()) {
-            col.push(v);
-        }
-        for (i, &v) in world.sample().iter().enumerate() {
-            let p = &mut peaks[i];
-            if v > p.0 {
-                *p = (v, t, p.2, p.3);
-            }
-            if v < p.2 {
-                *p = (p.0, p.1, v, t);
-            }
-        }
-        if let Some((w, path)) = &mut csv {
-            line.clear();
-            line.push_str(&format!("{t:.6}"));
-            for (v, f) in world.sample().iter().zip(&factors) {
-                line.push(',');
-                line.push_str(&format!("{:.6e}", v * f));
-            }
-            writeln!(w, "{line}").map_err(io(path))?;
-        }
-        if k % 100 == 0 {
-            progress("crash", k as f64 / steps as f64);
-        }
+        obs.push(&mut prog);
+        driver::drive(&mut world, steps, &mut obs)?
+    };
+    if let Some(c) = &mut csv {
+        c.w.flush().map_err(io(&c.path))?;
     }
-    if let Some((w, p)) = &mut csv {
-        w.flush().map_err(io(p))?;
-    }
-    if let Some(r) = &mut recorder {
-        r.step(done as u64, world.snapshot(), None)?;
-    }
+    let (done, error) = (driven.steps_done, driven.error);
+    let recorder = recorder.map(|r| r.r);
+    let peaks = peaks.peaks;
     let (dv, peak_g) = world.pulse().delta_v_and_peak(world.duration_s());
     let peaks: Vec<Peak> = world
         .channels()
@@ -388,12 +366,7 @@ pub fn run_settled(
             t_min_s: p.3,
         })
         .collect();
-    let table = ChannelTable {
-        dt_s: world.dt_s(),
-        t0_s: 0.0,
-        names: world.channels().iter().map(|c| c.name.clone()).collect(),
-        columns,
-    };
+    let table = table.into_table(&world);
     let occupant_criteria = if scene.occupants.len() > 1 { criteria_per_occupant(scene, &table) } else { Vec::new() };
     let criteria = match occupant_criteria.first() {
         Some((_, first)) => Some(first.clone()),
@@ -476,9 +449,9 @@ pub fn occupant_prefixes(scene: &Scene) -> Vec<String> {
 
 /// Headline quantities: label, channel, scale, whether the minimum is the peak.
 const HEADLINE: [(&str, &str, f64, bool); 5] = [
-    ("head resultant acceleration [g]", "head.acc.vehicle.res", 1.0 / crate::sim::pulse::G0, false),
-    ("chest (thorax) resultant acceleration [g]", "thorax.acc.vehicle.res", 1.0 / crate::sim::pulse::G0, false),
-    ("pelvis resultant acceleration [g]", "pelvis.acc.vehicle.res", 1.0 / crate::sim::pulse::G0, false),
+    ("head resultant acceleration [g]", "head.acc.vehicle.res", 1.0 / crate::units::G0, false),
+    ("chest (thorax) resultant acceleration [g]", "thorax.acc.vehicle.res", 1.0 / crate::units::G0, false),
+    ("pelvis resultant acceleration [g]", "pelvis.acc.vehicle.res", 1.0 / crate::units::G0, false),
     ("upper neck tension (OC, -Fz min) [kN]", "joint.atlanto_occipital_OC.force.local.z", -1e-3, true),
     ("head forward excursion [mm]", "head.disp.vehicle.x", 1e3, false),
 ];
@@ -490,4 +463,69 @@ pub fn headline_table(report: &Report) -> String {
         s.push_str(&format!("{k:<52} {v:>10.2}\n"));
     }
     s
+}
+
+/// Running maximum and minimum of every channel with their times.
+struct PeaksObserver {
+    peaks: Vec<(f64, f64, f64, f64)>,
+}
+
+impl PeaksObserver {
+    fn new(world: &World) -> Self {
+        Self { peaks: vec![(f64::NEG_INFINITY, 0.0, f64::INFINITY, 0.0); world.channels().len()] }
+    }
+}
+
+impl driver::Observer for PeaksObserver {
+    fn sample(&mut self, _k: usize, t: f64, world: &World) -> Result<(), RunError> {
+        for (p, &v) in self.peaks.iter_mut().zip(world.sample()) {
+            if v > p.0 {
+                *p = (v, t, p.2, p.3);
+            }
+            if v < p.2 {
+                *p = (p.0, p.1, v, t);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `channels.csv`, one line per sample (ISO-MME signs on coded columns).
+struct CsvObserver {
+    w: BufWriter<File>,
+    path: PathBuf,
+    factors: Vec<f64>,
+    line: String,
+}
+
+impl driver::Observer for CsvObserver {
+    fn sample(&mut self, _k: usize, t: f64, world: &World) -> Result<(), RunError> {
+        self.line.clear();
+        self.line.push_str(&format!("{t:.6}"));
+        for (v, f) in world.sample().iter().zip(&self.factors) {
+            self.line.push(',');
+            self.line.push_str(&format!("{:.6e}", v * f));
+        }
+        writeln!(self.w, "{}", self.line).map_err(|source| RunError::Io { path: self.path.clone(), source })
+    }
+}
+
+/// The MCAP recorder: each step's state at t_k with the sample it produced, then the final state.
+struct RecorderObserver {
+    r: crate::record::Recorder,
+    pending: Option<crate::frame::Snapshot>,
+}
+
+impl driver::Observer for RecorderObserver {
+    fn state(&mut self, _k: usize, world: &World) -> Result<(), RunError> {
+        self.pending = Some(world.snapshot());
+        Ok(())
+    }
+    fn sample(&mut self, k: usize, _t: f64, world: &World) -> Result<(), RunError> {
+        let snap = self.pending.take().unwrap_or_else(|| world.snapshot());
+        Ok(self.r.step(k as u64, snap, Some(world.sample()))?)
+    }
+    fn finish(&mut self, steps_done: usize, world: &World) -> Result<(), RunError> {
+        Ok(self.r.step(steps_done as u64, world.snapshot(), None)?)
+    }
 }
