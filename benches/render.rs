@@ -7,7 +7,7 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use seatlab::render::{Camera, Msaa, RenderOptions, Renderer, View};
-use seatlab::render_cli::frames_at;
+use seatlab::run::driver::frames_at;
 use seatlab::scene::Scene;
 
 fn bench(c: &mut Criterion) {

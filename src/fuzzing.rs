@@ -89,7 +89,7 @@ pub fn mcap(data: &[u8]) {
     };
     match Recording::from_bytes(path, data.to_vec()) {
         Ok(rec) => {
-            let _ = crate::replay_cli::inspect_text(&rec);
+            let _ = crate::cli::replay::inspect_text(&rec);
             for t in [0.0, rec.duration_s() * 0.5, rec.duration_s()] {
                 if let Err(e) = rec.frame_at(t) {
                     named(&e);

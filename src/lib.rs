@@ -2,6 +2,7 @@
 //! by a crash pulse, stepped with rapier3d, measured like an instrumented dummy.
 //!
 //! # Data flow
+//! (`docs/architecture.md` draws it and says what lives in each folder.)
 //! `scenes/*.ron` → [`scene::Scene`] (serde, validated) → [`sim::World`] (rapier3d bodies and
 //! spherical joints + SeatLab's force elements) → per-step samples (sensor channels) →
 //! [`run`] (CSV channels, JSON report, and an MCAP recording through [`record`]); a
@@ -17,20 +18,23 @@
 //!   the child, from the free-body balance of the subtree, in the child's segment frame.
 
 pub mod anthropometry;
+#[cfg(feature = "gui")]
 pub mod app;
+pub mod cli;
 pub mod criteria;
+pub mod csv_io;
 pub mod frame;
 pub mod fuzzing;
-pub mod iso_mme;
 pub mod outputs;
 pub mod record;
+#[cfg(feature = "gui")]
 pub mod render;
-pub mod render_cli;
-pub mod replay_cli;
 pub mod run;
 pub mod scene;
+pub mod session;
 pub mod sim;
 pub mod sweep;
+#[cfg(feature = "gui")]
 pub mod ui;
 pub mod units;
 

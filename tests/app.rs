@@ -1,6 +1,7 @@
 //! The app under egui_kittest: editing the backrest angle re-simulates and changes the criteria
 //! table, a bad value is refused, dragging an anchor moves it, a recording replays and scrubs,
 //! and a screenshot of the whole window matches its golden image.
+#![cfg(feature = "gui")]
 
 mod common;
 

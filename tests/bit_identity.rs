@@ -102,6 +102,7 @@ fn every_study_sweep_gives_the_stored_results_bit_for_bit() {
     compare("sweep", &now);
 }
 
+#[cfg(feature = "gui")]
 #[test]
 fn the_golden_frames_render_to_the_stored_pixels() {
     use seatlab::render::{Camera, Msaa, RenderOptions, Renderer, View};
@@ -110,7 +111,7 @@ fn the_golden_frames_render_to_the_stored_pixels() {
     for scene in ["frontal_50m_3pt.ron", "rear_bench_2x50m.ron"] {
         let path = root().join("scenes").join(scene);
         let s = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let frames = seatlab::render_cli::frames_at(&s, &path, &[0.0, 0.08]).unwrap_or_else(|e| panic!("{e}"));
+        let frames = seatlab::run::driver::frames_at(&s, &path, &[0.0, 0.08]).unwrap_or_else(|e| panic!("{e}"));
         for (f, t) in frames.iter().zip(["000ms", "080ms"]) {
             for view in [View::Side, View::Iso] {
                 let opts = RenderOptions { width: 320, height: 180, ..RenderOptions::default() };

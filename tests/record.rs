@@ -79,7 +79,7 @@ fn replay_gives_the_live_frames_and_channels() {
     let scene_path = root().join("scenes/frontal_50m_3pt.ron");
     let scene = Scene::load(&scene_path).unwrap_or_else(|e| panic!("{e}"));
     let times = [0.0, 0.04, 0.08, 0.15];
-    let want = seatlab::render_cli::frames_at(&scene, &scene_path, &times).unwrap_or_else(|e| panic!("{e}"));
+    let want = seatlab::run::driver::frames_at(&scene, &scene_path, &times).unwrap_or_else(|e| panic!("{e}"));
     let got = rec.frames_with_history(&times).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(got, want);
 }

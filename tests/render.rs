@@ -3,6 +3,7 @@
 //!
 //! Update the references with `UPDATE_SNAPSHOTS=1 cargo test --release --test render`; a mismatch
 //! writes `tests/snapshots/NAME.new.png` and `NAME.diff.png`.
+#![cfg(feature = "gui")]
 
 mod common;
 
@@ -12,7 +13,7 @@ use common::root;
 use seatlab::frame::{BeltPartPath, Frame};
 use seatlab::render::text::Image;
 use seatlab::render::{Camera, Msaa, RenderOptions, Renderer, View};
-use seatlab::render_cli::frames_at;
+use seatlab::run::driver::frames_at;
 use seatlab::scene::Scene;
 
 /// The one renderer configuration tests use: GL backend (Mesa llvmpipe here), no MSAA.

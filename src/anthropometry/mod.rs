@@ -162,29 +162,9 @@ pub fn preset_stature_mass(size: SizePreset) -> (f64, f64) {
     }
 }
 
-/// Splits one CSV line, honouring double quotes.
-pub fn split_csv_line(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    for ch in line.chars() {
-        match ch {
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(ch),
-        }
-    }
-    out.push(cur);
-    out
-}
-
-/// Data lines of a CSV text: (1-based line number, fields), skipping comments and the header.
-fn records(text: &str) -> impl Iterator<Item = (usize, Vec<String>)> + '_ {
-    text.lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim_start().starts_with('#') && !l.trim().is_empty())
-        .skip(1)
-        .map(|(i, l)| (i + 1, split_csv_line(l)))
+/// Data records of a CSV asset (comments and the header skipped): (1-based line, fields).
+fn records(file: &str, text: &str) -> Result<Vec<(usize, Vec<String>)>, AssetError> {
+    crate::csv_io::records(text, true).map_err(|message| AssetError { file: file.to_owned(), line: 0, message })
 }
 
 fn num(file: &str, line: usize, fields: &[String], col: usize) -> Result<f64, AssetError> {
@@ -201,7 +181,7 @@ fn num(file: &str, line: usize, fields: &[String], col: usize) -> Result<f64, As
 
 fn parse_segments(file: &str, text: &str) -> Result<Vec<SegmentDesc>, AssetError> {
     let mut segs = Vec::new();
-    for (line, f) in records(text) {
+    for (line, f) in records(file, text)? {
         let e = |message: String| AssetError { file: file.to_owned(), line, message };
         if f.len() < 18 {
             return Err(e(format!("{} columns, expected 18", f.len())));
@@ -254,7 +234,7 @@ fn parse_joints(segs: &[SegmentDesc]) -> Result<Vec<JointResistance>, AssetError
         })
         .collect();
     let mut seen = vec![[false; 3]; segs.len()];
-    for (line, f) in records(JOINTS) {
+    for (line, f) in records(file, JOINTS)? {
         let e = |message: String| AssetError { file: file.to_owned(), line, message };
         let idx = segs
             .iter()

@@ -155,11 +155,9 @@ pub struct LimitSets {
     pub curves: Vec<LimitCurve>,
 }
 
-fn csv_rows(text: &str) -> impl Iterator<Item = Vec<String>> + '_ {
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .skip(1)
-        .map(crate::anthropometry::split_csv_line)
+/// Data rows of a shipped limits table (our own asset: a malformed one is caught by the tests).
+fn csv_rows(text: &str) -> impl Iterator<Item = Vec<String>> {
+    crate::csv_io::records(text, true).unwrap_or_default().into_iter().map(|(_, f)| f)
 }
 
 impl LimitSets {

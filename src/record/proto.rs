@@ -121,30 +121,17 @@ impl ChannelSchema {
     }
 }
 
-fn put_varint(out: &mut Vec<u8>, mut v: u64) {
-    while v >= 0x80 {
-        out.push((v as u8) | 0x80);
-        v >>= 7;
-    }
-    out.push(v as u8);
-}
-
 fn put_double(out: &mut Vec<u8>, number: u64, v: f64) {
-    put_varint(out, (number << 3) | 1);
+    prost::encoding::encode_varint((number << 3) | 1, out);
     out.extend_from_slice(&v.to_le_bytes());
 }
 
 fn varint(data: &[u8], at: &mut usize) -> Result<u64, String> {
-    let mut v = 0u64;
-    for shift in (0..64).step_by(7) {
-        let b = *data.get(*at).ok_or("channel message: truncated varint")?;
-        *at += 1;
-        v |= u64::from(b & 0x7f) << shift;
-        if b < 0x80 {
-            return Ok(v);
-        }
-    }
-    Err("channel message: varint too long".to_owned())
+    let mut buf = data.get(*at..).unwrap_or_default();
+    let before = buf.len();
+    let v = prost::encoding::decode_varint(&mut buf).map_err(|e| format!("channel message: {e}"))?;
+    *at += before - buf.len();
+    Ok(v)
 }
 
 #[cfg(test)]

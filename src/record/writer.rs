@@ -194,10 +194,9 @@ fn color(c: [f32; 4]) -> Color {
     Color { r: f64::from(c[0]), g: f64::from(c[1]), b: f64::from(c[2]), a: f64::from(c[3]) }
 }
 
-/// Colour of a webbing part by tension (blue at 0, red at 10 kN).
+/// Colour of a webbing part by tension: the renderer's scale ([`crate::frame::tension_color`]).
 fn tension_color(t_n: f64) -> Color {
-    let x = (t_n / 10_000.0).clamp(0.0, 1.0);
-    Color { r: x, g: 0.3 * (1.0 - x), b: 1.0 - x, a: 1.0 }
+    color(crate::frame::tension_color((t_n / f64::from(crate::frame::TENSION_SCALE_N)) as f32))
 }
 
 fn kv(key: &str, value: String) -> KeyValuePair {

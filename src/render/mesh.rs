@@ -41,20 +41,7 @@ pub struct Geometry {
     pub lines: Vec<Vertex>,
 }
 
-/// Tension at the top of the colour scale, N.
-pub const TENSION_SCALE_N: f32 = 10_000.0;
-
-/// Colour of the tension scale at `t` in [0, 1]: blue, cyan, green, yellow, red.
-pub fn tension_color(t: f32) -> [f32; 4] {
-    let stops = [[0.1, 0.2, 0.9], [0.0, 0.7, 0.9], [0.1, 0.8, 0.2], [0.95, 0.85, 0.1], [0.9, 0.1, 0.05]];
-    let x = t.clamp(0.0, 1.0) * 4.0;
-    let k = (x.floor() as usize).min(3);
-    let f = x - k as f32;
-    let (a, b) = (stops[k], stops[k + 1]);
-    [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f, a[2] + (b[2] - a[2]) * f, 1.0]
-}
-
-pub use crate::frame::{HEAD_COLOR, body_color};
+pub use crate::frame::{HEAD_COLOR, TENSION_SCALE_N, body_color, tension_color};
 
 fn superellipsoid(g: &mut Geometry, c: Vec3, q: Quat, a: Vec3, n: f32, color: [f32; 4]) {
     let base = g.triangles.len() as u32;

@@ -12,10 +12,10 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 pub mod driver;
+pub mod iso_mme;
 pub mod settle_cache;
 
 use crate::criteria::{self, ChannelTable, Dummy};
-use crate::iso_mme;
 use crate::scene::{Scene, SizePreset};
 use crate::sim::{SimError, World};
 
@@ -300,14 +300,15 @@ pub fn run_settled(
     let coded = iso_codes(scene, &names);
     let factors: Vec<f64> = coded.iter().map(|c| c.as_ref().map_or(1.0, |c| c.factor)).collect();
     if let (Some((w, p)), Some(ip)) = (&mut csv, &index_path) {
-        let mut header = String::from("time [s]");
-        let mut index = String::from("column,seatlab_channel,unit,iso_factor\n");
+        let mut header = vec!["time [s]".to_owned()];
+        let mut index = crate::csv_io::record_line(["column", "seatlab_channel", "unit", "iso_factor"]);
         for (c, code) in world.channels().iter().zip(&coded) {
             let col = code.as_ref().map_or(c.name.as_str(), |k| k.code.as_str());
-            header.push_str(&format!(",{col} [{}]", c.unit));
-            index.push_str(&format!("{col},{},{},{}\n", c.name, c.unit, code.as_ref().map_or(1.0, |k| k.factor)));
+            header.push(format!("{col} [{}]", c.unit));
+            let factor = code.as_ref().map_or(1.0, |k| k.factor).to_string();
+            index.push_str(&crate::csv_io::record_line([col, &c.name, c.unit, &factor]));
         }
-        writeln!(w, "{header}").map_err(io(p))?;
+        w.write_all(crate::csv_io::record_line(&header).as_bytes()).map_err(io(p))?;
         std::fs::write(ip, index).map_err(io(ip))?;
     }
     let recorder = match opts.record {
@@ -500,6 +501,8 @@ struct CsvObserver {
 
 impl driver::Observer for CsvObserver {
     fn sample(&mut self, _k: usize, t: f64, world: &World) -> Result<(), RunError> {
+        // Numbers never need quoting: the record is joined here, the header and index go
+        // through `csv_io`.
         self.line.clear();
         self.line.push_str(&format!("{t:.6}"));
         for (v, f) in world.sample().iter().zip(&self.factors) {

@@ -260,16 +260,9 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
         }
     }
 
-    let i = &scene.interior;
-    for (name, p) in [
-        ("floor", &i.floor),
-        ("foot_stop", &i.foot_stop),
-        ("knee_bolster", &i.knee_bolster),
-        ("dashboard", &i.dashboard),
-        ("front_seatback", &i.front_seatback),
-    ] {
+    for (kind, p) in scene.interior.plates() {
         if let Some(p) = p {
-            c.plate(&format!("interior.{name}"), p, &body_names)?;
+            c.plate(&format!("interior.{}", kind.field()), p, &body_names)?;
         }
     }
     for (k, p) in scene.plates.iter().enumerate() {

@@ -96,11 +96,28 @@ impl CapGeometry {
     }
 }
 
+/// What a plate is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlateKind {
+    /// The seat cushion.
+    Cushion,
+    /// The backrest.
+    Backrest,
+    /// A headrest (one per occupant on a bench).
+    Headrest,
+    /// One of the interior's plates.
+    Interior(crate::scene::InteriorPlate),
+    /// A plate of the scene's `plates` list.
+    Scene,
+}
+
 /// A vehicle-fixed rectangular contact plate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plate {
     /// Name in channels.
     pub name: String,
+    /// What the plate is (identifies seat parts without their names).
+    pub kind: PlateKind,
     /// Face centre.
     pub center_m: DVec3,
     /// Outward unit normal.
@@ -164,6 +181,7 @@ impl Plate {
         let u = w.cross(normal);
         Self {
             name,
+            kind: PlateKind::Scene,
             center_m,
             normal,
             u,
@@ -177,6 +195,12 @@ impl Plate {
             velocity_m_per_s: DVec3::ZERO,
             on_seat: false,
         }
+    }
+
+    /// Sets what the plate is.
+    pub fn with_kind(mut self, kind: PlateKind) -> Self {
+        self.kind = kind;
+        self
     }
 
     /// Whether the plate contacts the named body.

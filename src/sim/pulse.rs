@@ -137,26 +137,25 @@ fn read_csv(path: &std::path::Path) -> Result<Vec<(f64, f64)>, SceneError> {
         column,
         message,
     };
-    for (i, raw) in text.lines().enumerate() {
-        let l = raw.trim();
-        if l.is_empty() || l.starts_with('#') || l.starts_with("time") {
+    let rows = crate::csv_io::records(&text, false).map_err(|e| bad(1, 1, e))?;
+    for (line, f) in rows {
+        if f.first().is_some_and(|h| h.starts_with("time")) {
             continue;
         }
-        let mut it = l.split(',');
-        let mut field = |col: usize| -> Result<f64, SceneError> {
-            let s = it.next().unwrap_or("").trim();
+        let field = |col: usize| -> Result<f64, SceneError> {
+            let s = f.get(col - 1).map_or("", String::as_str);
             s.parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| bad(i + 1, col, format!("expected `time_s,decel_g` numbers, found {s:?}")))
+                .ok_or_else(|| bad(line, col, format!("expected `time_s,decel_g` numbers, found {:?}", crate::clip(s))))
         };
         let t = field(1)?;
         let a = field(2)?;
         if pts.last().is_some_and(|p| t <= p.0) {
-            return Err(bad(i + 1, 1, format!("time {t} s does not increase")));
+            return Err(bad(line, 1, format!("time {t} s does not increase")));
         }
         if !(-200.0..=200.0).contains(&a) {
-            return Err(bad(i + 1, 2, format!("deceleration {a} g outside [-200, 200]")));
+            return Err(bad(line, 2, format!("deceleration {a} g outside [-200, 200]")));
         }
         pts.push((t, a));
     }

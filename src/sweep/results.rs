@@ -88,30 +88,6 @@ pub fn criterion_columns(report: &crate::criteria::Report) -> (BTreeMap<String, 
     (values, fails)
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_owned() }
-}
-
-fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 fn pearson(xs: &[f64], ys: &[f64]) -> Option<f64> {
     let n = xs.len() as f64;
     if xs.len() < 2 {
@@ -146,16 +122,14 @@ impl ResultsTable {
         header.push("status".into());
         header.extend(crit.iter().cloned());
         header.push("failed_limits".into());
-        s.push_str(&header.iter().map(|h| csv_field(h)).collect::<Vec<_>>().join(","));
-        s.push('\n');
+        s.push_str(&crate::csv_io::record_line(&header));
         for r in &self.rows {
             let mut f = vec![r.index.to_string(), r.block.to_string()];
             f.extend(r.values.iter().map(|v| v.to_string()));
-            f.push(csv_field(&r.status));
+            f.push(r.status.clone());
             f.extend(crit.iter().map(|c| r.criteria.get(c).map(|v| v.to_string()).unwrap_or_default()));
-            f.push(csv_field(&r.fails.join(";")));
-            s.push_str(&f.join(","));
-            s.push('\n');
+            f.push(r.fails.join(";"));
+            s.push_str(&crate::csv_io::record_line(&f));
         }
         s
     }
@@ -180,22 +154,21 @@ impl ResultsTable {
             group_by = g.split_whitespace().map(str::to_owned).collect();
             header_line = lines.next().unwrap_or("");
         }
-        let header = split_csv(header_line);
+        let rest: String = std::iter::once(header_line).chain(lines).map(|l| format!("{l}\n")).collect();
+        let mut records = crate::csv_io::records(&rest, false).map_err(&bad)?.into_iter();
+        let header = records.next().map(|(_, f)| f).unwrap_or_default();
         let status_at = header.iter().position(|h| h == "status").ok_or_else(|| bad("no status column".into()))?;
         let parameters: Vec<String> = header[2..status_at].to_vec();
         let crit: Vec<String> = header[status_at + 1..header.len().saturating_sub(1)].to_vec();
         let mut rows = Vec::new();
-        for (ln, line) in lines.enumerate() {
-            if line.trim().is_empty() {
-                continue;
-            }
-            let f = split_csv(line);
+        let first_line = if group_by.is_empty() { 1 } else { 2 };
+        for (ln, f) in records {
+            let ln = ln + first_line;
             if f.len() != header.len() {
-                return Err(bad(format!("line {}: {} fields, header has {}", ln + 3, f.len(), header.len())));
+                return Err(bad(format!("line {}: {} fields, header has {}", ln, f.len(), header.len())));
             }
-            let num = |s: &str| s.parse::<f64>().map_err(|_| bad(format!("line {}: `{s}` is not a number", ln + 3)));
-            let int =
-                |s: &str| s.parse::<usize>().map_err(|_| bad(format!("line {}: `{s}` is not a run index", ln + 3)));
+            let num = |s: &str| s.parse::<f64>().map_err(|_| bad(format!("line {}: `{s}` is not a number", ln)));
+            let int = |s: &str| s.parse::<usize>().map_err(|_| bad(format!("line {}: `{s}` is not a run index", ln)));
             let mut criteria = BTreeMap::new();
             for (c, v) in crit.iter().zip(&f[status_at + 1..f.len() - 1]) {
                 if !v.is_empty() {
@@ -270,15 +243,8 @@ impl ResultsTable {
     pub fn correlation_csv(&self) -> String {
         let mut s = String::from("group,parameter,criterion,pearson_r,n\n");
         for c in self.correlations() {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{}",
-                csv_field(&c.group),
-                csv_field(&c.parameter),
-                csv_field(&c.criterion),
-                c.r.map(|r| format!("{r:.6}")).unwrap_or_default(),
-                c.n
-            );
+            let r = c.r.map(|r| format!("{r:.6}")).unwrap_or_default();
+            s.push_str(&crate::csv_io::record_line([&c.group, &c.parameter, &c.criterion, &r, &c.n.to_string()]));
         }
         s
     }

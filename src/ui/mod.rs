@@ -2,14 +2,12 @@
 //! timeline, live plots with the HIC window, criteria table, files. Drawn by `draw` into any
 //! `egui::Ui` — the eframe window (`crate::app`) or a test harness.
 
-pub mod state;
-
 use std::collections::HashMap;
 
 use egui::{Color32, RichText, Ui};
 use glam::Vec3;
 
-pub use state::{AppState, RunResult};
+pub use crate::session::{AppState, RunResult};
 
 use crate::render::{Camera, RenderOptions, Renderer, View};
 use crate::scene::{AnchorPoint, BeltNodeDesc, ContactLaw, PulseShape, Scene, SizePreset};
@@ -319,16 +317,9 @@ fn timeline(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
 /// Sets one field of a seat suspension.
 type SetSuspension = fn(&mut crate::scene::SuspensionDesc, f64);
 
-/// The k-th interior plate (floor, foot stop, knee bolster, dashboard, front seatback).
-fn interior_slot(s: &mut Scene, k: usize) -> Option<&mut crate::scene::PlateDesc> {
-    let i = &mut s.interior;
-    match k {
-        0 => i.floor.as_mut(),
-        1 => i.foot_stop.as_mut(),
-        2 => i.knee_bolster.as_mut(),
-        3 => i.dashboard.as_mut(),
-        _ => i.front_seatback.as_mut(),
-    }
+/// An interior plate of the scene, to edit.
+fn interior_slot(s: &mut Scene, kind: crate::scene::InteriorPlate) -> Option<&mut crate::scene::PlateDesc> {
+    s.interior.plate_mut(kind).as_mut()
 }
 
 /// A pending scene edit from the panel.
@@ -511,16 +502,8 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
                 ui.label(format!("{other:?}").split(['(', '{']).next().unwrap_or("pulse").to_string());
             }
         }
-        if let Ok(p) = crate::sim::pulse::Pulse::from_desc(&scene.pulse) {
-            let end = scene.simulation.duration_ms * 1e-3;
-            let (dv, peak) = p.delta_v_and_peak(end);
-            ui.label(format!("Δv {:.1} km/h, peak {:.1} g", dv * 3.6, peak));
-            let pts: Vec<[f64; 2]> = (0..=200)
-                .map(|k| {
-                    let t = end * k as f64 / 200.0;
-                    [t * 1e3, p.decel_g(t)]
-                })
-                .collect();
+        if let Some((pts, dv_kmh, peak)) = crate::session::pulse_preview(&scene, 200) {
+            ui.label(format!("Δv {dv_kmh:.1} km/h, peak {peak:.1} g"));
             egui_plot::Plot::new("pulse_preview").height(90.0).allow_drag(false).allow_zoom(false).show(ui, |pu| {
                 pu.line(egui_plot::Line::new("decel [g]", pts));
             });
@@ -530,31 +513,24 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         }
     });
     egui::CollapsingHeader::new("Interior").default_open(false).show(ui, |ui| {
-        let i = &scene.interior;
-        let parts: [(&str, Option<&crate::scene::PlateDesc>); 5] = [
-            ("floor", i.floor.as_ref()),
-            ("foot stop", i.foot_stop.as_ref()),
-            ("knee bolster", i.knee_bolster.as_ref()),
-            ("dashboard", i.dashboard.as_ref()),
-            ("front seatback", i.front_seatback.as_ref()),
-        ];
-        for (k, (name, plate)) in parts.into_iter().enumerate() {
+        for (k, (kind, plate)) in scene.interior.plates().into_iter().enumerate() {
+            let name = kind.label();
             let Some(p) = plate else {
                 ui.label(format!("{name}: none"));
                 continue;
             };
             ui.label(RichText::new(name).strong());
             if let Some(v) = number(ui, b, &format!("ix{k}"), &format!("{name} centre x [mm]"), p.center_mm.0) {
-                edit = Some(Box::new(move |s| interior_slot(s, k).into_iter().for_each(|p| p.center_mm.0 = v)));
+                edit = Some(Box::new(move |s| interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.0 = v)));
             }
             if let Some(v) = number(ui, b, &format!("iz{k}"), &format!("{name} centre z [mm]"), p.center_mm.2) {
-                edit = Some(Box::new(move |s| interior_slot(s, k).into_iter().for_each(|p| p.center_mm.2 = v)));
+                edit = Some(Box::new(move |s| interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.2 = v)));
             }
             if let ContactLaw::Linear { stiffness_n_per_m, .. } = p.law {
                 if let Some(v) = number(ui, b, &format!("ik{k}"), &format!("{name} stiffness [N/m]"), stiffness_n_per_m)
                 {
                     edit = Some(Box::new(move |s| {
-                        if let Some(p) = interior_slot(s, k) {
+                        if let Some(p) = interior_slot(s, kind) {
                             if let ContactLaw::Linear { stiffness_n_per_m, .. } = &mut p.law {
                                 *stiffness_n_per_m = v;
                             }
@@ -766,7 +742,7 @@ fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         h.finish()
     };
     let key = (
-        ((app.time_s / state::FRAME_STEP_S).round() as usize),
+        ((app.time_s / crate::session::FRAME_STEP_S).round() as usize),
         cam_key,
         size,
         [u32::from(app.reference.is_some()), 0, 0, 0],

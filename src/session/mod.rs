@@ -1,6 +1,7 @@
-//! The app's state without any window: the scene with undo/redo, background re-simulation,
-//! playback, recordings. Everything the panels change goes through here, so tests and
-//! benchmarks drive it directly or through the UI.
+//! The headless session behind the app: the scene with validation and undo/redo, background re-runs through the run driver, the reference run, playback and recordings — no egui, no rapier; `ui/` draws it.
+//!
+//! Everything the panels change goes through here, so tests and benchmarks drive it directly or
+//! through the UI.
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, channel};
@@ -11,6 +12,21 @@ use crate::frame::Frame;
 use crate::record::Recording;
 use crate::run::criteria_for;
 use crate::scene::Scene;
+
+/// The pulse of a scene as (time ms, deceleration g) over its duration, with Δv (km/h) and
+/// peak (g), for a preview; None if the pulse cannot be built (e.g. its CSV is unreadable).
+pub fn pulse_preview(scene: &Scene, points: usize) -> Option<(Vec<[f64; 2]>, f64, f64)> {
+    let p = crate::sim::pulse::Pulse::from_desc(&scene.pulse).ok()?;
+    let end = scene.simulation.duration_ms * 1e-3;
+    let (dv, peak) = p.delta_v_and_peak(end);
+    let pts = (0..=points)
+        .map(|k| {
+            let t = end * k as f64 / points as f64;
+            [t * 1e3, p.decel_g(t)]
+        })
+        .collect();
+    Some((pts, dv * 3.6, peak))
+}
 
 /// Frames are kept every this many seconds of crash time for playback.
 pub const FRAME_STEP_S: f64 = 1e-3;

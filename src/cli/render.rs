@@ -54,7 +54,7 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     }
 }
 
-pub use crate::run::driver::frames_at;
+use crate::run::driver::frames_at;
 
 /// Renders one frame or a sheet to `out`; returns the adapter description.
 pub fn render_to_png(

@@ -1,0 +1,564 @@
+//! Building a `World` from a scene: bodies, joints, plates, belts, occupants, channels; duplicating a settled world and applying a run's crash settings to it.
+
+use super::*;
+
+impl World {
+    /// Builds the world: positions the occupant, creates bodies and joints, plates, belts.
+    pub fn new(scene: &Scene, scene_path: &Path) -> Result<Self, SimError> {
+        let sim = &scene.simulation;
+        let gravity = DVec3::new(0.0, 0.0, -sim.gravity_m_per_s2);
+        let mut physics = PhysicsWorld::new();
+        physics.integration_parameters.num_solver_iterations = 1;
+        physics.integration_parameters.normalized_max_linear_velocity = f32::MAX;
+        physics.gravity = to_f32(gravity);
+
+        let mut plates: Vec<Plate> = Vec::new();
+        let mut bodies: Vec<Body> = Vec::new();
+        let mut joints = Vec::new();
+        let mut occupants: Vec<OccupantSlot> = Vec::new();
+
+        let interior = &scene.interior;
+        for (kind, p) in interior.plates() {
+            if let Some(p) = p {
+                plates.push(Plate::from_desc(kind.field(), p).with_kind(PlateKind::Interior(kind)));
+            }
+        }
+        for (k, p) in scene.plates.iter().enumerate() {
+            plates.push(Plate::from_desc(&format!("plate{k}"), p));
+        }
+
+        if let Some(seat) = &scene.seat {
+            // A bench is centred between its occupants.
+            let n_occ = scene.occupants.len().max(1) as f64;
+            let y_m = scene.occupants.iter().map(|o| o.y_mm * 1e-3).sum::<f64>() / n_occ;
+            let bight = DVec3::new(seat.bight_mm.0 * 1e-3, y_m, seat.bight_mm.1 * 1e-3);
+            let (ca, ba) = (seat.cushion_angle_deg.to_radians(), seat.backrest_angle_deg.to_radians());
+            let corner = 0.03;
+            let u_c = DVec3::new(ca.cos(), 0.0, ca.sin());
+            let n_c = DVec3::new(-ca.sin(), 0.0, ca.cos());
+            let l_c = seat.cushion_length_mm * 1e-3;
+            let cushion = Plate::new(
+                "cushion".into(),
+                bight + u_c * (0.5 * l_c - corner),
+                n_c,
+                0.5 * l_c + corner,
+                0.5 * seat.width_mm * 1e-3,
+                seat.foam_thickness_mm * 1e-3,
+                seat.cushion_law.clone(),
+                seat.friction.clone(),
+                Vec::new(),
+            )
+            .with_kind(PlateKind::Cushion);
+            let u_b = DVec3::new(-ba.sin(), 0.0, ba.cos());
+            let n_b = DVec3::new(ba.cos(), 0.0, ba.sin());
+            let h_b = seat.backrest_height_mm * 1e-3;
+            let backrest = Plate::new(
+                "backrest".into(),
+                bight + u_b * (0.5 * h_b - corner),
+                n_b,
+                0.5 * h_b + corner,
+                0.5 * seat.width_mm * 1e-3,
+                seat.foam_thickness_mm * 1e-3,
+                seat.backrest_law.clone(),
+                seat.friction.clone(),
+                Vec::new(),
+            )
+            .with_kind(PlateKind::Backrest);
+            let multi = scene.occupants.len() > 1;
+            for occ in &scene.occupants {
+                let base = bodies.len();
+                let prefix = if multi { format!("{}.", occ.name) } else { String::new() };
+                let model = OccupantModel::load(occ.size, occ.stature_mm.map(|h| h * 1e-3), occ.mass_kg)?;
+                let floor = plates.iter().find(|p| p.kind == PlateKind::Interior(InteriorPlate::Floor));
+                let planes = positioning::SeatPlanes {
+                    cushion: &cushion,
+                    cushion_angle_deg: seat.cushion_angle_deg,
+                    backrest: &backrest,
+                    backrest_angle_deg: seat.backrest_angle_deg,
+                    floor,
+                };
+                let pose = positioning::position(&model, &occ.posture, &planes, occ.y_mm * 1e-3);
+                let head = segment_index("head").unwrap_or(5);
+                if let Some(h) = &seat.headrest {
+                    let hs = positioning::shape(&model, head);
+                    let r = DMat3::from_quat(pose.rotations[head]);
+                    let back = pose.centers_m[head] + r * hs.support_point(r.transpose() * -DVec3::X);
+                    let top_z = pose.centers_m[head].z + hs.support(r.transpose() * DVec3::Z);
+                    let tilt = h.tilt_deg.to_radians();
+                    let face_top = top_z + h.height_mm * 1e-3;
+                    let zc = face_top - 0.5 * h.face_height_mm * 1e-3;
+                    let xc = back.x - h.backset_mm * 1e-3 + (zc - back.z) * tilt.tan();
+                    // With several occupants each headrest is the occupant's own.
+                    let only: Vec<String> =
+                        if multi { SEGMENT_NAMES.iter().map(|n| format!("{prefix}{n}")).collect() } else { Vec::new() };
+                    plates.push(
+                        Plate::new(
+                            format!("{prefix}headrest"),
+                            DVec3::new(xc, occ.y_mm * 1e-3, zc),
+                            DVec3::new(tilt.cos(), 0.0, -tilt.sin()),
+                            0.5 * h.face_height_mm * 1e-3,
+                            0.5 * h.width_mm * 1e-3,
+                            h.thickness_mm * 1e-3,
+                            h.law.clone(),
+                            h.friction.clone(),
+                            only,
+                        )
+                        .with_kind(PlateKind::Headrest),
+                    );
+                    if let Some(h) = plates.last_mut() {
+                        h.on_seat = true;
+                    }
+                }
+
+                for (i, seg) in model.segments.iter().enumerate() {
+                    let rot = pose.rotations[i];
+                    let rb = RigidBodyBuilder::dynamic()
+                        .pose(Pose::from_parts(to_f32(pose.centers_m[i]), rot.as_quat()))
+                        .additional_mass_properties(MassProperties::new(
+                            Vec3::ZERO,
+                            seg.mass_kg as f32,
+                            to_f32(seg.inertia_kg_m2),
+                        ))
+                        .can_sleep(false)
+                        .build();
+                    let handle = physics.bodies.insert(rb);
+                    bodies.push(Body {
+                        name: format!("{prefix}{}", seg.name),
+                        segment: seg.name.clone(),
+                        handle,
+                        mass_kg: seg.mass_kg,
+                        inertia_local: seg.inertia_kg_m2,
+                        shape: positioning::shape(&model, i),
+                        parent: seg.parent.map(|p| p + base),
+                        joint_in_child_m: seg.joint_in_child_m,
+                        pos: pose.centers_m[i],
+                        rot,
+                        rot_m: DMat3::from_quat(rot),
+                        radius_m: seg.semi_axes_m.max_element(),
+                        vel: DVec3::ZERO,
+                        angvel: DVec3::ZERO,
+                        f_ext: DVec3::ZERO,
+                        m_ext: DVec3::ZERO,
+                        f_ext_distal: DVec3::ZERO,
+                        acc: DVec3::ZERO,
+                        angacc: DVec3::ZERO,
+                    });
+                    if let Some(p) = seg.parent {
+                        let res = model.joints[i].clone();
+                        let mut sj = SphericalJointBuilder::new()
+                            .local_anchor1(to_f32(seg.joint_in_parent_m))
+                            .local_anchor2(to_f32(seg.joint_in_child_m))
+                            .contacts_enabled(false);
+                        for (k, axis) in [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ].into_iter().enumerate() {
+                            sj = sj.motor_model(axis, MotorModel::ForceBased).motor_velocity(
+                                axis,
+                                0.0,
+                                res.axes[k].damping_nms_per_rad as f32,
+                            );
+                        }
+                        let (h1, h2) = (bodies[base + p].handle, handle);
+                        physics.impulse_joints.insert(h1, h2, sj.build(), true);
+                        joints.push(JointElem {
+                            child: base + i,
+                            parent: base + p,
+                            neutral: pose.rotations[p].inverse() * rot,
+                            resistance: res,
+                            torque_world: DVec3::ZERO,
+                        });
+                    }
+                }
+                occupants.push(OccupantSlot {
+                    prefix,
+                    first: base,
+                    y_m: occ.y_mm * 1e-3,
+                    head_pos0: DVec3::ZERO,
+                    head_rel_rot0: DQuat::IDENTITY,
+                });
+            }
+            let (mut cushion, mut backrest) = (cushion, backrest);
+            cushion.on_seat = true;
+            backrest.on_seat = true;
+            plates.insert(0, backrest);
+            plates.insert(0, cushion);
+        }
+
+        for rbd in &scene.rigid_bodies {
+            let shape = Superellipsoid { semi_axes_m: v3(rbd.semi_axes_mm) * 1e-3, exponent: rbd.exponent };
+            let inertia = rbd.inertia_kg_m2.map_or_else(|| shape.solid_inertia_kg_m2(rbd.mass_kg), v3);
+            let (rx, ry, rz) = rbd.rotation_deg;
+            let rot = DQuat::from_euler(glam::EulerRot::ZYX, rz.to_radians(), ry.to_radians(), rx.to_radians());
+            let pos = v3(rbd.position_mm) * 1e-3;
+            let vel = v3(rbd.velocity_m_per_s);
+            let rb = RigidBodyBuilder::dynamic()
+                .pose(Pose::from_parts(to_f32(pos), rot.as_quat()))
+                .additional_mass_properties(MassProperties::new(Vec3::ZERO, rbd.mass_kg as f32, to_f32(inertia)))
+                .linvel(to_f32(vel))
+                .can_sleep(false)
+                .build();
+            let handle = physics.bodies.insert(rb);
+            bodies.push(Body {
+                name: rbd.name.clone(),
+                segment: rbd.name.clone(),
+                handle,
+                mass_kg: rbd.mass_kg,
+                inertia_local: inertia,
+                shape,
+                parent: None,
+                joint_in_child_m: DVec3::ZERO,
+                pos,
+                rot,
+                rot_m: DMat3::from_quat(rot),
+                radius_m: shape.semi_axes_m.max_element(),
+                vel,
+                angvel: DVec3::ZERO,
+                f_ext: DVec3::ZERO,
+                m_ext: DVec3::ZERO,
+                f_ext_distal: DVec3::ZERO,
+                acc: DVec3::ZERO,
+                angacc: DVec3::ZERO,
+            });
+        }
+
+        let body_index = |name: &str| bodies.iter().position(|b| b.name == name);
+        // Segment pairs within each occupant, and between neighbours: the facing side of the
+        // occupant further left (+y) against the facing side of the one to its right.
+        let mut pair_names: Vec<(String, String)> = Vec::new();
+        for o in &occupants {
+            pair_names
+                .extend(SEGMENT_PAIRS.iter().map(|(a, b)| (format!("{}{a}", o.prefix), format!("{}{b}", o.prefix))));
+        }
+        for (i, a) in occupants.iter().enumerate() {
+            for b in &occupants[i + 1..] {
+                let (left, right) = if a.y_m >= b.y_m { (a, b) } else { (b, a) };
+                for l in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "R")) {
+                    for r in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "L")) {
+                        pair_names.push((format!("{}{l}", left.prefix), format!("{}{r}", right.prefix)));
+                    }
+                }
+            }
+        }
+        let pairs: Vec<PairElem> = pair_names
+            .iter()
+            .filter_map(|(a, b)| {
+                Some(PairElem {
+                    a: body_index(a)?,
+                    b: body_index(b)?,
+                    law: ContactLaw::Linear { stiffness_n_per_m: 3.0e4, damping_n_s_per_m: 100.0 },
+                    friction: FrictionDesc { mu: 0.3, v0_m_per_s: 0.01 },
+                    state: ContactState::default(),
+                    normal_n: 0.0,
+                })
+            })
+            .collect();
+
+        let BeltSetup { belts, belt_fixed, seat_belt_nodes, belt_body_force } =
+            build_belts(scene, scene_path, &bodies, &occupants)?;
+
+        let tethers = scene
+            .tethers
+            .iter()
+            .map(|t| {
+                let body = body_index(&t.body).unwrap_or(0);
+                let anchor = v3(t.anchor_mm) * 1e-3;
+                Tether {
+                    name: t.name.clone(),
+                    body,
+                    anchor_m: anchor,
+                    stiffness_n_per_m: t.stiffness_n_per_m,
+                    damping_n_s_per_m: t.damping_n_s_per_m,
+                    rest_length_m: t.rest_length_mm.map_or_else(|| (bodies[body].pos - anchor).length(), |l| l * 1e-3),
+                    tension_n: 0.0,
+                }
+            })
+            .collect();
+
+        let suspension = scene.seat.as_ref().and_then(|st| st.suspension.as_ref()).map(|sp| SeatSuspension {
+            axis: v3(sp.axis).normalize_or_zero(),
+            mass_kg: sp.seat_mass_kg,
+            stiffness_n_per_m: sp.stiffness_n_per_m,
+            damping_n_s_per_m: sp.damping_n_s_per_m,
+            preload_n: sp.preload_n.unwrap_or(0.0),
+            auto_preload: sp.preload_n.is_none(),
+            stroke_m: (sp.stroke_mm.0 * 1e-3, sp.stroke_mm.1 * 1e-3),
+            stop_stiffness_n_per_m: sp.stop_stiffness_n_per_m,
+            s_m: 0.0,
+            v_m_per_s: 0.0,
+            a_rel_m_per_s2: 0.0,
+            held: sp.preload_n.is_none(),
+            plate_centres: plates.iter().enumerate().filter(|(_, p)| p.on_seat).map(|(i, p)| (i, p.center_m)).collect(),
+            axial_n: 0.0,
+            guide_n: DVec3::ZERO,
+            preload_sum: None,
+        });
+        let has_seat = scene.seat.is_some();
+        let n_plates = plates.len();
+        let contact_state = plates.iter().map(|_| vec![ContactState::default(); bodies.len()]).collect();
+        let contact_out = plates.iter().map(|_| vec![(0.0, 0.0); bodies.len()]).collect();
+        let n = bodies.len();
+        let mut world = Self {
+            physics,
+            bodies,
+            occupant_segments: occupants.len() * SEGMENT_NAMES.len(),
+            occupants,
+            joints,
+            plates,
+            contact_state,
+            contact_out,
+            pairs,
+            belts,
+            belt_fixed,
+            belt_body_force,
+            tethers,
+            suspension,
+            seat_load_n: DVec3::ZERO,
+            seat_belt_forces_n: Vec::new(),
+            has_seat,
+            stepped: false,
+            headrest_loaded_settling: false,
+            seat_belt_nodes,
+            plate_force_n: vec![DVec3::ZERO; n_plates],
+            pulse: Pulse::from_desc(&scene.pulse)?,
+            gravity,
+            g_eff: gravity,
+            dt_crash_s: sim.dt_ms * 1e-3,
+            dt_settle_s: sim.settling.dt_ms * 1e-3,
+            duration_s: sim.duration_ms * 1e-3,
+            settle: sim.settling.clone(),
+            phase: Phase::Settling,
+            time_s: 0.0,
+            channels: Vec::new(),
+            sample: Vec::new(),
+            joint_force: vec![DVec3::ZERO; n],
+            joint_moment: vec![DVec3::ZERO; n],
+            scratch_torque: Vec::with_capacity(n),
+        };
+        world.read_state();
+        world.fill_sample(true);
+        Ok(world)
+    }
+
+    /// An independent copy of this world in its current state (rapier's bodies, joints and
+    /// islands cloned; its pipelines, which are workspace, new). Stepping the copy gives the
+    /// same bits as stepping the original (`tests/settle_cache.rs`).
+    pub fn duplicate(&self) -> Self {
+        let p = &self.physics;
+        let physics = PhysicsWorld {
+            gravity: p.gravity,
+            integration_parameters: p.integration_parameters,
+            physics_pipeline: PhysicsPipeline::new(),
+            collision_pipeline: CollisionPipeline::new(),
+            islands: p.islands.clone(),
+            broad_phase: p.broad_phase.clone(),
+            narrow_phase: p.narrow_phase.clone(),
+            bodies: p.bodies.clone(),
+            colliders: p.colliders.clone(),
+            impulse_joints: p.impulse_joints.clone(),
+            multibody_joints: p.multibody_joints.clone(),
+            soft_bodies: p.soft_bodies.clone(),
+            ccd_solver: p.ccd_solver.clone(),
+        };
+        Self {
+            physics,
+            bodies: self.bodies.clone(),
+            occupants: self.occupants.clone(),
+            occupant_segments: self.occupant_segments,
+            joints: self.joints.clone(),
+            plates: self.plates.clone(),
+            contact_state: self.contact_state.clone(),
+            contact_out: self.contact_out.clone(),
+            pairs: self.pairs.clone(),
+            belts: self.belts.clone(),
+            belt_fixed: self.belt_fixed.clone(),
+            belt_body_force: self.belt_body_force.clone(),
+            tethers: self.tethers.clone(),
+            suspension: self.suspension.clone(),
+            seat_load_n: self.seat_load_n,
+            seat_belt_forces_n: self.seat_belt_forces_n.clone(),
+            has_seat: self.has_seat,
+            stepped: self.stepped,
+            headrest_loaded_settling: self.headrest_loaded_settling,
+            seat_belt_nodes: self.seat_belt_nodes.clone(),
+            plate_force_n: self.plate_force_n.clone(),
+            pulse: self.pulse.clone(),
+            gravity: self.gravity,
+            g_eff: self.g_eff,
+            dt_crash_s: self.dt_crash_s,
+            dt_settle_s: self.dt_settle_s,
+            duration_s: self.duration_s,
+            settle: self.settle.clone(),
+            phase: self.phase,
+            time_s: self.time_s,
+            channels: self.channels.clone(),
+            sample: self.sample.clone(),
+            joint_force: self.joint_force.clone(),
+            joint_moment: self.joint_moment.clone(),
+            scratch_torque: Vec::with_capacity(self.bodies.len()),
+        }
+    }
+
+    /// Takes a settled world's crash-only settings from `scene`: pulse, belts, headrest law,
+    /// suspension spring and damper (when the preload is automatic), duration. `scene` must equal
+    /// the world's own scene in everything [`settling_key`] keeps; the crash that follows then has
+    /// the bits of a world built and settled from `scene` itself.
+    pub fn apply_crash_settings(&mut self, scene: &Scene, scene_path: &Path) -> Result<(), SimError> {
+        let BeltSetup { belts, belt_fixed, seat_belt_nodes, belt_body_force } =
+            build_belts(scene, scene_path, &self.bodies, &self.occupants)?;
+        self.belts = belts;
+        self.belt_fixed = belt_fixed;
+        self.seat_belt_nodes = seat_belt_nodes;
+        self.belt_body_force = belt_body_force;
+        self.pulse = Pulse::from_desc(&scene.pulse)?;
+        self.duration_s = scene.simulation.duration_ms * 1e-3;
+        if let Some(seat) = &scene.seat {
+            if let Some(h) = &seat.headrest {
+                for p in self.plates.iter_mut().filter(|p| p.kind == PlateKind::Headrest) {
+                    p.law = h.law.clone();
+                    p.friction = h.friction.clone();
+                }
+            }
+            if let (Some(sp), Some(d)) = (self.suspension.as_mut(), &seat.suspension) {
+                sp.stiffness_n_per_m = d.stiffness_n_per_m;
+                sp.damping_n_s_per_m = d.damping_n_s_per_m;
+            }
+        }
+        self.place_seat();
+        if self.phase == Phase::Crash {
+            // Settling is over: fit the new belts as `start_crash` fits them.
+            for bi in 0..self.belts.len() {
+                let pos = self.belt_node_positions(bi);
+                self.belts[bi].fit(&pos);
+            }
+        }
+        self.fill_sample(true);
+        Ok(())
+    }
+}
+
+/// What the settled state of a scene depends on, as text: the scene without the settings that
+/// act only after t = 0 (name, pulse, belts, crash duration, headrest law and friction, and the
+/// suspension's spring and damper when its preload is automatic: the seat is held while settling).
+/// Scenes with equal keys settle to the same bits, unless a headrest carried load while settling.
+pub fn settling_key(scene: &Scene) -> String {
+    let mut s = scene.clone();
+    s.name = String::new();
+    s.pulse = crate::scene::PulseDesc { direction: (1.0, 0.0, 0.0), shape: crate::scene::PulseShape::None };
+    s.belts.clear();
+    s.simulation.duration_ms = 0.0;
+    if let Some(seat) = s.seat.as_mut() {
+        if let Some(h) = seat.headrest.as_mut() {
+            h.law = ContactLaw::Linear { stiffness_n_per_m: 0.0, damping_n_s_per_m: 0.0 };
+            h.friction = FrictionDesc::default();
+        }
+        if let Some(sp) = seat.suspension.as_mut().filter(|sp| sp.preload_n.is_none()) {
+            sp.stiffness_n_per_m = 0.0;
+            sp.damping_n_s_per_m = 0.0;
+        }
+    }
+    serde_json::to_string(&s).unwrap_or_default()
+}
+
+/// A scene's belts built on the world's bodies (points on segments in their body frames).
+pub(super) struct BeltSetup {
+    pub(super) belts: Vec<Belt>,
+    pub(super) belt_fixed: Vec<Vec<Option<DVec3>>>,
+    pub(super) seat_belt_nodes: Vec<(usize, usize, DVec3)>,
+    pub(super) belt_body_force: Vec<Vec<(usize, f64)>>,
+}
+
+pub(super) fn build_belts(
+    scene: &Scene,
+    scene_path: &Path,
+    bodies: &[Body],
+    occupants: &[OccupantSlot],
+) -> Result<BeltSetup, SimError> {
+    let body_index = |name: &str| bodies.iter().position(|b| b.name == name);
+    let mut belts = Vec::new();
+    let mut belt_fixed = Vec::new();
+    let mut seat_belt_nodes: Vec<(usize, usize, DVec3)> = Vec::new();
+    for (bi, b) in scene.belts.iter().enumerate() {
+        // Seat points are relative to the bight in the plane of the belt's occupant.
+        let seat_origin = scene.seat.as_ref().map_or(DVec3::ZERO, |st| {
+            let y = scene.occupants.get(b.occupant).map_or(0.0, |o| o.y_mm);
+            DVec3::new(st.bight_mm.0, y, st.bight_mm.1) * 1e-3
+        });
+        let fixed = |a: &AnchorPoint| match a {
+            AnchorPoint::Vehicle(p) => v3(*p) * 1e-3,
+            AnchorPoint::Seat(p) => seat_origin + v3(*p) * 1e-3,
+        };
+        let prefix = occupants.get(b.occupant).map_or("", |o| o.prefix.as_str());
+        let mut nodes: Vec<NodeKind> = Vec::new();
+        let mut fixed_pos: Vec<Option<DVec3>> = Vec::new();
+        let surface_point = |qi: usize, segment: &str, y_mm: f64, z_mm: f64| {
+            let body = body_index(&format!("{prefix}{segment}")).or_else(|| body_index(segment));
+            let (y, z) = (y_mm * 1e-3, z_mm * 1e-3);
+            let point = body.and_then(|b| Some((b, bodies[b].shape.front_x(y, z)?)));
+            point.map(|(b, x)| (b, DVec3::new(x, y, z))).ok_or_else(|| SimError::BeltPoint {
+                file: scene_path.to_owned(),
+                belt: bi,
+                point: qi,
+                segment: segment.to_owned(),
+                y_mm,
+                z_mm,
+            })
+        };
+        let mut prev_body_point: Option<(usize, f64, f64)> = None;
+        for (qi, node) in b.path.iter().enumerate() {
+            if let BeltNodeDesc::Anchor(a @ AnchorPoint::Seat(_))
+            | BeltNodeDesc::Retractor(a @ AnchorPoint::Seat(_))
+            | BeltNodeDesc::Ring { at: a @ AnchorPoint::Seat(_), .. } = node
+            {
+                seat_belt_nodes.push((bi, nodes.len(), fixed(a)));
+            }
+            let (kind, pos) = match node {
+                BeltNodeDesc::Anchor(a) | BeltNodeDesc::Retractor(a) => (NodeKind::Fixed, Some(fixed(a))),
+                BeltNodeDesc::Ring { at, friction } => (NodeKind::Ring(*friction, None), Some(fixed(at))),
+                BeltNodeDesc::BodyRing { segment, y_mm, z_mm, friction } => {
+                    let (body, local) = surface_point(qi, segment, *y_mm, *z_mm)?;
+                    (NodeKind::Ring(*friction, Some((body, local))), None)
+                }
+                BeltNodeDesc::Body { segment, y_mm, z_mm } => {
+                    let (body, local) = surface_point(qi, segment, *y_mm, *z_mm)?;
+                    // Belt fitting: between two points on the same segment the webbing is laid
+                    // on the surface through intermediate surface points.
+                    if let Some((_, py, pz)) = prev_body_point.filter(|p| p.0 == body) {
+                        for s in 1..SURFACE_POINTS {
+                            let f = s as f64 / SURFACE_POINTS as f64;
+                            let (y, z) = (py + f * (y_mm - py), pz + f * (z_mm - pz));
+                            if let Ok((_, l)) = surface_point(qi, segment, y, z) {
+                                nodes.push(NodeKind::Body { body, local_m: l });
+                                fixed_pos.push(None);
+                            }
+                        }
+                    }
+                    prev_body_point = Some((body, *y_mm, *z_mm));
+                    nodes.push(NodeKind::Body { body, local_m: local });
+                    fixed_pos.push(None);
+                    continue;
+                }
+            };
+            prev_body_point = None;
+            nodes.push(kind);
+            fixed_pos.push(pos);
+        }
+        belts.push(Belt::new(b, nodes));
+        belt_fixed.push(fixed_pos);
+    }
+    let belt_body_force = belts
+        .iter()
+        .map(|b| {
+            b.nodes
+                .iter()
+                .filter_map(|n| match n {
+                    NodeKind::Body { body, .. } | NodeKind::Ring(_, Some((body, _))) => Some((*body, 0.0)),
+                    _ => None,
+                })
+                .fold(Vec::new(), |mut acc: Vec<(usize, f64)>, e| {
+                    if !acc.iter().any(|a| a.0 == e.0) {
+                        acc.push(e);
+                    }
+                    acc
+                })
+        })
+        .collect();
+    Ok(BeltSetup { belts, belt_fixed, seat_belt_nodes, belt_body_force })
+}

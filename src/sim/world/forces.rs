@@ -1,0 +1,191 @@
+//! The force elements of one step: contacts, friction, belts, passive joints, tethers, the inertial field; joint loads by free-body balance.
+
+use super::*;
+
+impl World {
+    pub(super) fn compute_forces(&mut self, crash: bool, dt: f64) {
+        self.seat_belt_forces_n.clear();
+        for b in &mut self.bodies {
+            b.f_ext = DVec3::ZERO;
+            b.m_ext = DVec3::ZERO;
+            b.f_ext_distal = DVec3::ZERO;
+        }
+        // Plates.
+        for (pi, plate) in self.plates.iter().enumerate() {
+            let total = &mut self.plate_force_n[pi];
+            *total = DVec3::ZERO;
+            for (bi, b) in self.bodies.iter_mut().enumerate() {
+                self.contact_out[pi][bi] = (0.0, 0.0);
+                if !b.touches(plate) {
+                    continue;
+                }
+                let r = b.rot_m;
+                let height = plate.normal.dot(b.pos - plate.center_m);
+                if height > b.radius_m || height < -(b.radius_m + plate.thickness_m) {
+                    self.contact_state[pi][bi] = ContactState::default();
+                    continue;
+                }
+                let Some((depth, deepest)) = plate.penetration(&b.shape, &r, b.pos) else {
+                    self.contact_state[pi][bi] = ContactState::default();
+                    continue;
+                };
+                let at = deepest + 0.5 * depth * plate.normal;
+                let v = b.point_velocity(at) - plate.velocity_m_per_s;
+                let rate = -plate.normal.dot(v);
+                let geom = if matches!(plate.law, ContactLaw::Polytropic { .. }) {
+                    cap_geometry(&b.shape, &r, plate.normal)
+                } else {
+                    CapGeometry::default()
+                };
+                let state = &mut self.contact_state[pi][bi];
+                if !state.touching && self.stepped && depth > ENTRY_SLACK_M + 2.0 * rate.max(0.0) * dt {
+                    continue;
+                }
+                state.touching = true;
+                let fn_ = normal_force_n(&plate.law, depth, rate, &geom, state);
+                let v_t = v - v.dot(plate.normal) * plate.normal;
+                let ft = friction_force_n(&plate.friction, fn_, v_t);
+                b.apply(fn_ * plate.normal + ft, at);
+                *total += fn_ * plate.normal + ft;
+                if !crash && fn_ > 0.0 && plate.kind == PlateKind::Headrest {
+                    self.headrest_loaded_settling = true;
+                }
+                self.contact_out[pi][bi] = (fn_, ft.length());
+            }
+        }
+        // Segment pairs.
+        for pair in &mut self.pairs {
+            let (a, b) = (&self.bodies[pair.a], &self.bodies[pair.b]);
+            pair.normal_n = 0.0;
+            if (b.pos - a.pos).length() > a.radius_m + b.radius_m {
+                pair.state = ContactState::default();
+                continue;
+            }
+            let (depth, n, at) = pair_penetration((&a.shape, &a.rot_m, a.pos), (&b.shape, &b.rot_m, b.pos));
+            if depth <= 0.0 {
+                pair.state = ContactState::default();
+                continue;
+            }
+            let v_rel = b.point_velocity(at) - a.point_velocity(at);
+            let rate = -n.dot(v_rel);
+            let fn_ = normal_force_n(&pair.law, depth, rate, &CapGeometry::default(), &mut pair.state);
+            let v_t = v_rel - v_rel.dot(n) * n;
+            let f_on_b = fn_ * n + friction_force_n(&pair.friction, fn_, v_t);
+            pair.normal_n = fn_;
+            self.bodies[pair.b].apply(f_on_b, at);
+            self.bodies[pair.a].apply(-f_on_b, at);
+        }
+        // Belts (fitted at t = 0).
+        if crash {
+            let decel = self.pulse.decel_g(self.time_s);
+            for bi in 0..self.belts.len() {
+                let pos = self.belt_node_positions(bi);
+                self.belts[bi].update(self.time_s, self.dt_crash_s, decel, &pos);
+                let forces = self.belts[bi].node_forces(&pos);
+                if self.seat_belt_nodes.iter().any(|n| n.0 == bi) {
+                    for (node, f) in self.belts[bi].fixed_node_forces(&pos) {
+                        if self.seat_belt_nodes.iter().any(|n| n.0 == bi && n.1 == node) {
+                            self.seat_belt_forces_n.push(f);
+                        }
+                    }
+                }
+                for slot in &mut self.belt_body_force[bi] {
+                    slot.1 = 0.0;
+                }
+                for (node, force) in forces {
+                    if let NodeKind::Body { body, .. } | NodeKind::Ring(_, Some((body, _))) = self.belts[bi].nodes[node]
+                    {
+                        self.bodies[body].apply(force, pos[node]);
+                        if let Some(slot) = self.belt_body_force[bi].iter_mut().find(|s| s.0 == body) {
+                            slot.1 += force.length();
+                        }
+                    }
+                }
+            }
+        }
+        // Tethers (always active).
+        for t in &mut self.tethers {
+            let b = &mut self.bodies[t.body];
+            let d = b.pos - t.anchor_m;
+            let len = d.length();
+            let u = d.normalize_or_zero();
+            let stretch = len - t.rest_length_m;
+            let tension = if stretch > 0.0 {
+                (t.stiffness_n_per_m * stretch + t.damping_n_s_per_m * u.dot(b.vel)).max(0.0)
+            } else {
+                0.0
+            };
+            t.tension_n = tension;
+            let at = b.pos;
+            b.apply(-tension * u, at);
+        }
+        // Joint resistance (internal torques, explicit).
+        for j in &mut self.joints {
+            let qp = self.bodies[j.parent].rot;
+            let qc = self.bodies[j.child].rot;
+            let dev = (qp.inverse() * qc) * j.neutral.inverse();
+            let mut theta = dev.to_scaled_axis();
+            if theta.length() > std::f64::consts::PI {
+                theta = (-dev).to_scaled_axis();
+            }
+            let tau_parent = DVec3::new(
+                j.resistance.axes[0].torque_nm(theta.x),
+                j.resistance.axes[1].torque_nm(theta.y),
+                j.resistance.axes[2].torque_nm(theta.z),
+            );
+            j.torque_world = qp * tau_parent;
+        }
+    }
+
+    /// World positions of a belt's nodes.
+    pub(super) fn belt_node_positions(&self, bi: usize) -> Vec<DVec3> {
+        self.belts[bi]
+            .nodes
+            .iter()
+            .zip(&self.belt_fixed[bi])
+            .map(|(n, fixed)| match (n, fixed) {
+                (NodeKind::Body { body, local_m } | NodeKind::Ring(_, Some((body, local_m))), _) => {
+                    let b = &self.bodies[*body];
+                    b.pos + b.rot * *local_m
+                }
+                (_, Some(p)) => *p,
+                (_, None) => DVec3::ZERO,
+            })
+            .collect()
+    }
+
+    /// Joint loads by free-body balance, leaves to root: force and moment (about the joint centre)
+    /// that the parent exerts on each child, vehicle frame.
+    pub(super) fn joint_loads(&mut self) {
+        for first in self.occupants.iter().map(|o| o.first).collect::<Vec<_>>() {
+            self.occupant_joint_loads(first);
+        }
+    }
+
+    pub(super) fn occupant_joint_loads(&mut self, first: usize) {
+        let mut sum_f = [DVec3::ZERO; SEGMENT_NAMES.len()];
+        let mut sum_m = [DVec3::ZERO; SEGMENT_NAMES.len()];
+        for local in (0..SEGMENT_NAMES.len()).rev() {
+            let i = first + local;
+            let b = &self.bodies[i];
+            let resid_f = b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext;
+            let r = b.rot_m;
+            let iw = r * DMat3::from_diagonal(b.inertia_local) * r.transpose();
+            let resid_m = iw * b.angacc + b.angvel.cross(iw * b.angvel) - b.m_ext;
+            let f = resid_f + sum_f[local];
+            let joint_pt = b.pos + b.rot * b.joint_in_child_m;
+            let m = resid_m - (joint_pt - b.pos).cross(f) + sum_m[local];
+            self.joint_force[i] = f;
+            self.joint_moment[i] = m;
+            if let Some(p) = b.parent {
+                sum_f[p - first] += f;
+                sum_m[p - first] += m + (joint_pt - self.bodies[p].pos).cross(f);
+            }
+        }
+    }
+
+    /// Vehicle acceleration at the current step (acc channels are inertial: relative + vehicle).
+    pub(super) fn pulse_acc_now(&self) -> DVec3 {
+        if self.phase == Phase::Crash { self.pulse.vehicle_acc_m_per_s2(self.time_s) } else { DVec3::ZERO }
+    }
+}

@@ -1,0 +1,659 @@
+//! `World`: the simulated sled — its state, settling and stepping; building (`build.rs`), force elements (`forces.rs`), sensors (`sensors.rs`) and the seat suspension (`suspension.rs`) live beside it.
+
+mod build;
+mod forces;
+mod sensors;
+mod suspension;
+
+pub use build::settling_key;
+use sensors::seg;
+use suspension::SeatSuspension;
+
+use std::path::Path;
+
+use glam::{DMat3, DQuat, DVec3, Vec3};
+use rapier3d::prelude::*;
+
+use super::belt::{Belt, NodeKind};
+use super::contact::{
+    CapGeometry, ContactState, ENTRY_SLACK_M, Plate, PlateKind, cap_geometry, friction_force_n, normal_force_n,
+    pair_penetration,
+};
+use super::positioning;
+use super::pulse::Pulse;
+use super::superellipsoid::Superellipsoid;
+use crate::anthropometry::{AssetError, JointResistance, OccupantModel, SEGMENT_NAMES, segment_index};
+use crate::scene::{AnchorPoint, BeltNodeDesc, ContactLaw, FrictionDesc, InteriorPlate, Scene, SceneError};
+
+/// Why a world could not be built or stepped.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// Bad scene input.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// Bad asset table.
+    #[error(transparent)]
+    Asset(#[from] AssetError),
+    /// The state went non-finite or blew up.
+    #[error("simulation diverged at t = {time_s:.5} s ({phase}): body `{body}`: {what}")]
+    Diverged {
+        /// Time of the step (crash time; settling time during settling).
+        time_s: f64,
+        /// Phase name.
+        phase: &'static str,
+        /// Body name.
+        body: String,
+        /// What was found.
+        what: String,
+    },
+    /// Settling did not bring the kinetic energy under the threshold.
+    #[error(
+        "occupant did not settle within {max_s} s: kinetic energy {energy_j:.4} J > threshold {threshold_j} J \
+         (raise simulation.settling.max_duration_ms or check the seat position)"
+    )]
+    NotSettled {
+        /// Limit.
+        max_s: f64,
+        /// Energy reached.
+        energy_j: f64,
+        /// Threshold.
+        threshold_j: f64,
+    },
+    /// A belt point lies outside its segment's cross-section.
+    #[error(
+        "{file}: field `belts[{belt}].path[{point}]`: point (y, z) = ({y_mm}, {z_mm}) mm lies outside segment `{segment}`"
+    )]
+    BeltPoint {
+        /// Scene file.
+        file: std::path::PathBuf,
+        /// Belt index.
+        belt: usize,
+        /// Point index.
+        point: usize,
+        /// Segment.
+        segment: String,
+        /// Offsets.
+        y_mm: f64,
+        /// Offsets.
+        z_mm: f64,
+    },
+}
+
+/// A sensor channel: name and SI unit.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ChannelDesc {
+    /// Name, e.g. `head.acc.vehicle.x`.
+    pub name: String,
+    /// Unit, e.g. `m/s^2`.
+    pub unit: &'static str,
+}
+
+/// Simulation phase.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Gravity only, before t = 0.
+    Settling,
+    /// Pulse applied, belts fitted.
+    Crash,
+}
+
+/// What settling achieved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SettleReport {
+    /// Settling time.
+    pub duration_s: f64,
+    /// Kinetic energy at the end.
+    pub kinetic_energy_j: f64,
+    /// Deepest penetration of any body into any plate at the end: (plate, body, depth m).
+    pub max_penetration: Option<(String, String, f64)>,
+}
+
+#[derive(Clone)]
+struct Body {
+    name: String,
+    /// Segment name without the occupant prefix (the body name for rigid bodies).
+    segment: String,
+    handle: RigidBodyHandle,
+    mass_kg: f64,
+    inertia_local: DVec3,
+    shape: Superellipsoid,
+    parent: Option<usize>,
+    joint_in_child_m: DVec3,
+    pos: DVec3,
+    rot: DQuat,
+    /// `rot` as a matrix (vehicle from body), refreshed with the state.
+    rot_m: DMat3,
+    /// Bounding-sphere radius of the shape (largest semi-axis).
+    radius_m: f64,
+    vel: DVec3,
+    angvel: DVec3,
+    f_ext: DVec3,
+    m_ext: DVec3,
+    f_ext_distal: DVec3,
+    acc: DVec3,
+    angacc: DVec3,
+}
+
+impl Body {
+    /// Whether `plate` contacts this body (its list names the body or its segment, or is empty).
+    fn touches(&self, plate: &Plate) -> bool {
+        plate.applies_to(&self.name) || plate.applies_to(&self.segment)
+    }
+
+    fn point_velocity(&self, p: DVec3) -> DVec3 {
+        self.vel + self.angvel.cross(p - self.pos)
+    }
+
+    fn apply(&mut self, force: DVec3, at: DVec3) {
+        self.f_ext += force;
+        self.m_ext += (at - self.pos).cross(force);
+        if (self.rot.inverse() * (at - self.pos)).z < 0.0 {
+            self.f_ext_distal += force;
+        }
+    }
+
+    fn kinetic_energy_j(&self) -> f64 {
+        let w_local = self.rot.inverse() * self.angvel;
+        0.5 * self.mass_kg * self.vel.length_squared() + 0.5 * (self.inertia_local * w_local * w_local).element_sum()
+    }
+}
+
+#[derive(Clone)]
+struct JointElem {
+    child: usize,
+    parent: usize,
+    neutral: DQuat,
+    resistance: JointResistance,
+    torque_world: DVec3,
+}
+
+#[derive(Clone)]
+struct Tether {
+    name: String,
+    body: usize,
+    anchor_m: DVec3,
+    stiffness_n_per_m: f64,
+    damping_n_s_per_m: f64,
+    rest_length_m: f64,
+    tension_n: f64,
+}
+
+#[derive(Clone)]
+struct PairElem {
+    a: usize,
+    b: usize,
+    law: ContactLaw,
+    friction: FrictionDesc,
+    state: ContactState,
+    normal_n: f64,
+}
+
+/// Segment–segment pairs that meet in a seated occupant (adjacent segments are excluded).
+const SEGMENT_PAIRS: [(&str, &str); 7] = [
+    ("L_hand", "L_thigh"),
+    ("R_hand", "R_thigh"),
+    ("L_forearm", "L_thigh"),
+    ("R_forearm", "R_thigh"),
+    ("L_upper_arm", "thorax"),
+    ("R_upper_arm", "thorax"),
+    ("L_shank", "R_shank"),
+];
+
+/// Segments of one occupant that can meet its neighbour on a bench (`{side}`: the facing side).
+const NEIGHBOUR_SEGMENTS: [&str; 5] = ["{side}_upper_arm", "{side}_forearm", "{side}_hand", "thorax", "head"];
+
+/// Belt fitting: segments into which the webbing between two points on one segment is laid.
+const SURFACE_POINTS: usize = 4;
+
+/// Kinetic energy must stay under the settling threshold this long.
+const SETTLE_WINDOW_S: f64 = 0.05;
+
+/// Gravity-only time at the crash step that ends settling.
+const PRE_ROLL_S: f64 = 0.02;
+
+/// The simulated world.
+pub struct World {
+    physics: PhysicsWorld,
+    bodies: Vec<Body>,
+    /// The occupants; their segments come first in `bodies`, 20 each, in scene order.
+    occupants: Vec<OccupantSlot>,
+    /// Number of occupant segments at the start of `bodies`.
+    occupant_segments: usize,
+    joints: Vec<JointElem>,
+    plates: Vec<Plate>,
+    contact_state: Vec<Vec<ContactState>>,
+    contact_out: Vec<Vec<(f64, f64)>>,
+    pairs: Vec<PairElem>,
+    belts: Vec<Belt>,
+    /// Fixed node positions per belt (None for body nodes).
+    belt_fixed: Vec<Vec<Option<DVec3>>>,
+    /// Per belt: (body, |force|) for each body node, latest step.
+    belt_body_force: Vec<Vec<(usize, f64)>>,
+    tethers: Vec<Tether>,
+    /// Seat suspension, if the seat has one.
+    suspension: Option<SeatSuspension>,
+    /// Force of the occupants on the seat (seat contacts and seat-fixed belt points), latest step.
+    seat_load_n: DVec3,
+    /// Webbing forces on the seat-fixed belt points (in `seat_belt_nodes` order), latest step.
+    seat_belt_forces_n: Vec<DVec3>,
+    /// Whether there is a seat (its load channels are written).
+    has_seat: bool,
+    /// Whether a step has been taken (contacts present at the first step count, however deep).
+    stepped: bool,
+    /// Whether a headrest carried load during settling.
+    headrest_loaded_settling: bool,
+    /// Seat-fixed belt nodes: (belt, node, design position).
+    seat_belt_nodes: Vec<(usize, usize, DVec3)>,
+    /// Total contact force of each plate on the bodies, latest step.
+    plate_force_n: Vec<DVec3>,
+    pulse: Pulse,
+    gravity: DVec3,
+    g_eff: DVec3,
+    dt_crash_s: f64,
+    dt_settle_s: f64,
+    duration_s: f64,
+    settle: crate::scene::SettlingDesc,
+    phase: Phase,
+    time_s: f64,
+    channels: Vec<ChannelDesc>,
+    sample: Vec<f64>,
+    joint_force: Vec<DVec3>,
+    joint_moment: Vec<DVec3>,
+    scratch_torque: Vec<DVec3>,
+}
+
+/// One occupant's place in the world.
+#[derive(Clone)]
+struct OccupantSlot {
+    /// Prefix of its body and channel names (`name.` with several occupants, else empty).
+    prefix: String,
+    /// Index of its first segment in `bodies`.
+    first: usize,
+    /// Lateral position of its mid-sagittal plane.
+    y_m: f64,
+    /// Head position and head-to-thorax rotation at t = 0.
+    head_pos0: DVec3,
+    head_rel_rot0: DQuat,
+}
+
+fn v3(t: (f64, f64, f64)) -> DVec3 {
+    DVec3::new(t.0, t.1, t.2)
+}
+
+fn to_f32(v: DVec3) -> Vec3 {
+    Vec3::new(v.x as f32, v.y as f32, v.z as f32)
+}
+
+fn to_f64(v: Vec3) -> DVec3 {
+    DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
+}
+
+impl World {
+    /// Whether any headrest carried load during settling (then its law shaped the settled state).
+    pub fn headrest_loaded_while_settling(&self) -> bool {
+        self.headrest_loaded_settling
+    }
+
+    /// Gives up the rapier world: the same bodies and joints without SeatLab's force elements
+    /// (for the overhead benchmark).
+    pub fn into_physics(self) -> PhysicsWorld {
+        self.physics
+    }
+
+    /// Current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// Crash time (settling time while settling).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Crash-phase duration from the scene.
+    pub fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+
+    /// Crash-phase time step.
+    pub fn dt_s(&self) -> f64 {
+        self.dt_crash_s
+    }
+
+    /// The pulse.
+    pub fn pulse(&self) -> &Pulse {
+        &self.pulse
+    }
+
+    /// Sensor channels, in sample order.
+    pub fn channels(&self) -> &[ChannelDesc] {
+        &self.channels
+    }
+
+    /// The latest sample (valid after a crash step; values at the start of that step's interval).
+    pub fn sample(&self) -> &[f64] {
+        &self.sample
+    }
+
+    /// Body names, occupant segments first.
+    pub fn body_names(&self) -> Vec<&str> {
+        self.bodies.iter().map(|b| b.name.as_str()).collect()
+    }
+
+    /// Pose of each body: (name, centre m, orientation, semi-axes m, exponent).
+    pub fn body_poses(&self) -> Vec<(String, DVec3, DQuat, DVec3, f64)> {
+        self.bodies.iter().map(|b| (b.name.clone(), b.pos, b.rot, b.shape.semi_axes_m, b.shape.exponent)).collect()
+    }
+
+    /// The current instant as plain data for the renderer.
+    pub fn frame(&self) -> crate::frame::Frame {
+        self.statics().frame(&self.snapshot())
+    }
+
+    /// What does not change during the run: shapes, plates, belt part names.
+    pub fn statics(&self) -> crate::frame::FrameStatics {
+        use crate::frame::{FrameStatics, StaticBody, StaticPlate};
+        FrameStatics {
+            bodies: self
+                .bodies
+                .iter()
+                .map(|b| StaticBody {
+                    name: b.name.clone(),
+                    semi_axes_m: b.shape.semi_axes_m.to_array(),
+                    exponent: b.shape.exponent,
+                })
+                .collect(),
+            plates: self
+                .plates
+                .iter()
+                .enumerate()
+                .map(|(i, p)| StaticPlate {
+                    name: p.name.clone(),
+                    center_m: self.design_centre_m(i).to_array(),
+                    on_seat: p.on_seat,
+                    normal: p.normal.to_array(),
+                    u: p.u.to_array(),
+                    w: p.w.to_array(),
+                    half_length_m: p.half_length_m,
+                    half_width_m: p.half_width_m,
+                    thickness_m: p.thickness_m,
+                })
+                .collect(),
+            belt_parts: self
+                .belts
+                .iter()
+                .flat_map(|b| b.parts.iter().map(move |p| format!("{}.{}", b.name, p.name)))
+                .collect(),
+            seat_moves: self.suspension.is_some(),
+        }
+    }
+
+    /// The moving state of this instant at full precision: poses, webbing, contact forces.
+    pub fn snapshot(&self) -> crate::frame::Snapshot {
+        let mut snap = crate::frame::Snapshot {
+            time_s: self.time_s,
+            seat_offset_m: self.seat_offset_m().to_array(),
+            ..Default::default()
+        };
+        snap.poses = self.bodies.iter().map(|b| (b.pos.to_array(), b.rot.to_array())).collect();
+        for (bi, belt) in self.belts.iter().enumerate() {
+            let pos = self.belt_node_positions(bi);
+            for part in &belt.parts {
+                snap.belt_points.push(pos[part.first..=part.last].iter().map(|p| p.to_array()).collect());
+                snap.belt_tensions_n.push(if belt.fitted() { part.tension_n } else { 0.0 });
+            }
+        }
+        for (pi, plate) in self.plates.iter().enumerate() {
+            for (bi, b) in self.bodies.iter().enumerate() {
+                let (fn_, _) = self.contact_out[pi][bi];
+                if fn_ > 0.0 {
+                    if let Some((depth, p)) = plate.penetration(&b.shape, &b.rot_m, b.pos) {
+                        snap.contacts.push(((p + depth * plate.normal).to_array(), (fn_ * plate.normal).to_array()));
+                    }
+                }
+            }
+        }
+        snap
+    }
+
+    /// A plate's centre with the seat at its design position.
+    fn design_centre_m(&self, plate: usize) -> DVec3 {
+        self.suspension
+            .as_ref()
+            .and_then(|sp| sp.plate_centres.iter().find(|(i, _)| *i == plate))
+            .map_or(self.plates[plate].center_m, |(_, c)| *c)
+    }
+
+    /// Displacement of the seat on its suspension from the design position (zero without one).
+    pub fn seat_offset_m(&self) -> DVec3 {
+        self.suspension.as_ref().map_or(DVec3::ZERO, SeatSuspension::offset_m)
+    }
+
+    /// The contact plates (seat parts, interior, scene plates).
+    pub fn plates(&self) -> &[Plate] {
+        &self.plates
+    }
+
+    /// Kinetic energy relative to the vehicle.
+    pub fn kinetic_energy_j(&self) -> f64 {
+        let seat = self.suspension.as_ref().map_or(0.0, SeatSuspension::kinetic_energy_j);
+        self.bodies.iter().map(Body::kinetic_energy_j).sum::<f64>() + seat
+    }
+
+    /// What settling must bring under its threshold: the largest kinetic energy of any one
+    /// occupant, and of everything else (rigid bodies, a free seat) together.
+    fn settling_energy_j(&self) -> f64 {
+        let n = self.occupant_segments;
+        let per_occupant = self
+            .occupants
+            .iter()
+            .map(|o| {
+                self.bodies[o.first..o.first + SEGMENT_NAMES.len()].iter().map(Body::kinetic_energy_j).sum::<f64>()
+            })
+            .fold(0.0, f64::max);
+        let seat = self.suspension.as_ref().map_or(0.0, SeatSuspension::kinetic_energy_j);
+        let rest = self.bodies[n..].iter().map(Body::kinetic_energy_j).sum::<f64>() + seat;
+        per_occupant.max(rest)
+    }
+
+    /// Runs the settling phase (if enabled), then fits belts and sets t = 0.
+    pub fn settle(&mut self, mut progress: impl FnMut(f64)) -> Result<SettleReport, SimError> {
+        let st = self.settle.clone();
+        if st.enabled {
+            let (min_s, max_s) = (st.min_duration_ms * 1e-3, st.max_duration_ms * 1e-3);
+            // Settled when the kinetic energy stays under the threshold for a whole window
+            // (an oscillation passes through zero kinetic energy at every turning point).
+            let mut quiet_since: Option<f64> = None;
+            loop {
+                self.advance(self.dt_settle_s)?;
+                let ke = self.settling_energy_j();
+                if ke < st.kinetic_energy_threshold_j {
+                    let since = *quiet_since.get_or_insert(self.time_s);
+                    if self.time_s >= min_s && self.time_s - since >= SETTLE_WINDOW_S {
+                        break;
+                    }
+                } else {
+                    quiet_since = None;
+                }
+                if self.time_s >= max_s {
+                    return Err(SimError::NotSettled {
+                        max_s,
+                        energy_j: ke,
+                        threshold_j: st.kinetic_energy_threshold_j,
+                    });
+                }
+                progress(self.time_s / max_s);
+            }
+            // Pre-roll at the crash step so the switch of step size (rapier's constraint
+            // stabilisation scales with 1/dt) does not show as a spike at t = 0.
+            let pre_roll_steps = (PRE_ROLL_S / self.dt_crash_s).ceil() as usize;
+            // An automatic suspension preload is the static seat load averaged over the pre-roll.
+            if let Some(sp) = self.suspension.as_mut().filter(|sp| sp.auto_preload) {
+                sp.preload_sum = Some((0.0, 0));
+            }
+            for _ in 0..pre_roll_steps {
+                self.advance(self.dt_crash_s)?;
+            }
+        }
+        let report = SettleReport {
+            duration_s: self.time_s,
+            kinetic_energy_j: self.kinetic_energy_j(),
+            max_penetration: self.max_penetration(),
+        };
+        self.start_crash();
+        Ok(report)
+    }
+
+    fn max_penetration(&self) -> Option<(String, String, f64)> {
+        let mut best: Option<(String, String, f64)> = None;
+        for plate in &self.plates {
+            for b in &self.bodies {
+                if !b.touches(plate) {
+                    continue;
+                }
+                if let Some((d, _)) = plate.penetration(&b.shape, &DMat3::from_quat(b.rot), b.pos) {
+                    if best.as_ref().is_none_or(|x| d > x.2) {
+                        best = Some((plate.name.clone(), b.name.clone(), d));
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Ends settling: fits belts at their current lengths plus slack, zeroes the clock.
+    pub fn start_crash(&mut self) {
+        self.read_state();
+        let gravity = self.gravity;
+        if let Some(sp) = self.suspension.as_mut().filter(|sp| sp.auto_preload) {
+            sp.preload_n = match sp.preload_sum {
+                Some((sum, n)) if n > 0 => -sum / n as f64,
+                _ => -sp.mass_kg * gravity.dot(sp.axis),
+            };
+            sp.auto_preload = false;
+            sp.held = false;
+            sp.preload_sum = None;
+        }
+        for bi in 0..self.belts.len() {
+            let pos = self.belt_node_positions(bi);
+            self.belts[bi].fit(&pos);
+        }
+        self.phase = Phase::Crash;
+        self.time_s = 0.0;
+        for k in 0..self.occupants.len() {
+            let first = self.occupants[k].first;
+            let head_pos = self.bodies[first + seg("head")].pos;
+            let rel = self.head_rel_rot(first);
+            let o = &mut self.occupants[k];
+            o.head_pos0 = head_pos;
+            o.head_rel_rot0 = rel;
+        }
+    }
+
+    /// Head orientation relative to the thorax of the occupant whose segments start at `first`.
+    fn head_rel_rot(&self, first: usize) -> DQuat {
+        self.bodies[first + seg("thorax")].rot.inverse() * self.bodies[first + seg("head")].rot
+    }
+
+    /// One crash step of `dt`: forces at t, rapier step, sensors; the sample is stamped t.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        if self.phase == Phase::Settling {
+            self.start_crash();
+        }
+        self.advance(self.dt_crash_s)?;
+        Ok(())
+    }
+
+    fn read_state(&mut self) {
+        for b in &mut self.bodies {
+            let rb = &self.physics.bodies[b.handle];
+            b.pos = to_f64(rb.translation());
+            let q = rb.rotation();
+            b.rot = DQuat::from_xyzw(f64::from(q.x), f64::from(q.y), f64::from(q.z), f64::from(q.w)).normalize();
+            b.rot_m = DMat3::from_quat(b.rot);
+            b.vel = to_f64(rb.linvel());
+            b.angvel = to_f64(rb.angvel());
+        }
+    }
+
+    fn advance(&mut self, dt: f64) -> Result<(), SimError> {
+        self.read_state();
+        self.place_seat();
+        let crash = self.phase == Phase::Crash;
+        let a_vehicle = if crash { self.pulse.vehicle_acc_m_per_s2(self.time_s) } else { DVec3::ZERO };
+        self.g_eff = self.gravity - a_vehicle;
+        self.compute_forces(crash, dt);
+        self.seat_forces();
+        let joint_torque = &mut self.scratch_torque;
+        joint_torque.clear();
+        joint_torque.resize(self.bodies.len(), DVec3::ZERO);
+        for j in &self.joints {
+            joint_torque[j.child] += j.torque_world;
+            joint_torque[j.parent] -= j.torque_world;
+        }
+        for (i, b) in self.bodies.iter().enumerate() {
+            let rb = &mut self.physics.bodies[b.handle];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+            rb.add_force(to_f32(b.f_ext), false);
+            rb.add_torque(to_f32(b.m_ext + joint_torque[i]), false);
+        }
+        self.physics.gravity = to_f32(self.g_eff);
+        self.physics.integration_parameters.dt = dt as f32;
+        self.physics.step();
+
+        let inv_dt = 1.0 / dt;
+        let phase = if crash { "crash" } else { "settling" };
+        for b in &mut self.bodies {
+            let rb = &self.physics.bodies[b.handle];
+            let (p, v, w) = (to_f64(rb.translation()), to_f64(rb.linvel()), to_f64(rb.angvel()));
+            let bad = |what: String| SimError::Diverged { time_s: self.time_s, phase, body: b.name.clone(), what };
+            if !(p.is_finite() && v.is_finite() && w.is_finite()) {
+                return Err(bad("non-finite position or velocity".to_owned()));
+            }
+            if v.length() > 200.0 || w.length() > 2000.0 {
+                return Err(bad(format!(
+                    "speed {:.1} m/s, angular speed {:.1} rad/s relative to the vehicle (limits 200 m/s, 2000 rad/s)",
+                    v.length(),
+                    w.length()
+                )));
+            }
+            b.acc = (v - b.vel) * inv_dt + a_vehicle;
+            b.angacc = (w - b.angvel) * inv_dt;
+        }
+        if crash {
+            self.fill_sample(false);
+        }
+        self.integrate_seat(dt)?;
+        self.place_seat();
+        self.stepped = true;
+        self.time_s += dt;
+        Ok(())
+    }
+}
+
+/// Joint name of each segment's parent joint, in [`SEGMENT_NAMES`] order.
+const SEGMENT_JOINTS: [&str; 20] = [
+    "",
+    "pelvis_abdomen",
+    "abdomen_thorax",
+    "cervicothoracic_C7T1",
+    "midcervical",
+    "atlanto_occipital_OC",
+    "L_sternoclavicular",
+    "L_shoulder",
+    "L_elbow",
+    "L_wrist",
+    "L_hip",
+    "L_knee",
+    "L_ankle",
+    "R_sternoclavicular",
+    "R_shoulder",
+    "R_elbow",
+    "R_wrist",
+    "R_hip",
+    "R_knee",
+    "R_ankle",
+];
+
+const _: () = assert!(SEGMENT_JOINTS.len() == SEGMENT_NAMES.len());

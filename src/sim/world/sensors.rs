@@ -1,0 +1,178 @@
+//! The sensor sample of one step: accelerations, joint loads, belt and contact channels, in the order of the channel list.
+
+use super::*;
+
+impl World {
+    /// Fills the sample; with `layout` also (re)builds the channel list.
+    pub(super) fn fill_sample(&mut self, layout: bool) {
+        if self.occupant_segments > 0 {
+            self.joint_loads();
+        }
+        let mut s = Sink { layout, names: Vec::new(), values: std::mem::take(&mut self.sample) };
+        s.values.clear();
+        let t = self.time_s;
+        s.push(|| "vehicle.decel".into(), "g", self.pulse.decel_g(t));
+        for o in &self.occupants {
+            let (first, p) = (o.first, o.prefix.as_str());
+            for name in ["head", "thorax", "pelvis"] {
+                let b = &self.bodies[first + seg(name)];
+                let a = b.acc;
+                for (ax, v) in ["x", "y", "z"].iter().zip(a.to_array()) {
+                    s.push(|| format!("{p}{name}.acc.vehicle.{ax}"), "m/s^2", v);
+                }
+                s.push(|| format!("{p}{name}.acc.vehicle.res"), "m/s^2", a.length());
+                let al = b.rot.inverse() * a;
+                for (ax, v) in ["x", "y", "z"].iter().zip(al.to_array()) {
+                    s.push(|| format!("{p}{name}.acc.local.{ax}"), "m/s^2", v);
+                }
+            }
+            let head = first + seg("head");
+            let hb = &self.bodies[head];
+            let w_local = hb.rot.inverse() * hb.angvel;
+            for (ax, v) in ["x", "y", "z"].iter().zip(w_local.to_array()) {
+                s.push(|| format!("{p}head.angvel.local.{ax}"), "rad/s", v);
+            }
+            // T1: the thorax point at the C7/T1 joint, a = a_cg + α × r + ω × (ω × r), thorax frame.
+            let ln = first + seg("lower_neck");
+            let th = &self.bodies[first + seg("thorax")];
+            let r = self.bodies[ln].pos + self.bodies[ln].rot * self.bodies[ln].joint_in_child_m - th.pos;
+            let a_t1 = th.acc + th.angacc.cross(r) + th.angvel.cross(th.angvel.cross(r));
+            for (ax, v) in ["x", "y", "z"].iter().zip((th.rot.inverse() * a_t1).to_array()) {
+                s.push(|| format!("{p}t1.acc.local.{ax}"), "m/s^2", v);
+            }
+            let d = self.bodies[head].pos - o.head_pos0;
+            for (ax, v) in ["x", "y", "z"].iter().zip(d.to_array()) {
+                s.push(|| format!("{p}head.disp.vehicle.{ax}"), "m", v);
+            }
+            let rel = self.head_rel_rot(first) * o.head_rel_rot0.inverse();
+            let th = rel.to_scaled_axis();
+            for (ax, v) in ["x", "y", "z"].iter().zip(th.to_array()) {
+                s.push(|| format!("{p}head.rot_rel_thorax.{ax}"), "rad", v);
+            }
+            for (local, joint) in SEGMENT_JOINTS.iter().enumerate().skip(1) {
+                let i = first + local;
+                let b = &self.bodies[i];
+                let fl = b.rot.inverse() * self.joint_force[i];
+                let ml = b.rot.inverse() * self.joint_moment[i];
+                for (ax, v) in ["x", "y", "z"].iter().zip(fl.to_array()) {
+                    s.push(|| format!("{p}joint.{joint}.force.local.{ax}"), "N", v);
+                }
+                for (ax, v) in ["x", "y", "z"].iter().zip(ml.to_array()) {
+                    s.push(|| format!("{p}joint.{joint}.moment.local.{ax}"), "N*m", v);
+                }
+            }
+            for (bone, thigh, distal) in [
+                ("L_femur", "L_thigh", "L_shank"),
+                ("R_femur", "R_thigh", "R_shank"),
+                ("L_tibia", "L_shank", "L_foot"),
+                ("R_tibia", "R_shank", "R_foot"),
+            ] {
+                let (i, k) = (first + seg(thigh), first + seg(distal));
+                let b = &self.bodies[i];
+                let f_mid = 0.5 * b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext_distal
+                    + self.joint_force[k];
+                let axis = b.rot * DVec3::Z;
+                s.push(|| format!("{p}{bone}.axial"), "N", f_mid.dot(axis));
+            }
+        }
+        for b in self.bodies.iter().skip(self.occupant_segments) {
+            let name = &b.name;
+            for (ax, v) in ["x", "y", "z"].iter().zip(b.pos.to_array()) {
+                s.push(|| format!("{name}.pos.vehicle.{ax}"), "m", v);
+            }
+            for (ax, v) in ["x", "y", "z"].iter().zip(b.vel.to_array()) {
+                s.push(|| format!("{name}.vel.vehicle.{ax}"), "m/s", v);
+            }
+            for (ax, v) in ["x", "y", "z"].iter().zip(b.acc.to_array()) {
+                s.push(|| format!("{name}.acc.vehicle.{ax}"), "m/s^2", v);
+            }
+        }
+        for (bi, belt) in self.belts.iter().enumerate() {
+            let bn = &belt.name;
+            for part in &belt.parts {
+                let pn = &part.name;
+                s.push(|| format!("belt.{bn}.{pn}.tension"), "N", part.tension_n);
+                s.push(|| format!("belt.{bn}.{pn}.length"), "m", part.length_m);
+            }
+            if let Some(r) = &belt.retractor {
+                s.push(|| format!("belt.{bn}.payout"), "m", r.payout_m);
+                s.push(|| format!("belt.{bn}.retractor_state"), "code", r.state.code());
+                s.push(|| format!("belt.{bn}.pretensioner_stroke"), "m", r.stroke_m);
+            }
+            for &(body, f) in &self.belt_body_force[bi] {
+                let seg = &self.bodies[body].name;
+                s.push(|| format!("belt.{bn}.force.{seg}"), "N", f);
+            }
+        }
+        if self.has_seat {
+            for (ax, v) in ["x", "y", "z"].iter().zip(self.seat_load_n.to_array()) {
+                s.push(|| format!("seat.load.vehicle.{ax}"), "N", v);
+            }
+            for (pi, plate) in self.plates.iter().enumerate().filter(|(_, p)| p.on_seat) {
+                let pn = &plate.name;
+                for (ax, v) in ["x", "y", "z"].iter().zip(self.plate_force_n[pi].to_array()) {
+                    s.push(|| format!("contact.{pn}.total.vehicle.{ax}"), "N", v);
+                }
+            }
+        }
+        if let Some(sp) = &self.suspension {
+            s.push(|| "seat.suspension.disp".into(), "m", sp.s_m);
+            s.push(|| "seat.suspension.vel".into(), "m/s", sp.v_m_per_s);
+            s.push(|| "seat.suspension.force".into(), "N", sp.axial_n);
+            let a = sp.axis * sp.a_rel_m_per_s2 + self.pulse_acc_now();
+            for (ax, v) in ["x", "y", "z"].iter().zip(a.to_array()) {
+                s.push(|| format!("seat.acc.vehicle.{ax}"), "m/s^2", v);
+            }
+            for (ax, v) in ["x", "y", "z"].iter().zip(sp.guide_n.to_array()) {
+                s.push(|| format!("seat.guide.force.vehicle.{ax}"), "N", v);
+            }
+            s.push(|| "seat.guide.force.res".into(), "N", sp.guide_n.length());
+        }
+        for t in &self.tethers {
+            let tn = &t.name;
+            s.push(|| format!("tether.{tn}.tension"), "N", t.tension_n);
+        }
+        for (pi, plate) in self.plates.iter().enumerate() {
+            for (bi, b) in self.bodies.iter().enumerate() {
+                if !b.touches(plate) {
+                    continue;
+                }
+                let (fn_, ft) = self.contact_out[pi][bi];
+                // An occupant's contacts carry its prefix in front: `rear_left.contact.cushion.pelvis.normal`.
+                let p = b.name.strip_suffix(b.segment.as_str()).unwrap_or("");
+                let (pn, bn) = (plate.name.strip_prefix(p).unwrap_or(&plate.name), &b.segment);
+                s.push(|| format!("{p}contact.{pn}.{bn}.normal"), "N", fn_);
+                s.push(|| format!("{p}contact.{pn}.{bn}.friction"), "N", ft);
+            }
+        }
+        for pair in &self.pairs {
+            let (a, b) = (&self.bodies[pair.a].name, &self.bodies[pair.b].name);
+            s.push(|| format!("pair.{a}-{b}.normal"), "N", pair.normal_n);
+        }
+        s.push(|| "energy.kinetic".into(), "J", self.kinetic_energy_j());
+        if layout {
+            self.channels = s.names;
+        }
+        self.sample = s.values;
+    }
+}
+
+/// Index of a segment within an occupant (the names are SeatLab's own constants).
+pub(super) fn seg(name: &str) -> usize {
+    segment_index(name).unwrap_or(0)
+}
+
+pub(super) struct Sink {
+    pub(super) layout: bool,
+    pub(super) names: Vec<ChannelDesc>,
+    pub(super) values: Vec<f64>,
+}
+
+impl Sink {
+    pub(super) fn push(&mut self, name: impl FnOnce() -> String, unit: &'static str, value: f64) {
+        if self.layout {
+            self.names.push(ChannelDesc { name: name(), unit });
+        }
+        self.values.push(value);
+    }
+}
