@@ -222,13 +222,17 @@ impl History {
         Self {
             // With several occupants, the first one's head (`name.head`).
             head_body: body_names.into_iter().position(|n| n == "head" || n.ends_with(".head")),
-            head_acc_channel: channel_names
-                .iter()
-                .position(|c| *c == "head.acc.vehicle.res" || c.ends_with(".head.acc.vehicle.res")),
+            head_acc_channel: {
+                let head = crate::channels::Channel::AccRes { body: "head" }.to_string();
+                let suffix = format!(".{head}");
+                channel_names.iter().position(|c| *c == head || c.ends_with(&suffix))
+            },
             belt_channels: channel_names
                 .iter()
                 .enumerate()
-                .filter(|(_, c)| c.starts_with("belt.") && c.ends_with(".tension"))
+                .filter(|(_, c)| {
+                    matches!(crate::channels::Channel::parse(c), Some(crate::channels::Channel::BeltTension { .. }))
+                })
                 .map(|(i, _)| i)
                 .collect(),
             ..Self::default()

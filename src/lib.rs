@@ -20,6 +20,7 @@
 pub mod anthropometry;
 #[cfg(feature = "gui")]
 pub mod app;
+pub mod channels;
 pub mod cli;
 pub mod criteria;
 pub mod csv_io;

@@ -58,9 +58,20 @@ fn headless_layers_reference_no_gpu_window_or_ui_code() {
     let above = ["crate::render", "crate::ui", "crate::app", "crate::cli", "crate::session"];
     let needles: Vec<&str> = GPU.iter().copied().chain(above).collect();
     let mut bad = Vec::new();
-    for unit in
-        ["units", "anthropometry", "scene", "sim", "criteria", "record", "frame", "outputs", "run", "sweep", "session"]
-    {
+    for unit in [
+        "units",
+        "channels",
+        "anthropometry",
+        "scene",
+        "sim",
+        "criteria",
+        "record",
+        "frame",
+        "outputs",
+        "run",
+        "sweep",
+        "session",
+    ] {
         let needles: Vec<&str> =
             needles.iter().copied().filter(|n| !(unit == "session" && *n == "crate::session")).collect();
         bad.extend(mentions(unit, &needles, &[]));
@@ -73,6 +84,7 @@ fn lower_layers_do_not_reach_up() {
     let mut bad = Vec::new();
     // Units know nothing; anthropometry knows no scene; the scene knows no simulation.
     bad.extend(mentions("units", &["crate::"], &[]));
+    bad.extend(mentions("channels", &["crate::"], &[]));
     bad.extend(mentions("anthropometry", &["crate::scene", "crate::sim", "crate::run", "crate::record"], &[]));
     bad.extend(mentions("scene", &["crate::sim", "crate::run", "crate::record", "crate::criteria"], &[]));
     bad.extend(mentions("criteria", &["crate::sim", "crate::run", "crate::record", "crate::scene"], &[]));

@@ -14,6 +14,8 @@ use serde::Serialize;
 
 use filter::{Cfc, cfc_filter};
 
+use crate::channels::{Axis, Channel, ContactForce, Frame, UPPER_NECK_JOINT};
+
 pub use crate::units::G0;
 
 /// Uniformly sampled channels by name (SI units, SeatLab's channel names and frames).
@@ -33,6 +35,11 @@ impl ChannelTable {
     /// Column by name.
     pub fn get(&self, name: &str) -> Option<&[f64]> {
         self.names.iter().position(|n| n == name).map(|i| self.columns[i].as_slice())
+    }
+
+    /// A channel by its identifier, filtered at `cfc` (see [`ChannelTable::filtered`]).
+    fn channel(&self, channel: Channel<'_>, cfc: Cfc) -> Option<Vec<f64>> {
+        self.filtered(&channel.to_string(), cfc)
     }
 
     /// A channel filtered at `cfc`; None when it is missing or sampled too coarsely for the class.
@@ -261,10 +268,10 @@ fn peak(x: &[f64], dt: f64, t0: f64) -> (f64, f64) {
         .fold((f64::NEG_INFINITY, t0), |(m, t), (k, &v)| if v > m { (v, t0 + k as f64 * dt) } else { (m, t) })
 }
 
-fn resultant_g(table: &ChannelTable, prefix: &str, cfc: Cfc) -> Option<Vec<f64>> {
-    let x = table.filtered(&format!("{prefix}.x"), cfc)?;
-    let y = table.filtered(&format!("{prefix}.y"), cfc)?;
-    let z = table.filtered(&format!("{prefix}.z"), cfc)?;
+/// Resultant of a body's filtered local accelerations, g.
+fn resultant_g(table: &ChannelTable, body: &str, cfc: Cfc) -> Option<Vec<f64>> {
+    let acc = |axis| table.channel(Channel::Acc { body, frame: Frame::Local, axis }, cfc);
+    let (x, y, z) = (acc(Axis::X)?, acc(Axis::Y)?, acc(Axis::Z)?);
     Some(x.iter().zip(&y).zip(&z).map(|((a, b), c)| (a * a + b * b + c * c).sqrt() / G0).collect())
 }
 
@@ -289,7 +296,7 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
         }
     }
 
-    if let Some(head) = resultant_g(table, "head.acc.local", Cfc::C1000) {
+    if let Some(head) = resultant_g(table, "head", Cfc::C1000) {
         for (key, w) in [("hic15", 0.015), ("hic36", 0.036)] {
             let h = hic::hic(&head, dt, t0, w);
             values.push(Value {
@@ -307,19 +314,19 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
         let s = clip::continuous_level(&head, dt, 0.003);
         values.push(val("head_3ms_continuous", s, "g", None, Some(Cfc::C1000), "continuous 3 ms window"));
     }
-    if let Some(chest) = resultant_g(table, "thorax.acc.local", Cfc::C180) {
+    if let Some(chest) = resultant_g(table, "thorax", Cfc::C180) {
         let c = clip::cumulative_level(&chest, dt, 0.003);
         values.push(val("chest_3ms", c, "g", None, Some(Cfc::C180), "cumulative 3 ms, thorax CG (regulatory)"));
         let s = clip::continuous_level(&chest, dt, 0.003);
         values.push(val("chest_3ms_continuous", s, "g", None, Some(Cfc::C180), "continuous 3 ms window"));
     }
 
-    let oc = "joint.atlanto_occipital_OC";
-    if let (Some(fx), Some(fz), Some(my)) = (
-        table.filtered(&format!("{oc}.force.local.x"), Cfc::C600),
-        table.filtered(&format!("{oc}.force.local.z"), Cfc::C600),
-        table.filtered(&format!("{oc}.moment.local.y"), Cfc::C600),
-    ) {
+    let oc = UPPER_NECK_JOINT;
+    let force = |axis, cfc| table.channel(Channel::JointForce { joint: oc, axis }, cfc);
+    let moment = |axis, cfc| table.channel(Channel::JointMoment { joint: oc, axis }, cfc);
+    if let (Some(fx), Some(fz), Some(my)) =
+        (force(Axis::X, Cfc::C600), force(Axis::Z, Cfc::C600), moment(Axis::Y, Cfc::C600))
+    {
         // SeatLab: force on the head by the neck, head frame z up → tension = −Fz; My + is flexion.
         let tension: Vec<f64> = fz.iter().map(|v| -v).collect();
         let n = neck::nij(&tension, &fx, &my, &dummy.nij_intercepts(), dt, t0);
@@ -342,10 +349,7 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
         let (v, t) = peak(&my, dt, t0);
         values.push(val("neck_flexion", v, "N*m", Some(t), Some(Cfc::C600), "upper neck, occipital condyles"));
     }
-    if let (Some(fx), Some(fz)) = (
-        table.filtered(&format!("{oc}.force.local.x"), Cfc::C1000),
-        table.filtered(&format!("{oc}.force.local.z"), Cfc::C1000),
-    ) {
+    if let (Some(fx), Some(fz)) = (force(Axis::X, Cfc::C1000), force(Axis::Z, Cfc::C1000)) {
         let tension: Vec<f64> = fz.iter().map(|v| -v).collect();
         let compression: Vec<f64> = fz.clone();
         let shear: Vec<f64> = fx.iter().map(|v| v.abs()).collect();
@@ -369,7 +373,7 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
 
     let mut femur_worst: Option<(f64, f64)> = None;
     for side in ["L", "R"] {
-        if let Some(axial) = table.filtered(&format!("{side}_femur.axial"), Cfc::C600) {
+        if let Some(axial) = table.channel(Channel::BoneAxial(&format!("{side}_femur")), Cfc::C600) {
             let comp: Vec<f64> = axial.iter().map(|v| -v).collect();
             let (v, t) = peak(&comp, dt, t0);
             if femur_worst.is_none_or(|w| v > w.0) {
@@ -390,7 +394,7 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
     }
     let tibia: Option<(f64, f64)> = ["L", "R"]
         .iter()
-        .filter_map(|side| table.filtered(&format!("{side}_tibia.axial"), Cfc::C600))
+        .filter_map(|side| table.channel(Channel::BoneAxial(&format!("{side}_tibia")), Cfc::C600))
         .map(|a| peak(&a.iter().map(|v| -v).collect::<Vec<_>>(), dt, t0))
         .fold(None, |acc, p| if acc.is_none_or(|a: (f64, f64)| p.0 > a.0) { Some(p) } else { acc });
     if let Some((v, t)) = tibia {
@@ -407,7 +411,8 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
     ));
 
     // Head–headrest contact (T-HRC) and NIC over it.
-    let contact = table.get("contact.headrest.head.normal");
+    let contact =
+        table.get(&Channel::Contact { plate: "headrest", segment: "head", force: ContactForce::Normal }.to_string());
     let contact_span = contact.and_then(|c| {
         let first = c.iter().position(|&f| f > 0.0)?;
         let last = c.iter().rposition(|&f| f > 0.0)?;
@@ -437,9 +442,10 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
         }
         None => not_evaluated.push(("headrest_contact_time".into(), "no headrest in the scene".into())),
     }
-    if let (Some(t1), Some(hx)) =
-        (table.filtered("t1.acc.local.x", Cfc::C60), table.filtered("head.acc.local.x", Cfc::C60))
-    {
+    if let (Some(t1), Some(hx)) = (
+        table.channel(Channel::Acc { body: "t1", frame: Frame::Local, axis: Axis::X }, Cfc::C60),
+        table.channel(Channel::Acc { body: "head", frame: Frame::Local, axis: Axis::X }, Cfc::C60),
+    ) {
         let (until, note) = match contact_span {
             Some((_, b)) => (b + 1, "over 0 … end of head-restraint contact"),
             None => (t1.len(), "over the whole run (no head-restraint contact)"),
@@ -450,25 +456,26 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
         values.push(val("t1_acc_x", v, "g", Some(t), Some(Cfc::C60), "|T1 x| acceleration, thorax frame"));
     }
     if let (Some(wx), Some(wy), Some(wz)) = (
-        table.filtered("head.angvel.local.x", Cfc::C60),
-        table.filtered("head.angvel.local.y", Cfc::C60),
-        table.filtered("head.angvel.local.z", Cfc::C60),
+        table.channel(Channel::AngVel { body: "head", axis: Axis::X }, Cfc::C60),
+        table.channel(Channel::AngVel { body: "head", axis: Axis::Y }, Cfc::C60),
+        table.channel(Channel::AngVel { body: "head", axis: Axis::Z }, Cfc::C60),
     ) {
         let b = limbs::bric(&wx, &wy, &wz, [66.30, 53.80, 41.50]);
         values.push(val("bric", b, "-", None, Some(Cfc::C60), "critical ω 66.30/53.80/41.50 rad/s (MPS, pyisomme)"));
     }
-    if let Some(x) = table.get("head.disp.vehicle.x") {
+    if let Some(x) = table.get(&Channel::Disp { body: "head", axis: Axis::X }.to_string()) {
         let (v, t) = peak(x, dt, t0);
         values.push(val("head_excursion_forward", v * 1e3, "mm", Some(t), None, "head CG, vehicle frame"));
     }
-    if let Some(ry) = table.get("head.rot_rel_thorax.y") {
+    if let Some(ry) = table.get(&Channel::HeadRotRelThorax(Axis::Y).to_string()) {
         let (v, t) = peak(&ry.iter().map(|r| -r.to_degrees()).collect::<Vec<_>>(), dt, t0);
         values.push(val("head_rotation_rearward", v, "deg", Some(t), None, "head relative to thorax, extension"));
         let (v, t) = peak(&ry.iter().map(|r| r.to_degrees()).collect::<Vec<_>>(), dt, t0);
         values.push(val("head_rotation_forward", v, "deg", Some(t), None, "head relative to thorax, flexion"));
     }
     for name in &table.names {
-        if let Some(part) = name.strip_prefix("belt.").and_then(|n| n.strip_suffix(".tension")) {
+        if let Some(Channel::BeltTension { belt, part }) = Channel::parse(name) {
+            let part = format!("{belt}.{part}");
             let Some(f) = table.filtered(name, Cfc::C60) else { continue };
             let (v, t) = peak(&f, dt, t0);
             values.push(Value {
@@ -478,7 +485,7 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
                 t_s: Some(t),
                 t2_s: None,
                 cfc: Some(Cfc::C60),
-                note: part.to_owned(),
+                note: part,
             });
         }
     }

@@ -3,6 +3,8 @@
 
 use serde::Serialize;
 
+use crate::channels::{Channel, ContactForce};
+
 /// One event.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Event {
@@ -41,14 +43,17 @@ fn retractor_state_name(code: f64) -> &'static str {
 }
 
 /// `contact.PLATE.BODY.normal`, or `OCCUPANT.contact.PLATE.SEGMENT.normal` with several
-/// occupants: (the `OCCUPANT.` prefix or "", `PLATE.BODY`).
-fn contact_channel(name: &str) -> Option<(&str, &str)> {
+/// occupants: (the `OCCUPANT.` prefix or "", plate, body).
+fn contact_channel(name: &str) -> Option<(&str, &str, &str)> {
     let i = name.find("contact.")?;
     let (who, rest) = name.split_at(i);
     if !(who.is_empty() || (who.ends_with('.') && !who[..who.len() - 1].contains('.'))) {
         return None;
     }
-    Some((who, rest.strip_prefix("contact.")?.strip_suffix(".normal")?))
+    match Channel::parse(rest)? {
+        Channel::Contact { plate, segment, force: ContactForce::Normal } => Some((who, plate, segment)),
+        _ => None,
+    }
 }
 
 impl EventDetector {
@@ -56,13 +61,11 @@ impl EventDetector {
     pub fn new(channels: &[&str]) -> Self {
         let mut watches = Vec::new();
         for (i, name) in channels.iter().enumerate() {
-            if let Some(belt) = name.strip_prefix("belt.").and_then(|r| r.strip_suffix(".retractor_state")) {
+            if let Some(Channel::BeltRetractorState(belt)) = Channel::parse(name) {
                 watches.push((i, Watch::Retractor { belt: belt.to_owned() }));
-            } else if let Some((who, rest)) = contact_channel(name) {
-                if let Some((plate, body)) = rest.split_once('.') {
-                    // With several occupants the body is named `occupant.segment`.
-                    watches.push((i, Watch::Contact { plate: plate.to_owned(), body: format!("{who}{body}") }));
-                }
+            } else if let Some((who, plate, body)) = contact_channel(name) {
+                // With several occupants the body is named `occupant.segment`.
+                watches.push((i, Watch::Contact { plate: plate.to_owned(), body: format!("{who}{body}") }));
             }
         }
         let n = watches.len();
@@ -134,8 +137,11 @@ mod tests {
 
     #[test]
     fn contact_channels_of_one_or_several_occupants() {
-        assert_eq!(contact_channel("contact.headrest.head.normal"), Some(("", "headrest.head")));
-        assert_eq!(contact_channel("rear_left.contact.cushion.pelvis.normal"), Some(("rear_left.", "cushion.pelvis")));
+        assert_eq!(contact_channel("contact.headrest.head.normal"), Some(("", "headrest", "head")));
+        assert_eq!(
+            contact_channel("rear_left.contact.cushion.pelvis.normal"),
+            Some(("rear_left.", "cushion", "pelvis"))
+        );
         assert_eq!(contact_channel("contact.cushion.pelvis.friction"), None);
         assert_eq!(contact_channel("a.b.contact.cushion.pelvis.normal"), None);
         let mut d = EventDetector::new(&["rear_left.contact.headrest.head.normal"]);

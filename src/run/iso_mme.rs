@@ -16,6 +16,7 @@
 use std::io::Write;
 use std::path::Path;
 
+use crate::channels::{Axis, Channel, Frame, LOWER_NECK_JOINT, UPPER_NECK_JOINT};
 use crate::criteria::{ChannelTable, Dummy};
 
 /// ISO code and the factor that converts a SeatLab value to the code's sign convention.
@@ -45,56 +46,54 @@ pub fn iso_channel(name: &str, dummy: Dummy) -> Option<IsoChannel> {
 pub fn iso_channel_at(name: &str, dummy: Dummy, position: u8) -> Option<IsoChannel> {
     let dm = dummy_code(dummy);
     let to = format!("1{}", position.min(9));
-    let axis_sign = |ax: &str| match ax {
-        "x" => Some(("X", 1.0)),
-        "y" => Some(("Y", -1.0)),
-        "z" => Some(("Z", -1.0)),
+    // SAE J211 axes: x forward, y right, z down; SeatLab's y left, z up.
+    let axis_sign = |ax: Axis| match ax {
+        Axis::X => ("X", 1.0),
+        Axis::Y => ("Y", -1.0),
+        Axis::Z => ("Z", -1.0),
+    };
+    let location = |body: &str| match body {
+        "head" => Some("HEAD"),
+        "thorax" => Some("CHST"),
+        "pelvis" => Some("PELV"),
         _ => None,
     };
     let mk = |code: String, factor: f64| Some(IsoChannel { code, factor });
-    let parts: Vec<&str> = name.split('.').collect();
-    match parts.as_slice() {
-        ["vehicle", "decel"] => mk("10SLED000000ACX0".into(), -1.0),
-        [seg @ ("head" | "thorax" | "pelvis"), "acc", "local", ax] => {
-            let loc = match *seg {
-                "head" => "HEAD",
-                "thorax" => "CHST",
-                _ => "PELV",
-            };
-            let (d, f) = axis_sign(ax)?;
+    match Channel::parse(name)? {
+        Channel::VehicleDecel => mk("10SLED000000ACX0".into(), -1.0),
+        Channel::Acc { body, frame: Frame::Local, axis } => {
+            let loc = location(body)?;
+            let (d, f) = axis_sign(axis);
             mk(format!("{to}{loc}0000{dm}AC{d}0"), f)
         }
-        [seg @ ("head" | "thorax" | "pelvis"), "acc", "vehicle", "res"] => {
-            let loc = match *seg {
-                "head" => "HEAD",
-                "thorax" => "CHST",
-                _ => "PELV",
-            };
-            mk(format!("{to}{loc}0000{dm}ACR0"), 1.0)
-        }
-        ["head", "angvel", "local", ax] => {
-            let (d, f) = axis_sign(ax)?;
+        Channel::AccRes { body } => mk(format!("{to}{}0000{dm}ACR0", location(body)?), 1.0),
+        Channel::AngVel { body: "head", axis } => {
+            let (d, f) = axis_sign(axis);
             mk(format!("{to}HEAD0000{dm}AV{d}0"), f)
         }
-        ["head", "disp", "vehicle", ax] => {
-            let (d, f) = axis_sign(ax)?;
+        Channel::Disp { body: "head", axis } => {
+            let (d, f) = axis_sign(axis);
             mk(format!("{to}HEAD0000{dm}DS{d}0"), f)
         }
-        ["joint", joint @ ("atlanto_occipital_OC" | "cervicothoracic_C7T1"), kind, "local", ax] => {
-            let fl = if *joint == "atlanto_occipital_OC" { "UP" } else { "LO" };
-            let (dim, factor) = match (*kind, *ax) {
-                ("force", "x") => ("FOX", 1.0),
-                ("force", "y") => ("FOY", -1.0),
-                ("force", "z") => ("FOZ", -1.0),
-                ("moment", "x") => ("MOX", 1.0),
-                ("moment", "y") => ("MOY", 1.0),
-                ("moment", "z") => ("MOZ", -1.0),
+        Channel::JointForce { joint, axis } | Channel::JointMoment { joint, axis } => {
+            let fl = match joint {
+                UPPER_NECK_JOINT => "UP",
+                LOWER_NECK_JOINT => "LO",
                 _ => return None,
+            };
+            let moment = matches!(Channel::parse(name), Some(Channel::JointMoment { .. }));
+            let (dim, factor) = match (moment, axis) {
+                (false, Axis::X) => ("FOX", 1.0),
+                (false, Axis::Y) => ("FOY", -1.0),
+                (false, Axis::Z) => ("FOZ", -1.0),
+                (true, Axis::X) => ("MOX", 1.0),
+                (true, Axis::Y) => ("MOY", 1.0),
+                (true, Axis::Z) => ("MOZ", -1.0),
             };
             mk(format!("{to}NECK{fl}00{dm}{dim}0"), factor)
         }
-        [bone, "axial"] => {
-            let (side, loc, fl2) = match *bone {
+        Channel::BoneAxial(bone) => {
+            let (side, loc, fl2) = match bone {
                 "L_femur" => ("LE", "FEMR", "00"),
                 "R_femur" => ("RI", "FEMR", "00"),
                 "L_tibia" => ("LE", "TIBI", "MI"),
@@ -103,8 +102,8 @@ pub fn iso_channel_at(name: &str, dummy: Dummy, position: u8) -> Option<IsoChann
             };
             mk(format!("{to}{loc}{side}{fl2}{dm}FOZ0"), 1.0)
         }
-        ["belt", _, part, "tension"] => {
-            let b = match *part {
+        Channel::BeltTension { part, .. } => {
+            let b = match part {
                 "retractor" => "B1",
                 "shoulder" => "B3",
                 "lap" => "B6",

@@ -15,6 +15,7 @@ pub mod driver;
 pub mod iso_mme;
 pub mod settle_cache;
 
+use crate::channels::{Axis, Channel};
 use crate::criteria::{self, ChannelTable, Dummy};
 use crate::scene::{Scene, SizePreset};
 use crate::sim::{SimError, World};
@@ -77,7 +78,7 @@ pub fn iso_codes(scene: &Scene, names: &[&str]) -> Vec<Option<iso_mme::IsoChanne
     names
         .iter()
         .map(|name| {
-            if *name == "vehicle.decel" {
+            if Channel::parse(name) == Some(Channel::VehicleDecel) {
                 return dummy_of(scene).and_then(|d| iso_mme::iso_channel(name, d));
             }
             // Whose channel: an occupant's (prefixed when there are several) or a belt's.
@@ -427,13 +428,14 @@ fn headline(peaks: &[Peak], prefixes: &[String]) -> Vec<(String, f64)> {
     for p in prefixes {
         let find = |name: &str| peaks.iter().find(|k| k.channel.strip_prefix(p.as_str()) == Some(name));
         let who = p.strip_suffix('.').map_or(String::new(), |n| format!("{n}: "));
-        for (label, ch, scale, use_min) in HEADLINE {
-            if let Some(k) = find(ch) {
+        for (label, ch, scale, use_min) in headline_channels() {
+            if let Some(k) = find(&ch.to_string()) {
                 out.push((format!("{who}{label}"), if use_min { k.min * scale } else { k.max * scale }));
             }
         }
     }
-    for p in peaks.iter().filter(|p| p.channel.starts_with("belt.") && p.channel.ends_with(".tension")) {
+    let is_tension = |name: &str| matches!(Channel::parse(name), Some(Channel::BeltTension { .. }));
+    for p in peaks.iter().filter(|p| is_tension(&p.channel)) {
         out.push((format!("{} peak [kN]", p.channel), p.max * 1e-3));
     }
     out
@@ -449,13 +451,21 @@ pub fn occupant_prefixes(scene: &Scene) -> Vec<String> {
 }
 
 /// Headline quantities: label, channel, scale, whether the minimum is the peak.
-const HEADLINE: [(&str, &str, f64, bool); 5] = [
-    ("head resultant acceleration [g]", "head.acc.vehicle.res", 1.0 / crate::units::G0, false),
-    ("chest (thorax) resultant acceleration [g]", "thorax.acc.vehicle.res", 1.0 / crate::units::G0, false),
-    ("pelvis resultant acceleration [g]", "pelvis.acc.vehicle.res", 1.0 / crate::units::G0, false),
-    ("upper neck tension (OC, -Fz min) [kN]", "joint.atlanto_occipital_OC.force.local.z", -1e-3, true),
-    ("head forward excursion [mm]", "head.disp.vehicle.x", 1e3, false),
-];
+fn headline_channels() -> [(&'static str, Channel<'static>, f64, bool); 5] {
+    let g = 1.0 / crate::units::G0;
+    [
+        ("head resultant acceleration [g]", Channel::AccRes { body: "head" }, g, false),
+        ("chest (thorax) resultant acceleration [g]", Channel::AccRes { body: "thorax" }, g, false),
+        ("pelvis resultant acceleration [g]", Channel::AccRes { body: "pelvis" }, g, false),
+        (
+            "upper neck tension (OC, -Fz min) [kN]",
+            Channel::JointForce { joint: crate::channels::UPPER_NECK_JOINT, axis: Axis::Z },
+            -1e-3,
+            true,
+        ),
+        ("head forward excursion [mm]", Channel::Disp { body: "head", axis: Axis::X }, 1e3, false),
+    ]
+}
 
 /// Formats the headline peaks as a table for the terminal.
 pub fn headline_table(report: &Report) -> String {

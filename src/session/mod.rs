@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
 
+use crate::channels::{Axis, Channel};
 use crate::criteria::{self, ChannelTable};
 use crate::frame::Frame;
 use crate::record::Recording;
@@ -120,14 +121,18 @@ impl RunResult {
 }
 
 /// Channels plotted: (group, label, channel, scale).
-const PLOTTED: &[(&str, &str, &str, f64)] = &[
-    ("acceleration [g]", "head", "head.acc.vehicle.res", 1.0 / crate::units::G0),
-    ("acceleration [g]", "chest", "thorax.acc.vehicle.res", 1.0 / crate::units::G0),
-    ("acceleration [g]", "pelvis", "pelvis.acc.vehicle.res", 1.0 / crate::units::G0),
-    ("upper neck [kN, N*m/100]", "Fz (OC)", "joint.atlanto_occipital_OC.force.local.z", 1e-3),
-    ("upper neck [kN, N*m/100]", "Fx (OC)", "joint.atlanto_occipital_OC.force.local.x", 1e-3),
-    ("upper neck [kN, N*m/100]", "My/100 (OC)", "joint.atlanto_occipital_OC.moment.local.y", 1e-2),
-];
+fn plotted() -> [(&'static str, &'static str, Channel<'static>, f64); 6] {
+    let g = 1.0 / crate::units::G0;
+    let oc = crate::channels::UPPER_NECK_JOINT;
+    [
+        ("acceleration [g]", "head", Channel::AccRes { body: "head" }, g),
+        ("acceleration [g]", "chest", Channel::AccRes { body: "thorax" }, g),
+        ("acceleration [g]", "pelvis", Channel::AccRes { body: "pelvis" }, g),
+        ("upper neck [kN, N*m/100]", "Fz (OC)", Channel::JointForce { joint: oc, axis: Axis::Z }, 1e-3),
+        ("upper neck [kN, N*m/100]", "Fx (OC)", Channel::JointForce { joint: oc, axis: Axis::X }, 1e-3),
+        ("upper neck [kN, N*m/100]", "My/100 (OC)", Channel::JointMoment { joint: oc, axis: Axis::Y }, 1e-2),
+    ]
+}
 
 fn series_from(table: &ChannelTable) -> Series {
     let every = ((FRAME_STEP_S / table.dt_s).round() as usize).max(1);
@@ -139,8 +144,8 @@ fn series_from(table: &ChannelTable) -> Series {
         let suffix = format!(".{name}");
         table.names.iter().position(|n| n == name).or_else(|| table.names.iter().position(|n| n.ends_with(&suffix)))
     };
-    for (group, label, ch, scale) in PLOTTED {
-        if let Some(i) = col(ch) {
+    for (group, label, ch, scale) in plotted() {
+        if let Some(i) = col(&ch.to_string()) {
             curves.push((
                 group.to_string(),
                 label.to_string(),
@@ -148,15 +153,23 @@ fn series_from(table: &ChannelTable) -> Series {
             ));
         }
     }
-    for (i, name) in table.names.iter().enumerate() {
-        if name.starts_with("belt.") && name.ends_with(".tension") {
-            let label = name.trim_start_matches("belt.").trim_end_matches(".tension").to_owned();
-            curves.push((
-                "belt tension [kN]".into(),
-                label,
-                table.columns[i].iter().step_by(every).map(|v| v * 1e-3).collect(),
-            ));
-        }
+    // Each part by its name, prefixed by its belt's name unless the belt has the default name.
+    let tensions: Vec<(usize, &str, &str)> = table
+        .names
+        .iter()
+        .enumerate()
+        .filter_map(|(i, n)| match Channel::parse(n) {
+            Some(Channel::BeltTension { belt, part }) => Some((i, belt, part)),
+            _ => None,
+        })
+        .collect();
+    for &(i, belt, part) in &tensions {
+        let label = if belt == "belt" { part.to_owned() } else { format!("{belt}.{part}") };
+        curves.push((
+            "belt tension [kN]".into(),
+            label,
+            table.columns[i].iter().step_by(every).map(|v| v * 1e-3).collect(),
+        ));
     }
     Series { t_ms, curves }
 }

@@ -1,6 +1,7 @@
 //! The sensor sample of one step: accelerations, joint loads, belt and contact channels, in the order of the channel list.
 
 use super::*;
+use crate::channels::{Axis, Channel, ContactForce, Frame, Suspension, prefixed};
 
 impl World {
     /// Fills the sample; with `layout` also (re)builds the channel list.
@@ -11,54 +12,54 @@ impl World {
         let mut s = Sink { layout, names: Vec::new(), values: std::mem::take(&mut self.sample) };
         s.values.clear();
         let t = self.time_s;
-        s.push(|| "vehicle.decel".into(), "g", self.pulse.decel_g(t));
+        s.push(|| Channel::VehicleDecel.to_string(), "g", self.pulse.decel_g(t));
         for o in &self.occupants {
             let (first, p) = (o.first, o.prefix.as_str());
             for name in ["head", "thorax", "pelvis"] {
                 let b = &self.bodies[first + seg(name)];
                 let a = b.acc;
-                for (ax, v) in ["x", "y", "z"].iter().zip(a.to_array()) {
-                    s.push(|| format!("{p}{name}.acc.vehicle.{ax}"), "m/s^2", v);
+                for (axis, v) in Axis::ALL.into_iter().zip(a.to_array()) {
+                    s.push(|| prefixed(p, Channel::Acc { body: name, frame: Frame::Vehicle, axis }), "m/s^2", v);
                 }
-                s.push(|| format!("{p}{name}.acc.vehicle.res"), "m/s^2", a.length());
+                s.push(|| prefixed(p, Channel::AccRes { body: name }), "m/s^2", a.length());
                 let al = b.rot.inverse() * a;
-                for (ax, v) in ["x", "y", "z"].iter().zip(al.to_array()) {
-                    s.push(|| format!("{p}{name}.acc.local.{ax}"), "m/s^2", v);
+                for (axis, v) in Axis::ALL.into_iter().zip(al.to_array()) {
+                    s.push(|| prefixed(p, Channel::Acc { body: name, frame: Frame::Local, axis }), "m/s^2", v);
                 }
             }
             let head = first + seg("head");
             let hb = &self.bodies[head];
             let w_local = hb.rot.inverse() * hb.angvel;
-            for (ax, v) in ["x", "y", "z"].iter().zip(w_local.to_array()) {
-                s.push(|| format!("{p}head.angvel.local.{ax}"), "rad/s", v);
+            for (axis, v) in Axis::ALL.into_iter().zip(w_local.to_array()) {
+                s.push(|| prefixed(p, Channel::AngVel { body: "head", axis }), "rad/s", v);
             }
             // T1: the thorax point at the C7/T1 joint, a = a_cg + α × r + ω × (ω × r), thorax frame.
             let ln = first + seg("lower_neck");
             let th = &self.bodies[first + seg("thorax")];
             let r = self.bodies[ln].pos + self.bodies[ln].rot * self.bodies[ln].joint_in_child_m - th.pos;
             let a_t1 = th.acc + th.angacc.cross(r) + th.angvel.cross(th.angvel.cross(r));
-            for (ax, v) in ["x", "y", "z"].iter().zip((th.rot.inverse() * a_t1).to_array()) {
-                s.push(|| format!("{p}t1.acc.local.{ax}"), "m/s^2", v);
+            for (axis, v) in Axis::ALL.into_iter().zip((th.rot.inverse() * a_t1).to_array()) {
+                s.push(|| prefixed(p, Channel::Acc { body: "t1", frame: Frame::Local, axis }), "m/s^2", v);
             }
             let d = self.bodies[head].pos - o.head_pos0;
-            for (ax, v) in ["x", "y", "z"].iter().zip(d.to_array()) {
-                s.push(|| format!("{p}head.disp.vehicle.{ax}"), "m", v);
+            for (axis, v) in Axis::ALL.into_iter().zip(d.to_array()) {
+                s.push(|| prefixed(p, Channel::Disp { body: "head", axis }), "m", v);
             }
             let rel = self.head_rel_rot(first) * o.head_rel_rot0.inverse();
             let th = rel.to_scaled_axis();
-            for (ax, v) in ["x", "y", "z"].iter().zip(th.to_array()) {
-                s.push(|| format!("{p}head.rot_rel_thorax.{ax}"), "rad", v);
+            for (axis, v) in Axis::ALL.into_iter().zip(th.to_array()) {
+                s.push(|| prefixed(p, Channel::HeadRotRelThorax(axis)), "rad", v);
             }
             for (local, joint) in SEGMENT_JOINTS.iter().enumerate().skip(1) {
                 let i = first + local;
                 let b = &self.bodies[i];
                 let fl = b.rot.inverse() * self.joint_force[i];
                 let ml = b.rot.inverse() * self.joint_moment[i];
-                for (ax, v) in ["x", "y", "z"].iter().zip(fl.to_array()) {
-                    s.push(|| format!("{p}joint.{joint}.force.local.{ax}"), "N", v);
+                for (axis, v) in Axis::ALL.into_iter().zip(fl.to_array()) {
+                    s.push(|| prefixed(p, Channel::JointForce { joint, axis }), "N", v);
                 }
-                for (ax, v) in ["x", "y", "z"].iter().zip(ml.to_array()) {
-                    s.push(|| format!("{p}joint.{joint}.moment.local.{ax}"), "N*m", v);
+                for (axis, v) in Axis::ALL.into_iter().zip(ml.to_array()) {
+                    s.push(|| prefixed(p, Channel::JointMoment { joint, axis }), "N*m", v);
                 }
             }
             for (bone, thigh, distal) in [
@@ -72,65 +73,65 @@ impl World {
                 let f_mid = 0.5 * b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext_distal
                     + self.joint_force[k];
                 let axis = b.rot * DVec3::Z;
-                s.push(|| format!("{p}{bone}.axial"), "N", f_mid.dot(axis));
+                s.push(|| prefixed(p, Channel::BoneAxial(bone)), "N", f_mid.dot(axis));
             }
         }
         for b in self.bodies.iter().skip(self.occupant_segments) {
             let name = &b.name;
-            for (ax, v) in ["x", "y", "z"].iter().zip(b.pos.to_array()) {
-                s.push(|| format!("{name}.pos.vehicle.{ax}"), "m", v);
+            for (axis, v) in Axis::ALL.into_iter().zip(b.pos.to_array()) {
+                s.push(|| Channel::Pos { body: name, axis }.to_string(), "m", v);
             }
-            for (ax, v) in ["x", "y", "z"].iter().zip(b.vel.to_array()) {
-                s.push(|| format!("{name}.vel.vehicle.{ax}"), "m/s", v);
+            for (axis, v) in Axis::ALL.into_iter().zip(b.vel.to_array()) {
+                s.push(|| Channel::Vel { body: name, axis }.to_string(), "m/s", v);
             }
-            for (ax, v) in ["x", "y", "z"].iter().zip(b.acc.to_array()) {
-                s.push(|| format!("{name}.acc.vehicle.{ax}"), "m/s^2", v);
+            for (axis, v) in Axis::ALL.into_iter().zip(b.acc.to_array()) {
+                s.push(|| Channel::Acc { body: name, frame: Frame::Vehicle, axis }.to_string(), "m/s^2", v);
             }
         }
         for (bi, belt) in self.belts.iter().enumerate() {
             let bn = &belt.name;
             for part in &belt.parts {
                 let pn = &part.name;
-                s.push(|| format!("belt.{bn}.{pn}.tension"), "N", part.tension_n);
-                s.push(|| format!("belt.{bn}.{pn}.length"), "m", part.length_m);
+                s.push(|| Channel::BeltTension { belt: bn, part: pn }.to_string(), "N", part.tension_n);
+                s.push(|| Channel::BeltLength { belt: bn, part: pn }.to_string(), "m", part.length_m);
             }
             if let Some(r) = &belt.retractor {
-                s.push(|| format!("belt.{bn}.payout"), "m", r.payout_m);
-                s.push(|| format!("belt.{bn}.retractor_state"), "code", r.state.code());
-                s.push(|| format!("belt.{bn}.pretensioner_stroke"), "m", r.stroke_m);
+                s.push(|| Channel::BeltPayout(bn).to_string(), "m", r.payout_m);
+                s.push(|| Channel::BeltRetractorState(bn).to_string(), "code", r.state.code());
+                s.push(|| Channel::BeltPretensionerStroke(bn).to_string(), "m", r.stroke_m);
             }
             for &(body, f) in &self.belt_body_force[bi] {
                 let seg = &self.bodies[body].name;
-                s.push(|| format!("belt.{bn}.force.{seg}"), "N", f);
+                s.push(|| Channel::BeltForce { belt: bn, segment: seg }.to_string(), "N", f);
             }
         }
         if self.has_seat {
-            for (ax, v) in ["x", "y", "z"].iter().zip(self.seat_load_n.to_array()) {
-                s.push(|| format!("seat.load.vehicle.{ax}"), "N", v);
+            for (axis, v) in Axis::ALL.into_iter().zip(self.seat_load_n.to_array()) {
+                s.push(|| Channel::SeatLoad(axis).to_string(), "N", v);
             }
             for (pi, plate) in self.plates.iter().enumerate().filter(|(_, p)| p.on_seat) {
                 let pn = &plate.name;
-                for (ax, v) in ["x", "y", "z"].iter().zip(self.plate_force_n[pi].to_array()) {
-                    s.push(|| format!("contact.{pn}.total.vehicle.{ax}"), "N", v);
+                for (axis, v) in Axis::ALL.into_iter().zip(self.plate_force_n[pi].to_array()) {
+                    s.push(|| Channel::PlateTotal { plate: pn, axis }.to_string(), "N", v);
                 }
             }
         }
         if let Some(sp) = &self.suspension {
-            s.push(|| "seat.suspension.disp".into(), "m", sp.s_m);
-            s.push(|| "seat.suspension.vel".into(), "m/s", sp.v_m_per_s);
-            s.push(|| "seat.suspension.force".into(), "N", sp.axial_n);
+            s.push(|| Channel::SeatSuspension(Suspension::Disp).to_string(), "m", sp.s_m);
+            s.push(|| Channel::SeatSuspension(Suspension::Vel).to_string(), "m/s", sp.v_m_per_s);
+            s.push(|| Channel::SeatSuspension(Suspension::Force).to_string(), "N", sp.axial_n);
             let a = sp.axis * sp.a_rel_m_per_s2 + self.pulse_acc_now();
-            for (ax, v) in ["x", "y", "z"].iter().zip(a.to_array()) {
-                s.push(|| format!("seat.acc.vehicle.{ax}"), "m/s^2", v);
+            for (axis, v) in Axis::ALL.into_iter().zip(a.to_array()) {
+                s.push(|| Channel::SeatAcc(axis).to_string(), "m/s^2", v);
             }
-            for (ax, v) in ["x", "y", "z"].iter().zip(sp.guide_n.to_array()) {
-                s.push(|| format!("seat.guide.force.vehicle.{ax}"), "N", v);
+            for (axis, v) in Axis::ALL.into_iter().zip(sp.guide_n.to_array()) {
+                s.push(|| Channel::SeatGuideForce(axis).to_string(), "N", v);
             }
-            s.push(|| "seat.guide.force.res".into(), "N", sp.guide_n.length());
+            s.push(|| Channel::SeatGuideForceRes.to_string(), "N", sp.guide_n.length());
         }
         for t in &self.tethers {
             let tn = &t.name;
-            s.push(|| format!("tether.{tn}.tension"), "N", t.tension_n);
+            s.push(|| Channel::TetherTension(tn).to_string(), "N", t.tension_n);
         }
         for (pi, plate) in self.plates.iter().enumerate() {
             for (bi, b) in self.bodies.iter().enumerate() {
@@ -141,15 +142,23 @@ impl World {
                 // An occupant's contacts carry its prefix in front: `rear_left.contact.cushion.pelvis.normal`.
                 let p = b.name.strip_suffix(b.segment.as_str()).unwrap_or("");
                 let (pn, bn) = (plate.name.strip_prefix(p).unwrap_or(&plate.name), &b.segment);
-                s.push(|| format!("{p}contact.{pn}.{bn}.normal"), "N", fn_);
-                s.push(|| format!("{p}contact.{pn}.{bn}.friction"), "N", ft);
+                s.push(
+                    || prefixed(p, Channel::Contact { plate: pn, segment: bn, force: ContactForce::Normal }),
+                    "N",
+                    fn_,
+                );
+                s.push(
+                    || prefixed(p, Channel::Contact { plate: pn, segment: bn, force: ContactForce::Friction }),
+                    "N",
+                    ft,
+                );
             }
         }
         for pair in &self.pairs {
             let (a, b) = (&self.bodies[pair.a].name, &self.bodies[pair.b].name);
-            s.push(|| format!("pair.{a}-{b}.normal"), "N", pair.normal_n);
+            s.push(|| Channel::PairNormal { a, b }.to_string(), "N", pair.normal_n);
         }
-        s.push(|| "energy.kinetic".into(), "J", self.kinetic_energy_j());
+        s.push(|| Channel::KineticEnergy.to_string(), "J", self.kinetic_energy_j());
         if layout {
             self.channels = s.names;
         }

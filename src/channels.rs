@@ -1,0 +1,375 @@
+//! Channel identifiers, defined once: the sensors name every channel through [`Channel`] and every consumer (criteria, plots, headline, events, ISO-MME) builds or parses names through it, so producer and consumers cannot drift apart.
+//!
+//! A channel's name is its [`Channel`] displayed; an occupant's channels on a bench carry the
+//! occupant's `name.` in front ([`prefixed`]). Frames: `local` is the body's segment frame,
+//! `vehicle` the sled frame (x forward, y left, z up).
+
+use std::fmt;
+
+/// A Cartesian axis of a channel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    /// x.
+    X,
+    /// y.
+    Y,
+    /// z.
+    Z,
+}
+
+impl Axis {
+    /// x, y, z.
+    pub const ALL: [Self; 3] = [Self::X, Self::Y, Self::Z];
+
+    /// "x", "y" or "z".
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::X => "x",
+            Self::Y => "y",
+            Self::Z => "z",
+        }
+    }
+
+    fn parse(s: &str) -> Option<Self> {
+        match s {
+            "x" => Some(Self::X),
+            "y" => Some(Self::Y),
+            "z" => Some(Self::Z),
+            _ => None,
+        }
+    }
+}
+
+/// The frame a vector channel is expressed in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Frame {
+    /// The body's own segment frame.
+    Local,
+    /// The vehicle (sled) frame.
+    Vehicle,
+}
+
+impl Frame {
+    /// "local" or "vehicle".
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Local => "local",
+            Self::Vehicle => "vehicle",
+        }
+    }
+
+    fn parse(s: &str) -> Option<Self> {
+        match s {
+            "local" => Some(Self::Local),
+            "vehicle" => Some(Self::Vehicle),
+            _ => None,
+        }
+    }
+}
+
+/// A suspension channel of the seat.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Suspension {
+    /// Displacement along the guide, m.
+    Disp,
+    /// Velocity along the guide, m/s.
+    Vel,
+    /// Spring, damper and stop force on the seat, N.
+    Force,
+}
+
+/// Which contact force.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactForce {
+    /// Normal force, N.
+    Normal,
+    /// Friction force magnitude, N.
+    Friction,
+}
+
+/// One channel (without an occupant prefix).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Channel<'a> {
+    /// Pulse deceleration, g.
+    VehicleDecel,
+    /// Acceleration of a body (or a body point such as `t1`), m/s².
+    Acc {
+        /// Body or point.
+        body: &'a str,
+        /// Frame.
+        frame: Frame,
+        /// Axis.
+        axis: Axis,
+    },
+    /// Resultant acceleration of a body in the vehicle frame, m/s².
+    AccRes {
+        /// Body.
+        body: &'a str,
+    },
+    /// Angular velocity in the body's frame, rad/s.
+    AngVel {
+        /// Body.
+        body: &'a str,
+        /// Axis.
+        axis: Axis,
+    },
+    /// Displacement from t = 0 in the vehicle frame, m.
+    Disp {
+        /// Body.
+        body: &'a str,
+        /// Axis.
+        axis: Axis,
+    },
+    /// Rotation vector of the head relative to the thorax (from t = 0), thorax axes, rad.
+    HeadRotRelThorax(Axis),
+    /// Force the parent exerts on the child at a joint, child frame, N.
+    JointForce {
+        /// Joint.
+        joint: &'a str,
+        /// Axis.
+        axis: Axis,
+    },
+    /// Moment about the joint centre the parent exerts on the child, child frame, N·m.
+    JointMoment {
+        /// Joint.
+        joint: &'a str,
+        /// Axis.
+        axis: Axis,
+    },
+    /// Mid-shaft axial section force of a long bone (`L_femur`, …), tension positive, N.
+    BoneAxial(&'a str),
+    /// Position of a plain rigid body, vehicle frame, m.
+    Pos {
+        /// Body.
+        body: &'a str,
+        /// Axis.
+        axis: Axis,
+    },
+    /// Velocity of a plain rigid body, vehicle frame, m/s.
+    Vel {
+        /// Body.
+        body: &'a str,
+        /// Axis.
+        axis: Axis,
+    },
+    /// Tension of a belt part, N.
+    BeltTension {
+        /// Belt.
+        belt: &'a str,
+        /// Part.
+        part: &'a str,
+    },
+    /// Length of a belt part, m.
+    BeltLength {
+        /// Belt.
+        belt: &'a str,
+        /// Part.
+        part: &'a str,
+    },
+    /// Retractor payout, m.
+    BeltPayout(&'a str),
+    /// Retractor state code (0 unlocked, 1 locked, 2 limiting, 3 pretensioning, 4 constant force).
+    BeltRetractorState(&'a str),
+    /// Pretensioner stroke, m.
+    BeltPretensionerStroke(&'a str),
+    /// Belt force on a segment, N.
+    BeltForce {
+        /// Belt.
+        belt: &'a str,
+        /// Segment.
+        segment: &'a str,
+    },
+    /// Load of the occupants on the seat, vehicle frame, N.
+    SeatLoad(Axis),
+    /// Total contact force on a seat plate, vehicle frame, N.
+    PlateTotal {
+        /// Plate.
+        plate: &'a str,
+        /// Axis.
+        axis: Axis,
+    },
+    /// Seat suspension state.
+    SeatSuspension(Suspension),
+    /// Seat acceleration, vehicle frame, m/s².
+    SeatAcc(Axis),
+    /// Force the guide carries across the suspension axis, vehicle frame, N.
+    SeatGuideForce(Axis),
+    /// Resultant guide force, N.
+    SeatGuideForceRes,
+    /// Tension of a tether, N.
+    TetherTension(&'a str),
+    /// Contact force between a plate and a segment, N.
+    Contact {
+        /// Plate.
+        plate: &'a str,
+        /// Segment.
+        segment: &'a str,
+        /// Normal or friction.
+        force: ContactForce,
+    },
+    /// Normal force between two segments, N.
+    PairNormal {
+        /// First body.
+        a: &'a str,
+        /// Second body.
+        b: &'a str,
+    },
+    /// Kinetic energy of the world, J.
+    KineticEnergy,
+}
+
+impl fmt::Display for Channel<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::VehicleDecel => write!(f, "vehicle.decel"),
+            Self::Acc { body, frame, axis } => write!(f, "{body}.acc.{}.{}", frame.as_str(), axis.as_str()),
+            Self::AccRes { body } => write!(f, "{body}.acc.vehicle.res"),
+            Self::AngVel { body, axis } => write!(f, "{body}.angvel.local.{}", axis.as_str()),
+            Self::Disp { body, axis } => write!(f, "{body}.disp.vehicle.{}", axis.as_str()),
+            Self::HeadRotRelThorax(axis) => write!(f, "head.rot_rel_thorax.{}", axis.as_str()),
+            Self::JointForce { joint, axis } => write!(f, "joint.{joint}.force.local.{}", axis.as_str()),
+            Self::JointMoment { joint, axis } => write!(f, "joint.{joint}.moment.local.{}", axis.as_str()),
+            Self::BoneAxial(bone) => write!(f, "{bone}.axial"),
+            Self::Pos { body, axis } => write!(f, "{body}.pos.vehicle.{}", axis.as_str()),
+            Self::Vel { body, axis } => write!(f, "{body}.vel.vehicle.{}", axis.as_str()),
+            Self::BeltTension { belt, part } => write!(f, "belt.{belt}.{part}.tension"),
+            Self::BeltLength { belt, part } => write!(f, "belt.{belt}.{part}.length"),
+            Self::BeltPayout(belt) => write!(f, "belt.{belt}.payout"),
+            Self::BeltRetractorState(belt) => write!(f, "belt.{belt}.retractor_state"),
+            Self::BeltPretensionerStroke(belt) => write!(f, "belt.{belt}.pretensioner_stroke"),
+            Self::BeltForce { belt, segment } => write!(f, "belt.{belt}.force.{segment}"),
+            Self::SeatLoad(axis) => write!(f, "seat.load.vehicle.{}", axis.as_str()),
+            Self::PlateTotal { plate, axis } => write!(f, "contact.{plate}.total.vehicle.{}", axis.as_str()),
+            Self::SeatSuspension(s) => write!(
+                f,
+                "seat.suspension.{}",
+                match s {
+                    Suspension::Disp => "disp",
+                    Suspension::Vel => "vel",
+                    Suspension::Force => "force",
+                }
+            ),
+            Self::SeatAcc(axis) => write!(f, "seat.acc.vehicle.{}", axis.as_str()),
+            Self::SeatGuideForce(axis) => write!(f, "seat.guide.force.vehicle.{}", axis.as_str()),
+            Self::SeatGuideForceRes => write!(f, "seat.guide.force.res"),
+            Self::TetherTension(t) => write!(f, "tether.{t}.tension"),
+            Self::Contact { plate, segment, force } => write!(
+                f,
+                "contact.{plate}.{segment}.{}",
+                match force {
+                    ContactForce::Normal => "normal",
+                    ContactForce::Friction => "friction",
+                }
+            ),
+            Self::PairNormal { a, b } => write!(f, "pair.{a}-{b}.normal"),
+            Self::KineticEnergy => write!(f, "energy.kinetic"),
+        }
+    }
+}
+
+impl<'a> Channel<'a> {
+    /// The channel a name (without an occupant prefix) denotes, if it is one of SeatLab's.
+    pub fn parse(name: &'a str) -> Option<Self> {
+        let p: Vec<&'a str> = name.split('.').collect();
+        let ax = |s: &str| Axis::parse(s);
+        Some(match p[..] {
+            ["vehicle", "decel"] => Self::VehicleDecel,
+            ["energy", "kinetic"] => Self::KineticEnergy,
+            ["seat", "load", "vehicle", a] => Self::SeatLoad(ax(a)?),
+            ["seat", "acc", "vehicle", a] => Self::SeatAcc(ax(a)?),
+            ["seat", "guide", "force", "vehicle", a] => Self::SeatGuideForce(ax(a)?),
+            ["seat", "guide", "force", "res"] => Self::SeatGuideForceRes,
+            ["seat", "suspension", s] => Self::SeatSuspension(match s {
+                "disp" => Suspension::Disp,
+                "vel" => Suspension::Vel,
+                "force" => Suspension::Force,
+                _ => return None,
+            }),
+            ["head", "rot_rel_thorax", a] => Self::HeadRotRelThorax(ax(a)?),
+            ["joint", joint, "force", "local", a] => Self::JointForce { joint, axis: ax(a)? },
+            ["joint", joint, "moment", "local", a] => Self::JointMoment { joint, axis: ax(a)? },
+            ["contact", plate, "total", "vehicle", a] => Self::PlateTotal { plate, axis: ax(a)? },
+            ["contact", plate, segment, "normal"] => Self::Contact { plate, segment, force: ContactForce::Normal },
+            ["contact", plate, segment, "friction"] => Self::Contact { plate, segment, force: ContactForce::Friction },
+            ["tether", t, "tension"] => Self::TetherTension(t),
+            ["belt", belt, "payout"] => Self::BeltPayout(belt),
+            ["belt", belt, "retractor_state"] => Self::BeltRetractorState(belt),
+            ["belt", belt, "pretensioner_stroke"] => Self::BeltPretensionerStroke(belt),
+            ["belt", belt, "force", segment] => Self::BeltForce { belt, segment },
+            ["belt", belt, part, "tension"] => Self::BeltTension { belt, part },
+            ["belt", belt, part, "length"] => Self::BeltLength { belt, part },
+            ["pair", ab, "normal"] => {
+                let (a, b) = ab.split_once('-')?;
+                Self::PairNormal { a, b }
+            }
+            [body, "acc", "vehicle", "res"] => Self::AccRes { body },
+            [body, "acc", frame, a] => Self::Acc { body, frame: Frame::parse(frame)?, axis: ax(a)? },
+            [body, "angvel", "local", a] => Self::AngVel { body, axis: ax(a)? },
+            [body, "disp", "vehicle", a] => Self::Disp { body, axis: ax(a)? },
+            [body, "pos", "vehicle", a] => Self::Pos { body, axis: ax(a)? },
+            [body, "vel", "vehicle", a] => Self::Vel { body, axis: ax(a)? },
+            [bone, "axial"] => Self::BoneAxial(bone),
+            _ => return None,
+        })
+    }
+}
+
+/// An occupant's channel name: `prefix` is `""` for a lone occupant, `"name."` on a bench.
+pub fn prefixed(prefix: &str, channel: Channel<'_>) -> String {
+    format!("{prefix}{channel}")
+}
+
+/// The upper-neck load cell: the atlanto-occipital joint (on the head).
+pub const UPPER_NECK_JOINT: &str = "atlanto_occipital_OC";
+
+/// The lower-neck load cell: the C7/T1 joint (on the lower neck).
+pub const LOWER_NECK_JOINT: &str = "cervicothoracic_C7T1";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_form_round_trips_through_its_name() {
+        let all = [
+            Channel::VehicleDecel,
+            Channel::Acc { body: "head", frame: Frame::Local, axis: Axis::X },
+            Channel::Acc { body: "t1", frame: Frame::Local, axis: Axis::Z },
+            Channel::AccRes { body: "thorax" },
+            Channel::AngVel { body: "head", axis: Axis::Y },
+            Channel::Disp { body: "head", axis: Axis::X },
+            Channel::HeadRotRelThorax(Axis::Y),
+            Channel::JointForce { joint: UPPER_NECK_JOINT, axis: Axis::Z },
+            Channel::JointMoment { joint: LOWER_NECK_JOINT, axis: Axis::Y },
+            Channel::BoneAxial("L_femur"),
+            Channel::Pos { body: "pebble", axis: Axis::Z },
+            Channel::Vel { body: "pebble", axis: Axis::X },
+            Channel::BeltTension { belt: "belt", part: "shoulder" },
+            Channel::BeltLength { belt: "belt", part: "lap" },
+            Channel::BeltPayout("belt"),
+            Channel::BeltRetractorState("belt"),
+            Channel::BeltPretensionerStroke("belt"),
+            Channel::BeltForce { belt: "belt", segment: "thorax" },
+            Channel::SeatLoad(Axis::Z),
+            Channel::PlateTotal { plate: "cushion", axis: Axis::X },
+            Channel::SeatSuspension(Suspension::Force),
+            Channel::SeatAcc(Axis::Z),
+            Channel::SeatGuideForce(Axis::Y),
+            Channel::SeatGuideForceRes,
+            Channel::TetherTension("t"),
+            Channel::Contact { plate: "headrest", segment: "head", force: ContactForce::Normal },
+            Channel::Contact { plate: "cushion", segment: "pelvis", force: ContactForce::Friction },
+            Channel::PairNormal { a: "L_hand", b: "L_thigh" },
+            Channel::KineticEnergy,
+        ];
+        for c in all {
+            let name = c.to_string();
+            assert_eq!(Channel::parse(&name), Some(c), "{name}");
+        }
+        assert_eq!(
+            Channel::Acc { body: "head", frame: Frame::Vehicle, axis: Axis::Z }.to_string(),
+            "head.acc.vehicle.z"
+        );
+        assert_eq!(Channel::parse("nonsense"), None);
+    }
+}
