@@ -93,11 +93,14 @@ fn a_record_claiming_exabytes_is_an_error_naming_file_and_offset() {
     for len in [1u64 << 62, 0xffff_ffff_ffff_fff0] {
         let f = d.join("min.mcap");
         std::fs::write(&f, huge_inner_record(len)).unwrap_or_else(|e| panic!("{e}"));
-        for args in [
+        let mut commands = vec![
             vec!["recover".into(), f.clone(), "-o".into(), d.join("fixed.mcap")],
             vec!["inspect".into(), f.clone()],
-            vec!["replay".into(), f.clone(), "--at".into(), "1ms".into(), "-o".into(), d.join("x.png")],
-        ] {
+        ];
+        if cfg!(feature = "gui") {
+            commands.push(vec!["replay".into(), f.clone(), "--at".into(), "1ms".into(), "-o".into(), d.join("x.png")]);
+        }
+        for args in commands {
             let o = bin().args(&args).output().unwrap_or_else(|e| panic!("{e}"));
             let e = stderr(&o);
             assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");

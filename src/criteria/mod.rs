@@ -277,13 +277,45 @@ fn resultant_g(table: &ChannelTable, body: &str, cfc: Cfc) -> Option<Vec<f64>> {
 
 /// Evaluates every criterion the channels allow, against every limit of `dummy` for `impact`.
 pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &LimitSets) -> Report {
-    let (dt, t0) = (table.dt_s, table.t0_s);
-    let mut values: Vec<Value> = Vec::new();
-    let mut not_evaluated: Vec<(String, String)> = Vec::new();
-    let mut rows: Vec<CriterionResult> = Vec::new();
+    let mut e = Eval {
+        table,
+        dummy,
+        impact,
+        limits,
+        dt: table.dt_s,
+        t0: table.t0_s,
+        values: Vec::new(),
+        not_evaluated: Vec::new(),
+        rows: Vec::new(),
+    };
+    sample_rate_checks(&mut e);
+    head_and_chest(&mut e);
+    neck(&mut e);
+    legs(&mut e);
+    head_contact_kinematics_and_belts(&mut e);
+    rows_against_limits(&mut e);
+    Report { dummy, impact, rows: e.rows, not_evaluated: e.not_evaluated }
+}
+
+/// What one evaluation has found so far.
+struct Eval<'a> {
+    table: &'a ChannelTable,
+    dummy: Dummy,
+    impact: Impact,
+    limits: &'a LimitSets,
+    dt: f64,
+    t0: f64,
+    values: Vec<Value>,
+    not_evaluated: Vec<(String, String)>,
+    rows: Vec<CriterionResult>,
+}
+
+/// Classes the sample rate cannot carry are listed as not evaluated.
+fn sample_rate_checks(e: &mut Eval<'_>) {
+    let dt = e.dt;
     for cfc in [Cfc::C1000, Cfc::C600, Cfc::C180, Cfc::C60] {
         if !cfc.accepts_dt(dt) {
-            not_evaluated.push((
+            e.not_evaluated.push((
                 format!("every CFC {} criterion", cfc.value()),
                 format!(
                     "sample period {:.3} ms: CFC {} needs at least {:.0} Hz (at most {:.3} ms)",
@@ -295,11 +327,15 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
             ));
         }
     }
+}
 
+/// HIC15/36 and the 3 ms clips of head and chest.
+fn head_and_chest(e: &mut Eval<'_>) {
+    let (table, dt, t0) = (e.table, e.dt, e.t0);
     if let Some(head) = resultant_g(table, "head", Cfc::C1000) {
         for (key, w) in [("hic15", 0.015), ("hic36", 0.036)] {
             let h = hic::hic(&head, dt, t0, w);
-            values.push(Value {
+            e.values.push(Value {
                 key,
                 value: h.value,
                 unit: "-",
@@ -310,17 +346,21 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
             });
         }
         let c = clip::cumulative_level(&head, dt, 0.003);
-        values.push(val("head_3ms", c, "g", None, Some(Cfc::C1000), "cumulative 3 ms (regulatory)"));
+        e.values.push(val("head_3ms", c, "g", None, Some(Cfc::C1000), "cumulative 3 ms (regulatory)"));
         let s = clip::continuous_level(&head, dt, 0.003);
-        values.push(val("head_3ms_continuous", s, "g", None, Some(Cfc::C1000), "continuous 3 ms window"));
+        e.values.push(val("head_3ms_continuous", s, "g", None, Some(Cfc::C1000), "continuous 3 ms window"));
     }
     if let Some(chest) = resultant_g(table, "thorax", Cfc::C180) {
         let c = clip::cumulative_level(&chest, dt, 0.003);
-        values.push(val("chest_3ms", c, "g", None, Some(Cfc::C180), "cumulative 3 ms, thorax CG (regulatory)"));
+        e.values.push(val("chest_3ms", c, "g", None, Some(Cfc::C180), "cumulative 3 ms, thorax CG (regulatory)"));
         let s = clip::continuous_level(&chest, dt, 0.003);
-        values.push(val("chest_3ms_continuous", s, "g", None, Some(Cfc::C180), "continuous 3 ms window"));
+        e.values.push(val("chest_3ms_continuous", s, "g", None, Some(Cfc::C180), "continuous 3 ms window"));
     }
+}
 
+/// Upper-neck Nij, Nkm, forces and moments, and the duration checks.
+fn neck(e: &mut Eval<'_>) {
+    let (table, dummy, impact, limits, dt, t0) = (e.table, e.dummy, e.impact, e.limits, e.dt, e.t0);
     let oc = UPPER_NECK_JOINT;
     let force = |axis, cfc| table.channel(Channel::JointForce { joint: oc, axis }, cfc);
     let moment = |axis, cfc| table.channel(Channel::JointMoment { joint: oc, axis }, cfc);
@@ -330,7 +370,7 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
         // SeatLab: force on the head by the neck, head frame z up → tension = −Fz; My + is flexion.
         let tension: Vec<f64> = fz.iter().map(|v| -v).collect();
         let n = neck::nij(&tension, &fx, &my, &dummy.nij_intercepts(), dt, t0);
-        values.push(val(
+        e.values.push(val(
             "nij",
             n.max,
             "-",
@@ -342,23 +382,23 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
             ),
         ));
         let (v, t, mode) = neck::nkm(&fx, &my, 845.0, 88.1, 47.5, dt, t0);
-        values.push(val("nkm", v, "-", Some(t), Some(Cfc::C600), &format!("mode {mode}; intercepts [GK]")));
+        e.values.push(val("nkm", v, "-", Some(t), Some(Cfc::C600), &format!("mode {mode}; intercepts [GK]")));
         let ext: Vec<f64> = my.iter().map(|v| -v).collect();
         let (v, t) = peak(&ext, dt, t0);
-        values.push(val("neck_extension", v, "N*m", Some(t), Some(Cfc::C600), "upper neck, occipital condyles"));
+        e.values.push(val("neck_extension", v, "N*m", Some(t), Some(Cfc::C600), "upper neck, occipital condyles"));
         let (v, t) = peak(&my, dt, t0);
-        values.push(val("neck_flexion", v, "N*m", Some(t), Some(Cfc::C600), "upper neck, occipital condyles"));
+        e.values.push(val("neck_flexion", v, "N*m", Some(t), Some(Cfc::C600), "upper neck, occipital condyles"));
     }
     if let (Some(fx), Some(fz)) = (force(Axis::X, Cfc::C1000), force(Axis::Z, Cfc::C1000)) {
         let tension: Vec<f64> = fz.iter().map(|v| -v).collect();
         let compression: Vec<f64> = fz.clone();
         let shear: Vec<f64> = fx.iter().map(|v| v.abs()).collect();
         let (v, t) = peak(&tension, dt, t0);
-        values.push(val("neck_tension", v, "N", Some(t), Some(Cfc::C1000), "upper neck Fz"));
+        e.values.push(val("neck_tension", v, "N", Some(t), Some(Cfc::C1000), "upper neck Fz"));
         let (v, t) = peak(&compression, dt, t0);
-        values.push(val("neck_compression", v, "N", Some(t), Some(Cfc::C1000), "upper neck Fz"));
+        e.values.push(val("neck_compression", v, "N", Some(t), Some(Cfc::C1000), "upper neck Fz"));
         let (v, t) = peak(&shear, dt, t0);
-        values.push(val("neck_shear", v, "N", Some(t), Some(Cfc::C1000), "upper neck |Fx|"));
+        e.values.push(val("neck_shear", v, "N", Some(t), Some(Cfc::C1000), "upper neck |Fx|"));
         for (key, signal) in [("neck_tension_duration", &tension), ("neck_shear_duration", &shear)] {
             for c in limits
                 .curves
@@ -366,11 +406,15 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
                 .filter(|c| c.criterion == key && c.dummy == dummy.key() && impact == Impact::Frontal)
             {
                 let d = limbs::duration_check(signal, dt, &c.points);
-                rows.push(curve_row(key, c, &d, Cfc::C1000));
+                e.rows.push(curve_row(key, c, &d, Cfc::C1000));
             }
         }
     }
+}
 
+/// Femur and tibia axial forces and duration checks; what the rigid model lacks.
+fn legs(e: &mut Eval<'_>) {
+    let (table, dummy, impact, limits, dt, t0) = (e.table, e.dummy, e.impact, e.limits, e.dt, e.t0);
     let mut femur_worst: Option<(f64, f64)> = None;
     for side in ["L", "R"] {
         if let Some(axial) = table.channel(Channel::BoneAxial(&format!("{side}_femur")), Cfc::C600) {
@@ -385,12 +429,12 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
                 let d = limbs::duration_check(&comp, dt, &c.points);
                 let mut row = curve_row("femur_compression_duration", c, &d, Cfc::C600);
                 row.note = format!("{side} femur; {}", row.note);
-                rows.push(row);
+                e.rows.push(row);
             }
         }
     }
     if let Some((v, t)) = femur_worst {
-        values.push(val("femur_compression", v, "N", Some(t), Some(Cfc::C600), "worse of L/R, mid-shaft section"));
+        e.values.push(val("femur_compression", v, "N", Some(t), Some(Cfc::C600), "worse of L/R, mid-shaft section"));
     }
     let tibia: Option<(f64, f64)> = ["L", "R"]
         .iter()
@@ -398,18 +442,22 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
         .map(|a| peak(&a.iter().map(|v| -v).collect::<Vec<_>>(), dt, t0))
         .fold(None, |acc, p| if acc.is_none_or(|a: (f64, f64)| p.0 > a.0) { Some(p) } else { acc });
     if let Some((v, t)) = tibia {
-        values.push(val("tibia_compression", v, "N", Some(t), Some(Cfc::C600), "worse of L/R, mid-shaft section"));
+        e.values.push(val("tibia_compression", v, "N", Some(t), Some(Cfc::C600), "worse of L/R, mid-shaft section"));
     }
-    not_evaluated.push((
+    e.not_evaluated.push((
         "tibia_index".into(),
         "needs tibia bending moments; SeatLab reports tibia axial force only (limbs::tibia_index is tested)".into(),
     ));
-    not_evaluated.push((
+    e.not_evaluated.push((
         "viscous_criterion".into(),
         "needs a chest deflection channel; the rigid-segment thorax has none (limbs::viscous_criterion is tested)"
             .into(),
     ));
+}
 
+/// Head–headrest contact and NIC, T1, BrIC, head excursion and rotation, belt forces.
+fn head_contact_kinematics_and_belts(e: &mut Eval<'_>) {
+    let (table, dt, t0) = (e.table, e.dt, e.t0);
     // Head–headrest contact (T-HRC) and NIC over it.
     let contact =
         table.get(&Channel::Contact { plate: "headrest", segment: "head", force: ContactForce::Normal }.to_string());
@@ -420,7 +468,7 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
     });
     match contact_span {
         Some((a, b)) => {
-            values.push(val(
+            e.values.push(val(
                 "headrest_contact_time",
                 (t0 + a as f64 * dt) * 1e3,
                 "ms",
@@ -428,7 +476,7 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
                 None,
                 "first head–headrest contact (T-HRC start)",
             ));
-            values.push(val(
+            e.values.push(val(
                 "headrest_contact_duration",
                 (b - a + 1) as f64 * dt * 1e3,
                 "ms",
@@ -438,9 +486,9 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
             ));
         }
         None if contact.is_some() => {
-            not_evaluated.push(("headrest_contact_time".into(), "the head never touched the headrest".into()))
+            e.not_evaluated.push(("headrest_contact_time".into(), "the head never touched the headrest".into()))
         }
-        None => not_evaluated.push(("headrest_contact_time".into(), "no headrest in the scene".into())),
+        None => e.not_evaluated.push(("headrest_contact_time".into(), "no headrest in the scene".into())),
     }
     if let (Some(t1), Some(hx)) = (
         table.channel(Channel::Acc { body: "t1", frame: Frame::Local, axis: Axis::X }, Cfc::C60),
@@ -451,9 +499,9 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
             None => (t1.len(), "over the whole run (no head-restraint contact)"),
         };
         let (v, t) = neck::nic(&t1, &hx, dt, t0, until);
-        values.push(val("nic", v, "m^2/s^2", Some(t), Some(Cfc::C60), note));
+        e.values.push(val("nic", v, "m^2/s^2", Some(t), Some(Cfc::C60), note));
         let (v, t) = peak(&t1.iter().map(|a| a.abs() / G0).collect::<Vec<_>>(), dt, t0);
-        values.push(val("t1_acc_x", v, "g", Some(t), Some(Cfc::C60), "|T1 x| acceleration, thorax frame"));
+        e.values.push(val("t1_acc_x", v, "g", Some(t), Some(Cfc::C60), "|T1 x| acceleration, thorax frame"));
     }
     if let (Some(wx), Some(wy), Some(wz)) = (
         table.channel(Channel::AngVel { body: "head", axis: Axis::X }, Cfc::C60),
@@ -461,24 +509,24 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
         table.channel(Channel::AngVel { body: "head", axis: Axis::Z }, Cfc::C60),
     ) {
         let b = limbs::bric(&wx, &wy, &wz, [66.30, 53.80, 41.50]);
-        values.push(val("bric", b, "-", None, Some(Cfc::C60), "critical ω 66.30/53.80/41.50 rad/s (MPS, pyisomme)"));
+        e.values.push(val("bric", b, "-", None, Some(Cfc::C60), "critical ω 66.30/53.80/41.50 rad/s (MPS, pyisomme)"));
     }
     if let Some(x) = table.get(&Channel::Disp { body: "head", axis: Axis::X }.to_string()) {
         let (v, t) = peak(x, dt, t0);
-        values.push(val("head_excursion_forward", v * 1e3, "mm", Some(t), None, "head CG, vehicle frame"));
+        e.values.push(val("head_excursion_forward", v * 1e3, "mm", Some(t), None, "head CG, vehicle frame"));
     }
     if let Some(ry) = table.get(&Channel::HeadRotRelThorax(Axis::Y).to_string()) {
         let (v, t) = peak(&ry.iter().map(|r| -r.to_degrees()).collect::<Vec<_>>(), dt, t0);
-        values.push(val("head_rotation_rearward", v, "deg", Some(t), None, "head relative to thorax, extension"));
+        e.values.push(val("head_rotation_rearward", v, "deg", Some(t), None, "head relative to thorax, extension"));
         let (v, t) = peak(&ry.iter().map(|r| r.to_degrees()).collect::<Vec<_>>(), dt, t0);
-        values.push(val("head_rotation_forward", v, "deg", Some(t), None, "head relative to thorax, flexion"));
+        e.values.push(val("head_rotation_forward", v, "deg", Some(t), None, "head relative to thorax, flexion"));
     }
     for name in &table.names {
         if let Some(Channel::BeltTension { belt, part }) = Channel::parse(name) {
             let part = format!("{belt}.{part}");
             let Some(f) = table.filtered(name, Cfc::C60) else { continue };
             let (v, t) = peak(&f, dt, t0);
-            values.push(Value {
+            e.values.push(Value {
                 key: "belt_force",
                 value: v,
                 unit: "N",
@@ -489,8 +537,12 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
             });
         }
     }
+}
 
-    for v in values {
+/// Every value against every applicable limit (a row without a limit where none applies).
+fn rows_against_limits(e: &mut Eval<'_>) {
+    let (limits, dummy, impact) = (e.limits, e.dummy, e.impact);
+    for v in std::mem::take(&mut e.values) {
         let base = CriterionResult {
             criterion: v.key.to_owned(),
             value: v.value,
@@ -511,10 +563,10 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
             .filter(|l| l.criterion == v.key && l.dummy == dummy.key() && l.impact == impact.key())
             .collect();
         if applicable.is_empty() {
-            rows.push(base.clone());
+            e.rows.push(base.clone());
         }
         for l in applicable {
-            rows.push(CriterionResult {
+            e.rows.push(CriterionResult {
                 limit_set: Some(l.limit_set.clone()),
                 limit: Some(l.limit),
                 pass: Some(v.value <= l.limit),
@@ -524,7 +576,6 @@ pub fn evaluate(table: &ChannelTable, dummy: Dummy, impact: Impact, limits: &Lim
             });
         }
     }
-    Report { dummy, impact, rows, not_evaluated }
 }
 
 fn curve_row(key: &str, c: &LimitCurve, d: &limbs::DurationCheck, cfc: Cfc) -> CriterionResult {

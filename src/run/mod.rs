@@ -301,36 +301,9 @@ pub fn run_settled(
     let coded = iso_codes(scene, &names);
     let factors: Vec<f64> = coded.iter().map(|c| c.as_ref().map_or(1.0, |c| c.factor)).collect();
     if let (Some((w, p)), Some(ip)) = (&mut csv, &index_path) {
-        let mut header = vec!["time [s]".to_owned()];
-        let mut index = crate::csv_io::record_line(["column", "seatlab_channel", "unit", "iso_factor"]);
-        for (c, code) in world.channels().iter().zip(&coded) {
-            let col = code.as_ref().map_or(c.name.as_str(), |k| k.code.as_str());
-            header.push(format!("{col} [{}]", c.unit));
-            let factor = code.as_ref().map_or(1.0, |k| k.factor).to_string();
-            index.push_str(&crate::csv_io::record_line([col, &c.name, c.unit, &factor]));
-        }
-        w.write_all(crate::csv_io::record_line(&header).as_bytes()).map_err(io(p))?;
-        std::fs::write(ip, index).map_err(io(ip))?;
+        write_header_and_index(&world, &coded, w, p, ip)?;
     }
-    let recorder = match opts.record {
-        Some(path) => {
-            let (scene_ron, files) = crate::record::writer::embed_scene(scene)?;
-            let info = crate::record::RecordingInfo {
-                scene_name: scene.name.clone(),
-                scene_ron,
-                files,
-                dt_s: world.dt_s(),
-                duration_s: world.duration_s(),
-                settling_duration_s: settle.duration_s,
-                settled_kinetic_energy_j: settle.kinetic_energy_j,
-            };
-            let channels: Vec<(String, String)> =
-                world.channels().iter().map(|c| (c.name.clone(), c.unit.to_owned())).collect();
-            let partial = crate::outputs::partial_path(path);
-            Some(crate::record::Recorder::create(&partial, info, world.statics(), &channels)?)
-        }
-        None => None,
-    };
+    let recorder = opts.record.map(|path| start_recorder(&world, &settle, scene, path)).transpose()?;
     let steps = driver::crash_steps(&world);
     let mut table = driver::TableObserver::with_capacity(&world, steps);
     let mut peaks = PeaksObserver::new(&world);
@@ -355,19 +328,7 @@ pub fn run_settled(
     let recorder = recorder.map(|r| r.r);
     let peaks = peaks.peaks;
     let (dv, peak_g) = world.pulse().delta_v_and_peak(world.duration_s());
-    let peaks: Vec<Peak> = world
-        .channels()
-        .iter()
-        .zip(&peaks)
-        .map(|(c, p)| Peak {
-            channel: c.name.clone(),
-            unit: c.unit.to_owned(),
-            max: p.0,
-            t_max_s: p.1,
-            min: p.2,
-            t_min_s: p.3,
-        })
-        .collect();
+    let peaks = peak_rows(&world, &peaks);
     let table = table.into_table(&world);
     let occupant_criteria = if scene.occupants.len() > 1 { criteria_per_occupant(scene, &table) } else { Vec::new() };
     let criteria = match occupant_criteria.first() {
@@ -420,6 +381,70 @@ pub fn run_settled(
         Some(e) => Err(e.into()),
         None => Ok(report),
     }
+}
+
+/// The header of `channels.csv` (ISO-MME codes where they exist) and `channels_index.csv`.
+fn write_header_and_index(
+    world: &World,
+    coded: &[Option<iso_mme::IsoChannel>],
+    w: &mut BufWriter<File>,
+    csv_path: &Path,
+    index_path: &Path,
+) -> Result<(), RunError> {
+    let io = |path: &Path| {
+        let path = path.to_owned();
+        move |source| RunError::Io { path: path.clone(), source }
+    };
+    let mut header = vec!["time [s]".to_owned()];
+    let mut index = crate::csv_io::record_line(["column", "seatlab_channel", "unit", "iso_factor"]);
+    for (c, code) in world.channels().iter().zip(coded) {
+        let col = code.as_ref().map_or(c.name.as_str(), |k| k.code.as_str());
+        header.push(format!("{col} [{}]", c.unit));
+        let factor = code.as_ref().map_or(1.0, |k| k.factor).to_string();
+        index.push_str(&crate::csv_io::record_line([col, &c.name, c.unit, &factor]));
+    }
+    w.write_all(crate::csv_io::record_line(&header).as_bytes()).map_err(io(csv_path))?;
+    std::fs::write(index_path, index).map_err(io(index_path))
+}
+
+/// The MCAP recorder of a run, writing to the recording's `.partial` path until the run ends.
+fn start_recorder(
+    world: &World,
+    settle: &crate::sim::SettleReport,
+    scene: &Scene,
+    path: &Path,
+) -> Result<crate::record::Recorder, RunError> {
+    let (scene_ron, files) = crate::record::writer::embed_scene(scene)?;
+    let info = crate::record::RecordingInfo {
+        scene_name: scene.name.clone(),
+        scene_ron,
+        files,
+        dt_s: world.dt_s(),
+        duration_s: world.duration_s(),
+        settling_duration_s: settle.duration_s,
+        settled_kinetic_energy_j: settle.kinetic_energy_j,
+    };
+    let channels: Vec<(String, String)> =
+        world.channels().iter().map(|c| (c.name.clone(), c.unit.to_owned())).collect();
+    let partial = crate::outputs::partial_path(path);
+    Ok(crate::record::Recorder::create(&partial, info, world.statics(), &channels)?)
+}
+
+/// Every channel's peaks as report rows.
+fn peak_rows(world: &World, peaks: &[(f64, f64, f64, f64)]) -> Vec<Peak> {
+    world
+        .channels()
+        .iter()
+        .zip(peaks)
+        .map(|(c, p)| Peak {
+            channel: c.name.clone(),
+            unit: c.unit.to_owned(),
+            max: p.0,
+            t_max_s: p.1,
+            min: p.2,
+            t_min_s: p.3,
+        })
+        .collect()
 }
 
 /// Headline peaks: accelerations in g, forces in kN.

@@ -4,6 +4,7 @@
 //! frame: x forward, y left, z up, origin at the floor below the seat bight unless a scene says
 //! otherwise.
 
+mod interior;
 mod validate;
 
 use std::path::{Path, PathBuf};
@@ -47,6 +48,7 @@ pub struct Scene {
 }
 
 pub use crate::anthropometry::SizePreset;
+pub use interior::InteriorPlate;
 
 /// One occupant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -271,74 +273,19 @@ pub struct InteriorDesc {
     pub front_seatback: Option<PlateDesc>,
 }
 
-/// One of the interior's plates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum InteriorPlate {
-    /// Floor / toe pan.
-    Floor,
-    /// Foot stop.
-    FootStop,
-    /// Knee bolster.
-    KneeBolster,
-    /// Dashboard / instrument panel.
-    Dashboard,
-    /// Seatback of the seat in front.
-    FrontSeatback,
-}
-
-impl InteriorPlate {
-    /// Every interior plate, in the order plates are built and listed.
-    pub const ALL: [Self; 5] = [Self::Floor, Self::FootStop, Self::KneeBolster, Self::Dashboard, Self::FrontSeatback];
-
-    /// The field name in `interior` (and the plate's name in channels).
-    pub fn field(self) -> &'static str {
-        match self {
-            Self::Floor => "floor",
-            Self::FootStop => "foot_stop",
-            Self::KneeBolster => "knee_bolster",
-            Self::Dashboard => "dashboard",
-            Self::FrontSeatback => "front_seatback",
-        }
-    }
-
-    /// A label for people ("knee bolster").
-    pub fn label(self) -> &'static str {
-        match self {
-            Self::Floor => "floor",
-            Self::FootStop => "foot stop",
-            Self::KneeBolster => "knee bolster",
-            Self::Dashboard => "dashboard",
-            Self::FrontSeatback => "front seatback",
-        }
-    }
-}
-
-impl InteriorDesc {
-    /// Every interior plate with its description (None where the scene has none), in
-    /// [`InteriorPlate::ALL`] order: the one list every consumer iterates.
-    pub fn plates(&self) -> [(InteriorPlate, Option<&PlateDesc>); 5] {
-        InteriorPlate::ALL.map(|k| (k, self.plate(k).as_ref()))
-    }
-
-    /// One interior plate's slot.
-    pub fn plate(&self, kind: InteriorPlate) -> &Option<PlateDesc> {
-        match kind {
-            InteriorPlate::Floor => &self.floor,
-            InteriorPlate::FootStop => &self.foot_stop,
-            InteriorPlate::KneeBolster => &self.knee_bolster,
-            InteriorPlate::Dashboard => &self.dashboard,
-            InteriorPlate::FrontSeatback => &self.front_seatback,
-        }
-    }
-
-    /// One interior plate's slot, to edit.
-    pub fn plate_mut(&mut self, kind: InteriorPlate) -> &mut Option<PlateDesc> {
-        match kind {
-            InteriorPlate::Floor => &mut self.floor,
-            InteriorPlate::FootStop => &mut self.foot_stop,
-            InteriorPlate::KneeBolster => &mut self.knee_bolster,
-            InteriorPlate::Dashboard => &mut self.dashboard,
-            InteriorPlate::FrontSeatback => &mut self.front_seatback,
+impl Scene {
+    /// Where a fixed belt point of a belt of occupant `occupant` lies, vehicle frame, m: vehicle
+    /// points as given, seat points relative to the bight in the plane of that occupant (the
+    /// simulation and the app's anchor handles both place them here).
+    pub fn anchor_position_m(&self, occupant: usize, a: &AnchorPoint) -> [f64; 3] {
+        match a {
+            AnchorPoint::Vehicle(p) => [p.0 * 1e-3, p.1 * 1e-3, p.2 * 1e-3],
+            AnchorPoint::Seat(p) => {
+                let (bx, bz) = self.seat.as_ref().map_or((0.0, 0.0), |s| s.bight_mm);
+                let y = if self.seat.is_some() { self.occupants.get(occupant).map_or(0.0, |o| o.y_mm) } else { 0.0 };
+                // Origin and offset scaled apart, then added (the simulation's rounding).
+                [bx * 1e-3 + p.0 * 1e-3, y * 1e-3 + p.1 * 1e-3, bz * 1e-3 + p.2 * 1e-3]
+            }
         }
     }
 }

@@ -146,6 +146,18 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
         body_names.push(rb.name.clone());
     }
 
+    validate_occupants(&c, scene)?;
+    validate_seat(&c, scene)?;
+    validate_bodies(&c, scene, &body_names)?;
+    for (k, b) in scene.belts.iter().enumerate() {
+        validate_belt(&c, k, b, scene.occupants.len(), &body_names)?;
+    }
+    validate_pulse(&c, scene)?;
+    validate_simulation(&c, &scene.simulation)
+}
+
+/// Occupant count, names, positions, sizes and postures.
+fn validate_occupants(c: &Checker<'_>, scene: &Scene) -> Result<(), SceneError> {
     if scene.occupants.len() > MAX_OCCUPANTS {
         return Err(c.err(
             "occupants",
@@ -218,7 +230,11 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
             return Err(c.err("seat", "None", "a seat is required when there are occupants"));
         }
     }
+    Ok(())
+}
 
+/// The seat, its headrest and suspension.
+fn validate_seat(c: &Checker<'_>, scene: &Scene) -> Result<(), SceneError> {
     if let Some(s) = &scene.seat {
         c.range("seat.bight_mm.0", s.bight_mm.0, -5000.0, 5000.0)?;
         c.range("seat.bight_mm.1", s.bight_mm.1, -5000.0, 5000.0)?;
@@ -259,14 +275,18 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
             c.positive(&format!("{f}.stop_stiffness_n_per_m"), sp.stop_stiffness_n_per_m, 1e8)?;
         }
     }
+    Ok(())
+}
 
+/// Interior and scene plates, plain rigid bodies and tethers.
+fn validate_bodies(c: &Checker<'_>, scene: &Scene, body_names: &[String]) -> Result<(), SceneError> {
     for (kind, p) in scene.interior.plates() {
         if let Some(p) = p {
-            c.plate(&format!("interior.{}", kind.field()), p, &body_names)?;
+            c.plate(&format!("interior.{}", kind.field()), p, body_names)?;
         }
     }
     for (k, p) in scene.plates.iter().enumerate() {
-        c.plate(&format!("plates[{k}]"), p, &body_names)?;
+        c.plate(&format!("plates[{k}]"), p, body_names)?;
     }
 
     for (k, rb) in scene.rigid_bodies.iter().enumerate() {
@@ -307,11 +327,11 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
             c.range(&format!("{f}.rest_length_mm"), l, 0.0, 10_000.0)?;
         }
     }
+    Ok(())
+}
 
-    for (k, b) in scene.belts.iter().enumerate() {
-        validate_belt(&c, k, b, scene.occupants.len(), &body_names)?;
-    }
-
+/// The pulse direction and shape.
+fn validate_pulse(c: &Checker<'_>, scene: &Scene) -> Result<(), SceneError> {
     let (dx, dy, dz) = scene.pulse.direction;
     if !(dx * dx + dy * dy + dz * dz).is_normal() {
         return Err(c.err("pulse.direction", format!("{:?}", scene.pulse.direction), "a non-zero vector"));
@@ -356,8 +376,11 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
             }
         }
     }
+    Ok(())
+}
 
-    let s = &scene.simulation;
+/// Time step, duration, gravity and settling.
+fn validate_simulation(c: &Checker<'_>, s: &super::SimulationDesc) -> Result<(), SceneError> {
     // The criteria filter head accelerations at CFC 1000, which needs a sample every 0.2 ms or
     // less (`Cfc::min_sample_rate_hz`); channels are sampled every step.
     if !(s.dt_ms.is_finite() && (0.001..=MAX_DT_MS).contains(&s.dt_ms)) {

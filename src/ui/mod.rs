@@ -74,16 +74,11 @@ impl Viewport {
     }
 }
 
-/// World position of a fixed belt point, m.
-fn anchor_world(scene: &Scene, a: &AnchorPoint) -> Vec3 {
-    match a {
-        AnchorPoint::Vehicle(p) => Vec3::new(p.0 as f32, p.1 as f32, p.2 as f32) * 1e-3,
-        AnchorPoint::Seat(p) => {
-            let (bx, bz) = scene.seat.as_ref().map_or((0.0, 0.0), |s| s.bight_mm);
-            let y = scene.occupants.first().map_or(0.0, |o| o.y_mm);
-            Vec3::new((bx + p.0) as f32, (y + p.1) as f32, (bz + p.2) as f32) * 1e-3
-        }
-    }
+/// World position of a fixed belt point of belt `bi`, m (where the simulation puts it).
+fn anchor_world(scene: &Scene, bi: usize, a: &AnchorPoint) -> Vec3 {
+    let occupant = scene.belts.get(bi).map_or(0, |b| b.occupant);
+    let [x, y, z] = scene.anchor_position_m(occupant, a);
+    Vec3::new(x as f32, y as f32, z as f32)
 }
 
 fn node_anchor(node: &BeltNodeDesc) -> Option<&AnchorPoint> {
@@ -333,205 +328,71 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     if app.replaying.is_some() {
         ui.label(RichText::new("replaying a recording: edits re-simulate the scene").italics());
     }
-    egui::CollapsingHeader::new("Occupant").default_open(true).show(ui, |ui| {
-        if let Some(o) = scene.occupants.first() {
-            let mut size = o.size;
-            egui::ComboBox::from_label("size").selected_text(format!("{size:?}")).show_ui(ui, |ui| {
-                for s in [SizePreset::Female05, SizePreset::Male50, SizePreset::Male95] {
-                    ui.selectable_value(&mut size, s, format!("{s:?}"));
-                }
-            });
-            if size != o.size {
-                edit = Some(Box::new(move |s| s.occupants[0].size = size));
+    egui::CollapsingHeader::new("Occupant")
+        .default_open(true)
+        .show(ui, |ui| occupant_section(ui, &scene, b, &mut edit));
+    egui::CollapsingHeader::new("Seat").default_open(true).show(ui, |ui| seat_section(ui, &scene, b, &mut edit));
+    egui::CollapsingHeader::new("Belts").default_open(true).show(ui, |ui| belts_section(ui, &scene, b, &mut edit));
+    egui::CollapsingHeader::new("Pulse").default_open(true).show(ui, |ui| pulse_section(ui, &scene, b, &mut edit));
+    egui::CollapsingHeader::new("Interior")
+        .default_open(false)
+        .show(ui, |ui| interior_section(ui, &scene, b, &mut edit));
+    if let Some(f) = edit {
+        let _ = app.edit(f);
+    }
+}
+
+/// The "Occupant" section of the scene panel; a change becomes `edit`.
+fn occupant_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edit: &mut Option<Edit>) {
+    if let Some(o) = scene.occupants.first() {
+        let mut size = o.size;
+        egui::ComboBox::from_label("size").selected_text(format!("{size:?}")).show_ui(ui, |ui| {
+            for s in [SizePreset::Female05, SizePreset::Male50, SizePreset::Male95] {
+                ui.selectable_value(&mut size, s, format!("{s:?}"));
             }
-            if let Some(v) = number(ui, b, "ua", "upper arm angle [deg]", o.posture.upper_arm_angle_deg) {
-                edit = Some(Box::new(move |s| s.occupants[0].posture.upper_arm_angle_deg = v));
-            }
-            if let Some(v) = number(ui, b, "hp", "head pitch [deg]", o.posture.head_pitch_deg) {
-                edit = Some(Box::new(move |s| s.occupants[0].posture.head_pitch_deg = v));
-            }
+        });
+        if size != o.size {
+            *edit = Some(Box::new(move |s| s.occupants[0].size = size));
         }
-    });
-    egui::CollapsingHeader::new("Seat").default_open(true).show(ui, |ui| {
-        if let Some(seat) = &scene.seat {
-            if let Some(v) = number(ui, b, "ca", "cushion angle [deg]", seat.cushion_angle_deg) {
-                edit = Some(Box::new(move |s| s.seat.iter_mut().for_each(|x| x.cushion_angle_deg = v)));
-            }
-            if let Some(v) = number(ui, b, "ba", "backrest angle [deg]", seat.backrest_angle_deg) {
-                edit = Some(Box::new(move |s| s.seat.iter_mut().for_each(|x| x.backrest_angle_deg = v)));
-            }
-            if let Some(h) = &seat.headrest {
-                if let Some(v) = number(ui, b, "hb", "headrest backset [mm]", h.backset_mm) {
-                    edit = Some(Box::new(move |s| {
-                        s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.backset_mm = v)
-                    }));
-                }
-                if let Some(v) = number(ui, b, "hh", "headrest height [mm]", h.height_mm) {
-                    edit = Some(Box::new(move |s| {
-                        s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.height_mm = v)
-                    }));
-                }
-                if let Some(v) = number(ui, b, "ht", "headrest tilt [deg]", h.tilt_deg) {
-                    edit = Some(Box::new(move |s| {
-                        s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.tilt_deg = v)
-                    }));
-                }
-                if let ContactLaw::Linear { stiffness_n_per_m, .. } = h.law {
-                    if let Some(v) = number(ui, b, "hk", "headrest stiffness [N/m]", stiffness_n_per_m) {
-                        edit = Some(Box::new(move |s| {
-                            for h in s.seat.iter_mut().flat_map(|x| &mut x.headrest) {
-                                if let ContactLaw::Linear { stiffness_n_per_m, .. } = &mut h.law {
-                                    *stiffness_n_per_m = v;
-                                }
-                            }
-                        }));
-                    }
-                }
-            }
-            match &seat.suspension {
-                Some(sp) => {
-                    let fields: [(&str, &str, f64, SetSuspension); 4] = [
-                        ("sk", "suspension stiffness [N/m]", sp.stiffness_n_per_m, |d, v| d.stiffness_n_per_m = v),
-                        ("sc", "suspension damping [N*s/m]", sp.damping_n_s_per_m, |d, v| d.damping_n_s_per_m = v),
-                        ("sd", "suspension stroke down [mm]", sp.stroke_mm.0, |d, v| d.stroke_mm.0 = v),
-                        ("su", "suspension stroke up [mm]", sp.stroke_mm.1, |d, v| d.stroke_mm.1 = v),
-                    ];
-                    for (id, label, value, set) in fields {
-                        if let Some(v) = number(ui, b, id, label, value) {
-                            edit = Some(Box::new(move |s| {
-                                for d in s.seat.iter_mut().flat_map(|x| &mut x.suspension) {
-                                    set(d, v);
-                                }
-                            }));
-                        }
-                    }
-                }
-                None => {
-                    ui.label(RichText::new("no suspension (seat fixed to the vehicle)").small());
-                }
-            }
-        } else {
-            ui.label("no seat");
+        if let Some(v) = number(ui, b, "ua", "upper arm angle [deg]", o.posture.upper_arm_angle_deg) {
+            *edit = Some(Box::new(move |s| s.occupants[0].posture.upper_arm_angle_deg = v));
         }
-    });
-    egui::CollapsingHeader::new("Belts").default_open(true).show(ui, |ui| {
-        for (bi, belt) in scene.belts.iter().enumerate() {
-            ui.label(RichText::new(format!("{} ({} parts)", belt.name, belt.part_names.len())).strong());
-            if let Some(v) =
-                number(ui, b, &format!("bs{bi}"), &format!("{} stiffness scale [-]", belt.name), belt.stiffness_scale)
-            {
-                edit = Some(Box::new(move |s| s.belts[bi].stiffness_scale = v));
-            }
-            if let Some(r) = &belt.retractor {
-                if let Some(p) = &r.pretensioner {
-                    if let Some(v) = number(
-                        ui,
-                        b,
-                        &format!("pf{bi}"),
-                        &format!("{} pretensioner limit [N]", belt.name),
-                        p.force_limit_n,
-                    ) {
-                        edit = Some(Box::new(move |s| {
-                            if let Some(p) = s.belts[bi].retractor.as_mut().and_then(|r| r.pretensioner.as_mut()) {
-                                p.force_limit_n = v;
-                            }
-                        }));
-                    }
-                }
-                if let Some(st) = r.load_limiter.first() {
-                    if let Some(v) =
-                        number(ui, b, &format!("ll{bi}"), &format!("{} load limiter [N]", belt.name), st.force_n)
-                    {
-                        edit = Some(Box::new(move |s| {
-                            if let Some(st) = s.belts[bi].retractor.as_mut().and_then(|r| r.load_limiter.first_mut()) {
-                                st.force_n = v;
-                            }
-                        }));
-                    }
-                }
-            }
-            for (ni, node) in belt.path.iter().enumerate() {
-                if let Some(a) = node_anchor(node) {
-                    let (AnchorPoint::Vehicle(p) | AnchorPoint::Seat(p)) = a;
-                    let frame = if matches!(a, AnchorPoint::Seat(_)) { "seat" } else { "vehicle" };
-                    ui.horizontal(|ui| {
-                        ui.label(format!("node {ni} ({frame}) [mm]"));
-                        for (axis, v) in ["x", "y", "z"].into_iter().zip([p.0, p.1, p.2]) {
-                            if let Some(nv) = number(ui, b, &format!("a{bi}.{ni}.{axis}"), axis, v) {
-                                edit = Some(Box::new(move |s| {
-                                    if let Some(p) = node_anchor_mut(&mut s.belts[bi].path[ni]) {
-                                        match axis {
-                                            "x" => p.0 = nv,
-                                            "y" => p.1 = nv,
-                                            _ => p.2 = nv,
-                                        }
-                                    }
-                                }));
-                            }
-                        }
-                    });
-                }
-            }
+        if let Some(v) = number(ui, b, "hp", "head pitch [deg]", o.posture.head_pitch_deg) {
+            *edit = Some(Box::new(move |s| s.occupants[0].posture.head_pitch_deg = v));
         }
-    });
-    egui::CollapsingHeader::new("Pulse").default_open(true).show(ui, |ui| {
-        match scene.pulse.shape {
-            PulseShape::HalfSine { delta_v_kmh, duration_ms } => {
-                ui.label("half-sine");
-                if let Some(v) = number(ui, b, "pdv", "Δv [km/h]", delta_v_kmh) {
-                    edit =
-                        Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh: v, duration_ms }));
-                }
-                if let Some(v) = number(ui, b, "pdt", "duration [ms]", duration_ms) {
-                    edit =
-                        Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh, duration_ms: v }));
-                }
-            }
-            PulseShape::Parabolic { delta_v_kmh, duration_ms } => {
-                ui.label("parabolic");
-                if let Some(v) = number(ui, b, "pdv", "Δv [km/h]", delta_v_kmh) {
-                    edit =
-                        Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh: v, duration_ms }));
-                }
-                if let Some(v) = number(ui, b, "pdt", "duration [ms]", duration_ms) {
-                    edit =
-                        Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh, duration_ms: v }));
-                }
-            }
-            ref other => {
-                ui.label(format!("{other:?}").split(['(', '{']).next().unwrap_or("pulse").to_string());
-            }
+    }
+}
+
+/// The "Seat" section of the scene panel; a change becomes `edit`.
+fn seat_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edit: &mut Option<Edit>) {
+    if let Some(seat) = &scene.seat {
+        if let Some(v) = number(ui, b, "ca", "cushion angle [deg]", seat.cushion_angle_deg) {
+            *edit = Some(Box::new(move |s| s.seat.iter_mut().for_each(|x| x.cushion_angle_deg = v)));
         }
-        if let Some((pts, dv_kmh, peak)) = crate::session::pulse_preview(&scene, 200) {
-            ui.label(format!("Δv {dv_kmh:.1} km/h, peak {peak:.1} g"));
-            egui_plot::Plot::new("pulse_preview").height(90.0).allow_drag(false).allow_zoom(false).show(ui, |pu| {
-                pu.line(egui_plot::Line::new("decel [g]", pts));
-            });
+        if let Some(v) = number(ui, b, "ba", "backrest angle [deg]", seat.backrest_angle_deg) {
+            *edit = Some(Box::new(move |s| s.seat.iter_mut().for_each(|x| x.backrest_angle_deg = v)));
         }
-        if let Some(v) = number(ui, b, "dur", "simulated duration [ms]", scene.simulation.duration_ms) {
-            edit = Some(Box::new(move |s| s.simulation.duration_ms = v));
-        }
-    });
-    egui::CollapsingHeader::new("Interior").default_open(false).show(ui, |ui| {
-        for (k, (kind, plate)) in scene.interior.plates().into_iter().enumerate() {
-            let name = kind.label();
-            let Some(p) = plate else {
-                ui.label(format!("{name}: none"));
-                continue;
-            };
-            ui.label(RichText::new(name).strong());
-            if let Some(v) = number(ui, b, &format!("ix{k}"), &format!("{name} centre x [mm]"), p.center_mm.0) {
-                edit = Some(Box::new(move |s| interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.0 = v)));
+        if let Some(h) = &seat.headrest {
+            if let Some(v) = number(ui, b, "hb", "headrest backset [mm]", h.backset_mm) {
+                *edit = Some(Box::new(move |s| {
+                    s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.backset_mm = v)
+                }));
             }
-            if let Some(v) = number(ui, b, &format!("iz{k}"), &format!("{name} centre z [mm]"), p.center_mm.2) {
-                edit = Some(Box::new(move |s| interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.2 = v)));
+            if let Some(v) = number(ui, b, "hh", "headrest height [mm]", h.height_mm) {
+                *edit = Some(Box::new(move |s| {
+                    s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.height_mm = v)
+                }));
             }
-            if let ContactLaw::Linear { stiffness_n_per_m, .. } = p.law {
-                if let Some(v) = number(ui, b, &format!("ik{k}"), &format!("{name} stiffness [N/m]"), stiffness_n_per_m)
-                {
-                    edit = Some(Box::new(move |s| {
-                        if let Some(p) = interior_slot(s, kind) {
-                            if let ContactLaw::Linear { stiffness_n_per_m, .. } = &mut p.law {
+            if let Some(v) = number(ui, b, "ht", "headrest tilt [deg]", h.tilt_deg) {
+                *edit = Some(Box::new(move |s| {
+                    s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.tilt_deg = v)
+                }));
+            }
+            if let ContactLaw::Linear { stiffness_n_per_m, .. } = h.law {
+                if let Some(v) = number(ui, b, "hk", "headrest stiffness [N/m]", stiffness_n_per_m) {
+                    *edit = Some(Box::new(move |s| {
+                        for h in s.seat.iter_mut().flat_map(|x| &mut x.headrest) {
+                            if let ContactLaw::Linear { stiffness_n_per_m, .. } = &mut h.law {
                                 *stiffness_n_per_m = v;
                             }
                         }
@@ -539,9 +400,153 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
                 }
             }
         }
-    });
-    if let Some(f) = edit {
-        let _ = app.edit(f);
+        match &seat.suspension {
+            Some(sp) => {
+                let fields: [(&str, &str, f64, SetSuspension); 4] = [
+                    ("sk", "suspension stiffness [N/m]", sp.stiffness_n_per_m, |d, v| d.stiffness_n_per_m = v),
+                    ("sc", "suspension damping [N*s/m]", sp.damping_n_s_per_m, |d, v| d.damping_n_s_per_m = v),
+                    ("sd", "suspension stroke down [mm]", sp.stroke_mm.0, |d, v| d.stroke_mm.0 = v),
+                    ("su", "suspension stroke up [mm]", sp.stroke_mm.1, |d, v| d.stroke_mm.1 = v),
+                ];
+                for (id, label, value, set) in fields {
+                    if let Some(v) = number(ui, b, id, label, value) {
+                        *edit = Some(Box::new(move |s| {
+                            for d in s.seat.iter_mut().flat_map(|x| &mut x.suspension) {
+                                set(d, v);
+                            }
+                        }));
+                    }
+                }
+            }
+            None => {
+                ui.label(RichText::new("no suspension (seat fixed to the vehicle)").small());
+            }
+        }
+    } else {
+        ui.label("no seat");
+    }
+}
+
+/// The "Belts" section of the scene panel; a change becomes `edit`.
+fn belts_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edit: &mut Option<Edit>) {
+    for (bi, belt) in scene.belts.iter().enumerate() {
+        ui.label(RichText::new(format!("{} ({} parts)", belt.name, belt.part_names.len())).strong());
+        if let Some(v) =
+            number(ui, b, &format!("bs{bi}"), &format!("{} stiffness scale [-]", belt.name), belt.stiffness_scale)
+        {
+            *edit = Some(Box::new(move |s| s.belts[bi].stiffness_scale = v));
+        }
+        if let Some(r) = &belt.retractor {
+            if let Some(p) = &r.pretensioner {
+                if let Some(v) =
+                    number(ui, b, &format!("pf{bi}"), &format!("{} pretensioner limit [N]", belt.name), p.force_limit_n)
+                {
+                    *edit = Some(Box::new(move |s| {
+                        if let Some(p) = s.belts[bi].retractor.as_mut().and_then(|r| r.pretensioner.as_mut()) {
+                            p.force_limit_n = v;
+                        }
+                    }));
+                }
+            }
+            if let Some(st) = r.load_limiter.first() {
+                if let Some(v) =
+                    number(ui, b, &format!("ll{bi}"), &format!("{} load limiter [N]", belt.name), st.force_n)
+                {
+                    *edit = Some(Box::new(move |s| {
+                        if let Some(st) = s.belts[bi].retractor.as_mut().and_then(|r| r.load_limiter.first_mut()) {
+                            st.force_n = v;
+                        }
+                    }));
+                }
+            }
+        }
+        for (ni, node) in belt.path.iter().enumerate() {
+            if let Some(a) = node_anchor(node) {
+                let (AnchorPoint::Vehicle(p) | AnchorPoint::Seat(p)) = a;
+                let frame = if matches!(a, AnchorPoint::Seat(_)) { "seat" } else { "vehicle" };
+                ui.horizontal(|ui| {
+                    ui.label(format!("node {ni} ({frame}) [mm]"));
+                    for (axis, v) in ["x", "y", "z"].into_iter().zip([p.0, p.1, p.2]) {
+                        if let Some(nv) = number(ui, b, &format!("a{bi}.{ni}.{axis}"), axis, v) {
+                            *edit = Some(Box::new(move |s| {
+                                if let Some(p) = node_anchor_mut(&mut s.belts[bi].path[ni]) {
+                                    match axis {
+                                        "x" => p.0 = nv,
+                                        "y" => p.1 = nv,
+                                        _ => p.2 = nv,
+                                    }
+                                }
+                            }));
+                        }
+                    }
+                });
+            }
+        }
+    }
+}
+
+/// The "Pulse" section of the scene panel; a change becomes `edit`.
+fn pulse_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edit: &mut Option<Edit>) {
+    match scene.pulse.shape {
+        PulseShape::HalfSine { delta_v_kmh, duration_ms } => {
+            ui.label("half-sine");
+            if let Some(v) = number(ui, b, "pdv", "Δv [km/h]", delta_v_kmh) {
+                *edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh: v, duration_ms }));
+            }
+            if let Some(v) = number(ui, b, "pdt", "duration [ms]", duration_ms) {
+                *edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh, duration_ms: v }));
+            }
+        }
+        PulseShape::Parabolic { delta_v_kmh, duration_ms } => {
+            ui.label("parabolic");
+            if let Some(v) = number(ui, b, "pdv", "Δv [km/h]", delta_v_kmh) {
+                *edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh: v, duration_ms }));
+            }
+            if let Some(v) = number(ui, b, "pdt", "duration [ms]", duration_ms) {
+                *edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh, duration_ms: v }));
+            }
+        }
+        ref other => {
+            ui.label(format!("{other:?}").split(['(', '{']).next().unwrap_or("pulse").to_string());
+        }
+    }
+    if let Some((pts, dv_kmh, peak)) = crate::session::pulse_preview(scene, 200) {
+        ui.label(format!("Δv {dv_kmh:.1} km/h, peak {peak:.1} g"));
+        egui_plot::Plot::new("pulse_preview").height(90.0).allow_drag(false).allow_zoom(false).show(ui, |pu| {
+            pu.line(egui_plot::Line::new("decel [g]", pts));
+        });
+    }
+    if let Some(v) = number(ui, b, "dur", "simulated duration [ms]", scene.simulation.duration_ms) {
+        *edit = Some(Box::new(move |s| s.simulation.duration_ms = v));
+    }
+}
+
+/// The "Interior" section of the scene panel; a change becomes `edit`.
+fn interior_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edit: &mut Option<Edit>) {
+    for (k, (kind, plate)) in scene.interior.plates().into_iter().enumerate() {
+        let name = kind.label();
+        let Some(p) = plate else {
+            ui.label(format!("{name}: none"));
+            continue;
+        };
+        ui.label(RichText::new(name).strong());
+        if let Some(v) = number(ui, b, &format!("ix{k}"), &format!("{name} centre x [mm]"), p.center_mm.0) {
+            *edit = Some(Box::new(move |s| interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.0 = v)));
+        }
+        if let Some(v) = number(ui, b, &format!("iz{k}"), &format!("{name} centre z [mm]"), p.center_mm.2) {
+            *edit = Some(Box::new(move |s| interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.2 = v)));
+        }
+        if let ContactLaw::Linear { stiffness_n_per_m, .. } = p.law {
+            if let Some(v) = number(ui, b, &format!("ik{k}"), &format!("{name} stiffness [N/m]"), stiffness_n_per_m) {
+                *edit = Some(Box::new(move |s| {
+                    if let Some(p) = interior_slot(s, kind) {
+                        if let ContactLaw::Linear { stiffness_n_per_m, .. } = &mut p.law {
+                            *stiffness_n_per_m = v;
+                        }
+                    }
+                }));
+            }
+        }
     }
 }
 
@@ -665,7 +670,7 @@ fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     for (bi, belt) in app.scene.belts.iter().enumerate() {
         for (ni, node) in belt.path.iter().enumerate() {
             if let Some(a) = node_anchor(node) {
-                vp.handles.push(((bi, ni), project(anchor_world(&app.scene, a))));
+                vp.handles.push(((bi, ni), project(anchor_world(&app.scene, bi, a))));
             }
         }
     }
@@ -698,7 +703,7 @@ fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
             // Move the anchor in the view plane: solve the pixel displacement for the two
             // world axes that move it most on screen.
             if let Some(a) = app.scene.belts.get(bi).and_then(|b| b.path.get(ni)).and_then(node_anchor) {
-                let w = anchor_world(&app.scene, a);
+                let w = anchor_world(&app.scene, bi, a);
                 let p0 = project(w);
                 let axes = [Vec3::X, Vec3::Y, Vec3::Z].map(|ax| project(w + ax * 0.01) - p0);
                 let mut order = [0usize, 1, 2];

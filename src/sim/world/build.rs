@@ -28,268 +28,18 @@ impl World {
         }
 
         if let Some(seat) = &scene.seat {
-            // A bench is centred between its occupants.
-            let n_occ = scene.occupants.len().max(1) as f64;
-            let y_m = scene.occupants.iter().map(|o| o.y_mm * 1e-3).sum::<f64>() / n_occ;
-            let bight = DVec3::new(seat.bight_mm.0 * 1e-3, y_m, seat.bight_mm.1 * 1e-3);
-            let (ca, ba) = (seat.cushion_angle_deg.to_radians(), seat.backrest_angle_deg.to_radians());
-            let corner = 0.03;
-            let u_c = DVec3::new(ca.cos(), 0.0, ca.sin());
-            let n_c = DVec3::new(-ca.sin(), 0.0, ca.cos());
-            let l_c = seat.cushion_length_mm * 1e-3;
-            let cushion = Plate::new(
-                "cushion".into(),
-                bight + u_c * (0.5 * l_c - corner),
-                n_c,
-                0.5 * l_c + corner,
-                0.5 * seat.width_mm * 1e-3,
-                seat.foam_thickness_mm * 1e-3,
-                seat.cushion_law.clone(),
-                seat.friction.clone(),
-                Vec::new(),
-            )
-            .with_kind(PlateKind::Cushion);
-            let u_b = DVec3::new(-ba.sin(), 0.0, ba.cos());
-            let n_b = DVec3::new(ba.cos(), 0.0, ba.sin());
-            let h_b = seat.backrest_height_mm * 1e-3;
-            let backrest = Plate::new(
-                "backrest".into(),
-                bight + u_b * (0.5 * h_b - corner),
-                n_b,
-                0.5 * h_b + corner,
-                0.5 * seat.width_mm * 1e-3,
-                seat.foam_thickness_mm * 1e-3,
-                seat.backrest_law.clone(),
-                seat.friction.clone(),
-                Vec::new(),
-            )
-            .with_kind(PlateKind::Backrest);
-            let multi = scene.occupants.len() > 1;
-            for occ in &scene.occupants {
-                let base = bodies.len();
-                let prefix = if multi { format!("{}.", occ.name) } else { String::new() };
-                let model = OccupantModel::load(occ.size, occ.stature_mm.map(|h| h * 1e-3), occ.mass_kg)?;
-                let floor = plates.iter().find(|p| p.kind == PlateKind::Interior(InteriorPlate::Floor));
-                let planes = positioning::SeatPlanes {
-                    cushion: &cushion,
-                    cushion_angle_deg: seat.cushion_angle_deg,
-                    backrest: &backrest,
-                    backrest_angle_deg: seat.backrest_angle_deg,
-                    floor,
-                };
-                let pose = positioning::position(&model, &occ.posture, &planes, occ.y_mm * 1e-3);
-                let head = segment_index("head").unwrap_or(5);
-                if let Some(h) = &seat.headrest {
-                    let hs = positioning::shape(&model, head);
-                    let r = DMat3::from_quat(pose.rotations[head]);
-                    let back = pose.centers_m[head] + r * hs.support_point(r.transpose() * -DVec3::X);
-                    let top_z = pose.centers_m[head].z + hs.support(r.transpose() * DVec3::Z);
-                    let tilt = h.tilt_deg.to_radians();
-                    let face_top = top_z + h.height_mm * 1e-3;
-                    let zc = face_top - 0.5 * h.face_height_mm * 1e-3;
-                    let xc = back.x - h.backset_mm * 1e-3 + (zc - back.z) * tilt.tan();
-                    // With several occupants each headrest is the occupant's own.
-                    let only: Vec<String> =
-                        if multi { SEGMENT_NAMES.iter().map(|n| format!("{prefix}{n}")).collect() } else { Vec::new() };
-                    plates.push(
-                        Plate::new(
-                            format!("{prefix}headrest"),
-                            DVec3::new(xc, occ.y_mm * 1e-3, zc),
-                            DVec3::new(tilt.cos(), 0.0, -tilt.sin()),
-                            0.5 * h.face_height_mm * 1e-3,
-                            0.5 * h.width_mm * 1e-3,
-                            h.thickness_mm * 1e-3,
-                            h.law.clone(),
-                            h.friction.clone(),
-                            only,
-                        )
-                        .with_kind(PlateKind::Headrest),
-                    );
-                    if let Some(h) = plates.last_mut() {
-                        h.on_seat = true;
-                    }
-                }
-
-                for (i, seg) in model.segments.iter().enumerate() {
-                    let rot = pose.rotations[i];
-                    let rb = RigidBodyBuilder::dynamic()
-                        .pose(Pose::from_parts(to_f32(pose.centers_m[i]), rot.as_quat()))
-                        .additional_mass_properties(MassProperties::new(
-                            Vec3::ZERO,
-                            seg.mass_kg as f32,
-                            to_f32(seg.inertia_kg_m2),
-                        ))
-                        .can_sleep(false)
-                        .build();
-                    let handle = physics.bodies.insert(rb);
-                    bodies.push(Body {
-                        name: format!("{prefix}{}", seg.name),
-                        segment: seg.name.clone(),
-                        handle,
-                        mass_kg: seg.mass_kg,
-                        inertia_local: seg.inertia_kg_m2,
-                        shape: positioning::shape(&model, i),
-                        parent: seg.parent.map(|p| p + base),
-                        joint_in_child_m: seg.joint_in_child_m,
-                        pos: pose.centers_m[i],
-                        rot,
-                        rot_m: DMat3::from_quat(rot),
-                        radius_m: seg.semi_axes_m.max_element(),
-                        vel: DVec3::ZERO,
-                        angvel: DVec3::ZERO,
-                        f_ext: DVec3::ZERO,
-                        m_ext: DVec3::ZERO,
-                        f_ext_distal: DVec3::ZERO,
-                        acc: DVec3::ZERO,
-                        angacc: DVec3::ZERO,
-                    });
-                    if let Some(p) = seg.parent {
-                        let res = model.joints[i].clone();
-                        let mut sj = SphericalJointBuilder::new()
-                            .local_anchor1(to_f32(seg.joint_in_parent_m))
-                            .local_anchor2(to_f32(seg.joint_in_child_m))
-                            .contacts_enabled(false);
-                        for (k, axis) in [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ].into_iter().enumerate() {
-                            sj = sj.motor_model(axis, MotorModel::ForceBased).motor_velocity(
-                                axis,
-                                0.0,
-                                res.axes[k].damping_nms_per_rad as f32,
-                            );
-                        }
-                        let (h1, h2) = (bodies[base + p].handle, handle);
-                        physics.impulse_joints.insert(h1, h2, sj.build(), true);
-                        joints.push(JointElem {
-                            child: base + i,
-                            parent: base + p,
-                            neutral: pose.rotations[p].inverse() * rot,
-                            resistance: res,
-                            torque_world: DVec3::ZERO,
-                        });
-                    }
-                }
-                occupants.push(OccupantSlot {
-                    prefix,
-                    first: base,
-                    y_m: occ.y_mm * 1e-3,
-                    head_pos0: DVec3::ZERO,
-                    head_rel_rot0: DQuat::IDENTITY,
-                });
-            }
-            let (mut cushion, mut backrest) = (cushion, backrest);
-            cushion.on_seat = true;
-            backrest.on_seat = true;
-            plates.insert(0, backrest);
-            plates.insert(0, cushion);
+            build_seat_and_occupants(scene, seat, &mut physics, &mut plates, &mut bodies, &mut joints, &mut occupants)?;
         }
 
-        for rbd in &scene.rigid_bodies {
-            let shape = Superellipsoid { semi_axes_m: v3(rbd.semi_axes_mm) * 1e-3, exponent: rbd.exponent };
-            let inertia = rbd.inertia_kg_m2.map_or_else(|| shape.solid_inertia_kg_m2(rbd.mass_kg), v3);
-            let (rx, ry, rz) = rbd.rotation_deg;
-            let rot = DQuat::from_euler(glam::EulerRot::ZYX, rz.to_radians(), ry.to_radians(), rx.to_radians());
-            let pos = v3(rbd.position_mm) * 1e-3;
-            let vel = v3(rbd.velocity_m_per_s);
-            let rb = RigidBodyBuilder::dynamic()
-                .pose(Pose::from_parts(to_f32(pos), rot.as_quat()))
-                .additional_mass_properties(MassProperties::new(Vec3::ZERO, rbd.mass_kg as f32, to_f32(inertia)))
-                .linvel(to_f32(vel))
-                .can_sleep(false)
-                .build();
-            let handle = physics.bodies.insert(rb);
-            bodies.push(Body {
-                name: rbd.name.clone(),
-                segment: rbd.name.clone(),
-                handle,
-                mass_kg: rbd.mass_kg,
-                inertia_local: inertia,
-                shape,
-                parent: None,
-                joint_in_child_m: DVec3::ZERO,
-                pos,
-                rot,
-                rot_m: DMat3::from_quat(rot),
-                radius_m: shape.semi_axes_m.max_element(),
-                vel,
-                angvel: DVec3::ZERO,
-                f_ext: DVec3::ZERO,
-                m_ext: DVec3::ZERO,
-                f_ext_distal: DVec3::ZERO,
-                acc: DVec3::ZERO,
-                angacc: DVec3::ZERO,
-            });
-        }
+        build_rigid_bodies(scene, &mut physics, &mut bodies);
 
-        let body_index = |name: &str| bodies.iter().position(|b| b.name == name);
-        // Segment pairs within each occupant, and between neighbours: the facing side of the
-        // occupant further left (+y) against the facing side of the one to its right.
-        let mut pair_names: Vec<(String, String)> = Vec::new();
-        for o in &occupants {
-            pair_names
-                .extend(SEGMENT_PAIRS.iter().map(|(a, b)| (format!("{}{a}", o.prefix), format!("{}{b}", o.prefix))));
-        }
-        for (i, a) in occupants.iter().enumerate() {
-            for b in &occupants[i + 1..] {
-                let (left, right) = if a.y_m >= b.y_m { (a, b) } else { (b, a) };
-                for l in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "R")) {
-                    for r in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "L")) {
-                        pair_names.push((format!("{}{l}", left.prefix), format!("{}{r}", right.prefix)));
-                    }
-                }
-            }
-        }
-        let pairs: Vec<PairElem> = pair_names
-            .iter()
-            .filter_map(|(a, b)| {
-                Some(PairElem {
-                    a: body_index(a)?,
-                    b: body_index(b)?,
-                    law: ContactLaw::Linear { stiffness_n_per_m: 3.0e4, damping_n_s_per_m: 100.0 },
-                    friction: FrictionDesc { mu: 0.3, v0_m_per_s: 0.01 },
-                    state: ContactState::default(),
-                    normal_n: 0.0,
-                })
-            })
-            .collect();
+        let pairs = segment_pairs(&bodies, &occupants);
 
         let BeltSetup { belts, belt_fixed, seat_belt_nodes, belt_body_force } =
             build_belts(scene, scene_path, &bodies, &occupants)?;
 
-        let tethers = scene
-            .tethers
-            .iter()
-            .map(|t| {
-                let body = body_index(&t.body).unwrap_or(0);
-                let anchor = v3(t.anchor_mm) * 1e-3;
-                Tether {
-                    name: t.name.clone(),
-                    body,
-                    anchor_m: anchor,
-                    stiffness_n_per_m: t.stiffness_n_per_m,
-                    damping_n_s_per_m: t.damping_n_s_per_m,
-                    rest_length_m: t.rest_length_mm.map_or_else(|| (bodies[body].pos - anchor).length(), |l| l * 1e-3),
-                    tension_n: 0.0,
-                }
-            })
-            .collect();
-
-        let suspension = scene.seat.as_ref().and_then(|st| st.suspension.as_ref()).map(|sp| SeatSuspension {
-            axis: v3(sp.axis).normalize_or_zero(),
-            mass_kg: sp.seat_mass_kg,
-            stiffness_n_per_m: sp.stiffness_n_per_m,
-            damping_n_s_per_m: sp.damping_n_s_per_m,
-            preload_n: sp.preload_n.unwrap_or(0.0),
-            auto_preload: sp.preload_n.is_none(),
-            stroke_m: (sp.stroke_mm.0 * 1e-3, sp.stroke_mm.1 * 1e-3),
-            stop_stiffness_n_per_m: sp.stop_stiffness_n_per_m,
-            s_m: 0.0,
-            v_m_per_s: 0.0,
-            a_rel_m_per_s2: 0.0,
-            held: sp.preload_n.is_none(),
-            plate_centres: plates.iter().enumerate().filter(|(_, p)| p.on_seat).map(|(i, p)| (i, p.center_m)).collect(),
-            axial_n: 0.0,
-            guide_n: DVec3::ZERO,
-            preload_sum: None,
-        });
+        let tethers = build_tethers(scene, &bodies);
+        let suspension = build_suspension(scene, &plates);
         let has_seat = scene.seat.is_some();
         let n_plates = plates.len();
         let contact_state = plates.iter().map(|_| vec![ContactState::default(); bodies.len()]).collect();
@@ -476,15 +226,7 @@ pub(super) fn build_belts(
     let mut belt_fixed = Vec::new();
     let mut seat_belt_nodes: Vec<(usize, usize, DVec3)> = Vec::new();
     for (bi, b) in scene.belts.iter().enumerate() {
-        // Seat points are relative to the bight in the plane of the belt's occupant.
-        let seat_origin = scene.seat.as_ref().map_or(DVec3::ZERO, |st| {
-            let y = scene.occupants.get(b.occupant).map_or(0.0, |o| o.y_mm);
-            DVec3::new(st.bight_mm.0, y, st.bight_mm.1) * 1e-3
-        });
-        let fixed = |a: &AnchorPoint| match a {
-            AnchorPoint::Vehicle(p) => v3(*p) * 1e-3,
-            AnchorPoint::Seat(p) => seat_origin + v3(*p) * 1e-3,
-        };
+        let fixed = |a: &AnchorPoint| DVec3::from_array(scene.anchor_position_m(b.occupant, a));
         let prefix = occupants.get(b.occupant).map_or("", |o| o.prefix.as_str());
         let mut nodes: Vec<NodeKind> = Vec::new();
         let mut fixed_pos: Vec<Option<DVec3>> = Vec::new();
@@ -561,4 +303,294 @@ pub(super) fn build_belts(
         })
         .collect();
     Ok(BeltSetup { belts, belt_fixed, seat_belt_nodes, belt_body_force })
+}
+
+/// The seat's cushion and backrest, each occupant positioned on them (bodies, joints, own
+/// headrest), the plates inserted first.
+fn build_seat_and_occupants(
+    scene: &Scene,
+    seat: &crate::scene::SeatDesc,
+    physics: &mut PhysicsWorld,
+    plates: &mut Vec<Plate>,
+    bodies: &mut Vec<Body>,
+    joints: &mut Vec<JointElem>,
+    occupants: &mut Vec<OccupantSlot>,
+) -> Result<(), SimError> {
+    let (cushion, backrest) = seat_plates(scene, seat);
+    let multi = scene.occupants.len() > 1;
+    for occ in &scene.occupants {
+        let base = bodies.len();
+        let prefix = if multi { format!("{}.", occ.name) } else { String::new() };
+        let model = OccupantModel::load(occ.size, occ.stature_mm.map(|h| h * 1e-3), occ.mass_kg)?;
+        let floor = plates.iter().find(|p| p.kind == PlateKind::Interior(InteriorPlate::Floor));
+        let planes = positioning::SeatPlanes {
+            cushion: &cushion,
+            cushion_angle_deg: seat.cushion_angle_deg,
+            backrest: &backrest,
+            backrest_angle_deg: seat.backrest_angle_deg,
+            floor,
+        };
+        let pose = positioning::position(&model, &occ.posture, &planes, occ.y_mm * 1e-3);
+        let head = segment_index("head").unwrap_or(5);
+        if let Some(h) = &seat.headrest {
+            let hs = positioning::shape(&model, head);
+            let r = DMat3::from_quat(pose.rotations[head]);
+            let back = pose.centers_m[head] + r * hs.support_point(r.transpose() * -DVec3::X);
+            let top_z = pose.centers_m[head].z + hs.support(r.transpose() * DVec3::Z);
+            let tilt = h.tilt_deg.to_radians();
+            let face_top = top_z + h.height_mm * 1e-3;
+            let zc = face_top - 0.5 * h.face_height_mm * 1e-3;
+            let xc = back.x - h.backset_mm * 1e-3 + (zc - back.z) * tilt.tan();
+            // With several occupants each headrest is the occupant's own.
+            let only: Vec<String> =
+                if multi { SEGMENT_NAMES.iter().map(|n| format!("{prefix}{n}")).collect() } else { Vec::new() };
+            plates.push(
+                Plate::new(
+                    format!("{prefix}headrest"),
+                    DVec3::new(xc, occ.y_mm * 1e-3, zc),
+                    DVec3::new(tilt.cos(), 0.0, -tilt.sin()),
+                    0.5 * h.face_height_mm * 1e-3,
+                    0.5 * h.width_mm * 1e-3,
+                    h.thickness_mm * 1e-3,
+                    h.law.clone(),
+                    h.friction.clone(),
+                    only,
+                )
+                .with_kind(PlateKind::Headrest),
+            );
+            if let Some(h) = plates.last_mut() {
+                h.on_seat = true;
+            }
+        }
+
+        for (i, seg) in model.segments.iter().enumerate() {
+            let rot = pose.rotations[i];
+            let rb = RigidBodyBuilder::dynamic()
+                .pose(Pose::from_parts(to_f32(pose.centers_m[i]), rot.as_quat()))
+                .additional_mass_properties(MassProperties::new(
+                    Vec3::ZERO,
+                    seg.mass_kg as f32,
+                    to_f32(seg.inertia_kg_m2),
+                ))
+                .can_sleep(false)
+                .build();
+            let handle = physics.bodies.insert(rb);
+            bodies.push(Body {
+                name: format!("{prefix}{}", seg.name),
+                segment: seg.name.clone(),
+                handle,
+                mass_kg: seg.mass_kg,
+                inertia_local: seg.inertia_kg_m2,
+                shape: positioning::shape(&model, i),
+                parent: seg.parent.map(|p| p + base),
+                joint_in_child_m: seg.joint_in_child_m,
+                pos: pose.centers_m[i],
+                rot,
+                rot_m: DMat3::from_quat(rot),
+                radius_m: seg.semi_axes_m.max_element(),
+                vel: DVec3::ZERO,
+                angvel: DVec3::ZERO,
+                f_ext: DVec3::ZERO,
+                m_ext: DVec3::ZERO,
+                f_ext_distal: DVec3::ZERO,
+                acc: DVec3::ZERO,
+                angacc: DVec3::ZERO,
+            });
+            if let Some(p) = seg.parent {
+                let res = model.joints[i].clone();
+                let mut sj = SphericalJointBuilder::new()
+                    .local_anchor1(to_f32(seg.joint_in_parent_m))
+                    .local_anchor2(to_f32(seg.joint_in_child_m))
+                    .contacts_enabled(false);
+                for (k, axis) in [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ].into_iter().enumerate() {
+                    sj = sj.motor_model(axis, MotorModel::ForceBased).motor_velocity(
+                        axis,
+                        0.0,
+                        res.axes[k].damping_nms_per_rad as f32,
+                    );
+                }
+                let (h1, h2) = (bodies[base + p].handle, handle);
+                physics.impulse_joints.insert(h1, h2, sj.build(), true);
+                joints.push(JointElem {
+                    child: base + i,
+                    parent: base + p,
+                    neutral: pose.rotations[p].inverse() * rot,
+                    resistance: res,
+                    torque_world: DVec3::ZERO,
+                });
+            }
+        }
+        occupants.push(OccupantSlot {
+            prefix,
+            first: base,
+            y_m: occ.y_mm * 1e-3,
+            head_pos0: DVec3::ZERO,
+            head_rel_rot0: DQuat::IDENTITY,
+        });
+    }
+    let (mut cushion, mut backrest) = (cushion, backrest);
+    cushion.on_seat = true;
+    backrest.on_seat = true;
+    plates.insert(0, backrest);
+    plates.insert(0, cushion);
+    Ok(())
+}
+
+/// The scene's plain rigid bodies.
+fn build_rigid_bodies(scene: &Scene, physics: &mut PhysicsWorld, bodies: &mut Vec<Body>) {
+    for rbd in &scene.rigid_bodies {
+        let shape = Superellipsoid { semi_axes_m: v3(rbd.semi_axes_mm) * 1e-3, exponent: rbd.exponent };
+        let inertia = rbd.inertia_kg_m2.map_or_else(|| shape.solid_inertia_kg_m2(rbd.mass_kg), v3);
+        let (rx, ry, rz) = rbd.rotation_deg;
+        let rot = DQuat::from_euler(glam::EulerRot::ZYX, rz.to_radians(), ry.to_radians(), rx.to_radians());
+        let pos = v3(rbd.position_mm) * 1e-3;
+        let vel = v3(rbd.velocity_m_per_s);
+        let rb = RigidBodyBuilder::dynamic()
+            .pose(Pose::from_parts(to_f32(pos), rot.as_quat()))
+            .additional_mass_properties(MassProperties::new(Vec3::ZERO, rbd.mass_kg as f32, to_f32(inertia)))
+            .linvel(to_f32(vel))
+            .can_sleep(false)
+            .build();
+        let handle = physics.bodies.insert(rb);
+        bodies.push(Body {
+            name: rbd.name.clone(),
+            segment: rbd.name.clone(),
+            handle,
+            mass_kg: rbd.mass_kg,
+            inertia_local: inertia,
+            shape,
+            parent: None,
+            joint_in_child_m: DVec3::ZERO,
+            pos,
+            rot,
+            rot_m: DMat3::from_quat(rot),
+            radius_m: shape.semi_axes_m.max_element(),
+            vel,
+            angvel: DVec3::ZERO,
+            f_ext: DVec3::ZERO,
+            m_ext: DVec3::ZERO,
+            f_ext_distal: DVec3::ZERO,
+            acc: DVec3::ZERO,
+            angacc: DVec3::ZERO,
+        });
+    }
+}
+
+/// Segment pairs within each occupant, and between neighbours on a bench.
+fn segment_pairs(bodies: &[Body], occupants: &[OccupantSlot]) -> Vec<PairElem> {
+    let body_index = |name: &str| bodies.iter().position(|b| b.name == name);
+    // Segment pairs within each occupant, and between neighbours: the facing side of the
+    // occupant further left (+y) against the facing side of the one to its right.
+    let mut pair_names: Vec<(String, String)> = Vec::new();
+    for o in occupants {
+        pair_names.extend(SEGMENT_PAIRS.iter().map(|(a, b)| (format!("{}{a}", o.prefix), format!("{}{b}", o.prefix))));
+    }
+    for (i, a) in occupants.iter().enumerate() {
+        for b in &occupants[i + 1..] {
+            let (left, right) = if a.y_m >= b.y_m { (a, b) } else { (b, a) };
+            for l in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "R")) {
+                for r in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "L")) {
+                    pair_names.push((format!("{}{l}", left.prefix), format!("{}{r}", right.prefix)));
+                }
+            }
+        }
+    }
+    pair_names
+        .iter()
+        .filter_map(|(a, b)| {
+            Some(PairElem {
+                a: body_index(a)?,
+                b: body_index(b)?,
+                law: ContactLaw::Linear { stiffness_n_per_m: 3.0e4, damping_n_s_per_m: 100.0 },
+                friction: FrictionDesc { mu: 0.3, v0_m_per_s: 0.01 },
+                state: ContactState::default(),
+                normal_n: 0.0,
+            })
+        })
+        .collect()
+}
+
+/// The scene's tethers (rest length: the initial distance unless given).
+fn build_tethers(scene: &Scene, bodies: &[Body]) -> Vec<Tether> {
+    let body_index = |name: &str| bodies.iter().position(|b| b.name == name);
+    scene
+        .tethers
+        .iter()
+        .map(|t| {
+            let body = body_index(&t.body).unwrap_or(0);
+            let anchor = v3(t.anchor_mm) * 1e-3;
+            Tether {
+                name: t.name.clone(),
+                body,
+                anchor_m: anchor,
+                stiffness_n_per_m: t.stiffness_n_per_m,
+                damping_n_s_per_m: t.damping_n_s_per_m,
+                rest_length_m: t.rest_length_mm.map_or_else(|| (bodies[body].pos - anchor).length(), |l| l * 1e-3),
+                tension_n: 0.0,
+            }
+        })
+        .collect()
+}
+
+/// The seat's suspension, holding the seat plates' design centres.
+fn build_suspension(scene: &Scene, plates: &[Plate]) -> Option<SeatSuspension> {
+    scene.seat.as_ref().and_then(|st| st.suspension.as_ref()).map(|sp| SeatSuspension {
+        axis: v3(sp.axis).normalize_or_zero(),
+        mass_kg: sp.seat_mass_kg,
+        stiffness_n_per_m: sp.stiffness_n_per_m,
+        damping_n_s_per_m: sp.damping_n_s_per_m,
+        preload_n: sp.preload_n.unwrap_or(0.0),
+        auto_preload: sp.preload_n.is_none(),
+        stroke_m: (sp.stroke_mm.0 * 1e-3, sp.stroke_mm.1 * 1e-3),
+        stop_stiffness_n_per_m: sp.stop_stiffness_n_per_m,
+        s_m: 0.0,
+        v_m_per_s: 0.0,
+        a_rel_m_per_s2: 0.0,
+        held: sp.preload_n.is_none(),
+        plate_centres: plates.iter().enumerate().filter(|(_, p)| p.on_seat).map(|(i, p)| (i, p.center_m)).collect(),
+        axial_n: 0.0,
+        guide_n: DVec3::ZERO,
+        preload_sum: None,
+    })
+}
+
+/// The seat's cushion and backrest plates (a bench is centred between its occupants).
+fn seat_plates(scene: &Scene, seat: &crate::scene::SeatDesc) -> (Plate, Plate) {
+    // A bench is centred between its occupants.
+    let n_occ = scene.occupants.len().max(1) as f64;
+    let y_m = scene.occupants.iter().map(|o| o.y_mm * 1e-3).sum::<f64>() / n_occ;
+    let bight = DVec3::new(seat.bight_mm.0 * 1e-3, y_m, seat.bight_mm.1 * 1e-3);
+    let (ca, ba) = (seat.cushion_angle_deg.to_radians(), seat.backrest_angle_deg.to_radians());
+    let corner = 0.03;
+    let u_c = DVec3::new(ca.cos(), 0.0, ca.sin());
+    let n_c = DVec3::new(-ca.sin(), 0.0, ca.cos());
+    let l_c = seat.cushion_length_mm * 1e-3;
+    let cushion = Plate::new(
+        "cushion".into(),
+        bight + u_c * (0.5 * l_c - corner),
+        n_c,
+        0.5 * l_c + corner,
+        0.5 * seat.width_mm * 1e-3,
+        seat.foam_thickness_mm * 1e-3,
+        seat.cushion_law.clone(),
+        seat.friction.clone(),
+        Vec::new(),
+    )
+    .with_kind(PlateKind::Cushion);
+    let u_b = DVec3::new(-ba.sin(), 0.0, ba.cos());
+    let n_b = DVec3::new(ba.cos(), 0.0, ba.sin());
+    let h_b = seat.backrest_height_mm * 1e-3;
+    let backrest = Plate::new(
+        "backrest".into(),
+        bight + u_b * (0.5 * h_b - corner),
+        n_b,
+        0.5 * h_b + corner,
+        0.5 * seat.width_mm * 1e-3,
+        seat.foam_thickness_mm * 1e-3,
+        seat.backrest_law.clone(),
+        seat.friction.clone(),
+        Vec::new(),
+    )
+    .with_kind(PlateKind::Backrest);
+    (cushion, backrest)
 }

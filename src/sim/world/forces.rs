@@ -10,6 +10,15 @@ impl World {
             b.m_ext = DVec3::ZERO;
             b.f_ext_distal = DVec3::ZERO;
         }
+        self.plate_contacts(crash, dt);
+        self.pair_contacts();
+        self.belt_forces(crash);
+        self.tether_forces();
+        self.joint_resistance();
+    }
+
+    /// Plate–body contacts: penalty normal force, friction, per-plate totals.
+    fn plate_contacts(&mut self, crash: bool, dt: f64) {
         // Plates.
         for (pi, plate) in self.plates.iter().enumerate() {
             let total = &mut self.plate_force_n[pi];
@@ -53,6 +62,10 @@ impl World {
                 self.contact_out[pi][bi] = (fn_, ft.length());
             }
         }
+    }
+
+    /// Segment–segment contacts.
+    fn pair_contacts(&mut self) {
         // Segment pairs.
         for pair in &mut self.pairs {
             let (a, b) = (&self.bodies[pair.a], &self.bodies[pair.b]);
@@ -75,6 +88,10 @@ impl World {
             self.bodies[pair.b].apply(f_on_b, at);
             self.bodies[pair.a].apply(-f_on_b, at);
         }
+    }
+
+    /// Belt webbing forces (fitted at t = 0, active in the crash phase).
+    fn belt_forces(&mut self, crash: bool) {
         // Belts (fitted at t = 0).
         if crash {
             let decel = self.pulse.decel_g(self.time_s);
@@ -103,6 +120,10 @@ impl World {
                 }
             }
         }
+    }
+
+    /// Tethers (always active).
+    fn tether_forces(&mut self) {
         // Tethers (always active).
         for t in &mut self.tethers {
             let b = &mut self.bodies[t.body];
@@ -119,6 +140,10 @@ impl World {
             let at = b.pos;
             b.apply(-tension * u, at);
         }
+    }
+
+    /// Passive joint resistance: internal torques, explicit.
+    fn joint_resistance(&mut self) {
         // Joint resistance (internal torques, explicit).
         for j in &mut self.joints {
             let qp = self.bodies[j.parent].rot;

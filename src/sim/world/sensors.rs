@@ -14,68 +14,85 @@ impl World {
         let t = self.time_s;
         s.push(|| Channel::VehicleDecel.to_string(), "g", self.pulse.decel_g(t));
         for o in &self.occupants {
-            let (first, p) = (o.first, o.prefix.as_str());
-            for name in ["head", "thorax", "pelvis"] {
-                let b = &self.bodies[first + seg(name)];
-                let a = b.acc;
-                for (axis, v) in Axis::ALL.into_iter().zip(a.to_array()) {
-                    s.push(|| prefixed(p, Channel::Acc { body: name, frame: Frame::Vehicle, axis }), "m/s^2", v);
-                }
-                s.push(|| prefixed(p, Channel::AccRes { body: name }), "m/s^2", a.length());
-                let al = b.rot.inverse() * a;
-                for (axis, v) in Axis::ALL.into_iter().zip(al.to_array()) {
-                    s.push(|| prefixed(p, Channel::Acc { body: name, frame: Frame::Local, axis }), "m/s^2", v);
-                }
+            self.occupant_sensors(o, &mut s);
+        }
+        self.body_and_belt_sensors(&mut s);
+        self.seat_sensors(&mut s);
+        self.contact_sensors(&mut s);
+        s.push(|| Channel::KineticEnergy.to_string(), "J", self.kinetic_energy_j());
+        if layout {
+            self.channels = s.names;
+        }
+        self.sample = s.values;
+    }
+
+    /// An occupant's channels: accelerations, head kinematics, joint loads, bone axial forces.
+    fn occupant_sensors(&self, o: &OccupantSlot, s: &mut Sink) {
+        let (first, p) = (o.first, o.prefix.as_str());
+        for name in ["head", "thorax", "pelvis"] {
+            let b = &self.bodies[first + seg(name)];
+            let a = b.acc;
+            for (axis, v) in Axis::ALL.into_iter().zip(a.to_array()) {
+                s.push(|| prefixed(p, Channel::Acc { body: name, frame: Frame::Vehicle, axis }), "m/s^2", v);
             }
-            let head = first + seg("head");
-            let hb = &self.bodies[head];
-            let w_local = hb.rot.inverse() * hb.angvel;
-            for (axis, v) in Axis::ALL.into_iter().zip(w_local.to_array()) {
-                s.push(|| prefixed(p, Channel::AngVel { body: "head", axis }), "rad/s", v);
-            }
-            // T1: the thorax point at the C7/T1 joint, a = a_cg + α × r + ω × (ω × r), thorax frame.
-            let ln = first + seg("lower_neck");
-            let th = &self.bodies[first + seg("thorax")];
-            let r = self.bodies[ln].pos + self.bodies[ln].rot * self.bodies[ln].joint_in_child_m - th.pos;
-            let a_t1 = th.acc + th.angacc.cross(r) + th.angvel.cross(th.angvel.cross(r));
-            for (axis, v) in Axis::ALL.into_iter().zip((th.rot.inverse() * a_t1).to_array()) {
-                s.push(|| prefixed(p, Channel::Acc { body: "t1", frame: Frame::Local, axis }), "m/s^2", v);
-            }
-            let d = self.bodies[head].pos - o.head_pos0;
-            for (axis, v) in Axis::ALL.into_iter().zip(d.to_array()) {
-                s.push(|| prefixed(p, Channel::Disp { body: "head", axis }), "m", v);
-            }
-            let rel = self.head_rel_rot(first) * o.head_rel_rot0.inverse();
-            let th = rel.to_scaled_axis();
-            for (axis, v) in Axis::ALL.into_iter().zip(th.to_array()) {
-                s.push(|| prefixed(p, Channel::HeadRotRelThorax(axis)), "rad", v);
-            }
-            for (local, joint) in SEGMENT_JOINTS.iter().enumerate().skip(1) {
-                let i = first + local;
-                let b = &self.bodies[i];
-                let fl = b.rot.inverse() * self.joint_force[i];
-                let ml = b.rot.inverse() * self.joint_moment[i];
-                for (axis, v) in Axis::ALL.into_iter().zip(fl.to_array()) {
-                    s.push(|| prefixed(p, Channel::JointForce { joint, axis }), "N", v);
-                }
-                for (axis, v) in Axis::ALL.into_iter().zip(ml.to_array()) {
-                    s.push(|| prefixed(p, Channel::JointMoment { joint, axis }), "N*m", v);
-                }
-            }
-            for (bone, thigh, distal) in [
-                ("L_femur", "L_thigh", "L_shank"),
-                ("R_femur", "R_thigh", "R_shank"),
-                ("L_tibia", "L_shank", "L_foot"),
-                ("R_tibia", "R_shank", "R_foot"),
-            ] {
-                let (i, k) = (first + seg(thigh), first + seg(distal));
-                let b = &self.bodies[i];
-                let f_mid = 0.5 * b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext_distal
-                    + self.joint_force[k];
-                let axis = b.rot * DVec3::Z;
-                s.push(|| prefixed(p, Channel::BoneAxial(bone)), "N", f_mid.dot(axis));
+            s.push(|| prefixed(p, Channel::AccRes { body: name }), "m/s^2", a.length());
+            let al = b.rot.inverse() * a;
+            for (axis, v) in Axis::ALL.into_iter().zip(al.to_array()) {
+                s.push(|| prefixed(p, Channel::Acc { body: name, frame: Frame::Local, axis }), "m/s^2", v);
             }
         }
+        let head = first + seg("head");
+        let hb = &self.bodies[head];
+        let w_local = hb.rot.inverse() * hb.angvel;
+        for (axis, v) in Axis::ALL.into_iter().zip(w_local.to_array()) {
+            s.push(|| prefixed(p, Channel::AngVel { body: "head", axis }), "rad/s", v);
+        }
+        // T1: the thorax point at the C7/T1 joint, a = a_cg + α × r + ω × (ω × r), thorax frame.
+        let ln = first + seg("lower_neck");
+        let th = &self.bodies[first + seg("thorax")];
+        let r = self.bodies[ln].pos + self.bodies[ln].rot * self.bodies[ln].joint_in_child_m - th.pos;
+        let a_t1 = th.acc + th.angacc.cross(r) + th.angvel.cross(th.angvel.cross(r));
+        for (axis, v) in Axis::ALL.into_iter().zip((th.rot.inverse() * a_t1).to_array()) {
+            s.push(|| prefixed(p, Channel::Acc { body: "t1", frame: Frame::Local, axis }), "m/s^2", v);
+        }
+        let d = self.bodies[head].pos - o.head_pos0;
+        for (axis, v) in Axis::ALL.into_iter().zip(d.to_array()) {
+            s.push(|| prefixed(p, Channel::Disp { body: "head", axis }), "m", v);
+        }
+        let rel = self.head_rel_rot(first) * o.head_rel_rot0.inverse();
+        let th = rel.to_scaled_axis();
+        for (axis, v) in Axis::ALL.into_iter().zip(th.to_array()) {
+            s.push(|| prefixed(p, Channel::HeadRotRelThorax(axis)), "rad", v);
+        }
+        for (local, joint) in SEGMENT_JOINTS.iter().enumerate().skip(1) {
+            let i = first + local;
+            let b = &self.bodies[i];
+            let fl = b.rot.inverse() * self.joint_force[i];
+            let ml = b.rot.inverse() * self.joint_moment[i];
+            for (axis, v) in Axis::ALL.into_iter().zip(fl.to_array()) {
+                s.push(|| prefixed(p, Channel::JointForce { joint, axis }), "N", v);
+            }
+            for (axis, v) in Axis::ALL.into_iter().zip(ml.to_array()) {
+                s.push(|| prefixed(p, Channel::JointMoment { joint, axis }), "N*m", v);
+            }
+        }
+        for (bone, thigh, distal) in [
+            ("L_femur", "L_thigh", "L_shank"),
+            ("R_femur", "R_thigh", "R_shank"),
+            ("L_tibia", "L_shank", "L_foot"),
+            ("R_tibia", "R_shank", "R_foot"),
+        ] {
+            let (i, k) = (first + seg(thigh), first + seg(distal));
+            let b = &self.bodies[i];
+            let f_mid =
+                0.5 * b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext_distal + self.joint_force[k];
+            let axis = b.rot * DVec3::Z;
+            s.push(|| prefixed(p, Channel::BoneAxial(bone)), "N", f_mid.dot(axis));
+        }
+    }
+
+    /// Plain rigid bodies' kinematics and every belt's channels.
+    fn body_and_belt_sensors(&self, s: &mut Sink) {
         for b in self.bodies.iter().skip(self.occupant_segments) {
             let name = &b.name;
             for (axis, v) in Axis::ALL.into_iter().zip(b.pos.to_array()) {
@@ -105,6 +122,10 @@ impl World {
                 s.push(|| Channel::BeltForce { belt: bn, segment: seg }.to_string(), "N", f);
             }
         }
+    }
+
+    /// Seat load, seat plate totals and the suspension.
+    fn seat_sensors(&self, s: &mut Sink) {
         if self.has_seat {
             for (axis, v) in Axis::ALL.into_iter().zip(self.seat_load_n.to_array()) {
                 s.push(|| Channel::SeatLoad(axis).to_string(), "N", v);
@@ -129,6 +150,10 @@ impl World {
             }
             s.push(|| Channel::SeatGuideForceRes.to_string(), "N", sp.guide_n.length());
         }
+    }
+
+    /// Tethers, plate–body contacts and segment pairs.
+    fn contact_sensors(&self, s: &mut Sink) {
         for t in &self.tethers {
             let tn = &t.name;
             s.push(|| Channel::TetherTension(tn).to_string(), "N", t.tension_n);
@@ -158,11 +183,6 @@ impl World {
             let (a, b) = (&self.bodies[pair.a].name, &self.bodies[pair.b].name);
             s.push(|| Channel::PairNormal { a, b }.to_string(), "N", pair.normal_n);
         }
-        s.push(|| Channel::KineticEnergy.to_string(), "J", self.kinetic_energy_j());
-        if layout {
-            self.channels = s.names;
-        }
-        self.sample = s.values;
     }
 }
 
