@@ -59,6 +59,23 @@ pub fn iso_channel_at(name: &str, dummy: Dummy, position: u8) -> Option<IsoChann
         _ => None,
     };
     let mk = |code: String, factor: f64| Some(IsoChannel { code, factor });
+    // Upper/lower neck load cells: FOZ tension-positive and MOY flexion-positive as Nij reads them.
+    let neck = |joint: &str, moment: bool, axis: Axis| {
+        let fl = match joint {
+            UPPER_NECK_JOINT => "UP",
+            LOWER_NECK_JOINT => "LO",
+            _ => return None,
+        };
+        let (dim, factor) = match (moment, axis) {
+            (false, Axis::X) => ("FOX", 1.0),
+            (false, Axis::Y) => ("FOY", -1.0),
+            (false, Axis::Z) => ("FOZ", -1.0),
+            (true, Axis::X) => ("MOX", 1.0),
+            (true, Axis::Y) => ("MOY", 1.0),
+            (true, Axis::Z) => ("MOZ", -1.0),
+        };
+        mk(format!("{to}NECK{fl}00{dm}{dim}0"), factor)
+    };
     match Channel::parse(name)? {
         Channel::VehicleDecel => mk("10SLED000000ACX0".into(), -1.0),
         Channel::Acc { body, frame: Frame::Local, axis } => {
@@ -75,23 +92,8 @@ pub fn iso_channel_at(name: &str, dummy: Dummy, position: u8) -> Option<IsoChann
             let (d, f) = axis_sign(axis);
             mk(format!("{to}HEAD0000{dm}DS{d}0"), f)
         }
-        Channel::JointForce { joint, axis } | Channel::JointMoment { joint, axis } => {
-            let fl = match joint {
-                UPPER_NECK_JOINT => "UP",
-                LOWER_NECK_JOINT => "LO",
-                _ => return None,
-            };
-            let moment = matches!(Channel::parse(name), Some(Channel::JointMoment { .. }));
-            let (dim, factor) = match (moment, axis) {
-                (false, Axis::X) => ("FOX", 1.0),
-                (false, Axis::Y) => ("FOY", -1.0),
-                (false, Axis::Z) => ("FOZ", -1.0),
-                (true, Axis::X) => ("MOX", 1.0),
-                (true, Axis::Y) => ("MOY", 1.0),
-                (true, Axis::Z) => ("MOZ", -1.0),
-            };
-            mk(format!("{to}NECK{fl}00{dm}{dim}0"), factor)
-        }
+        Channel::JointForce { joint, axis } => neck(joint, false, axis),
+        Channel::JointMoment { joint, axis } => neck(joint, true, axis),
         Channel::BoneAxial(bone) => {
             let (side, loc, fl2) = match bone {
                 "L_femur" => ("LE", "FEMR", "00"),
