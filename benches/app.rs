@@ -1,6 +1,7 @@
 //! Benchmarks: edit-to-updated-criteria latency on the default scene (the background
 //! re-simulation an edit starts, until its criteria are shown), and the UI frame time (layout,
-//! viewport render and upload) while a run plays, in a 1500x900 headless harness.
+//! viewport render through its paint callback and egui's wgpu render of the window, read back)
+//! while a run plays, in a 1500x900 headless harness.
 
 // criterion_group! generates undocumented public functions.
 #![allow(missing_docs)]
@@ -8,8 +9,9 @@
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use seatlab::render::Msaa;
 use seatlab::scene::Scene;
-use seatlab::ui::{AppState, UiState, draw};
+use seatlab::ui::{AppState, UiState, draw, install_viewport};
 
 fn app() -> AppState {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
@@ -43,8 +45,15 @@ fn benches(c: &mut Criterion) {
     let mut state = (app(), UiState::default());
     state.0.playing = true;
     state.0.speed = 0.05;
+    // The viewport draws through its paint callback on the harness's device, as in the window.
+    let rs = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    install_viewport(&rs, Msaa::Auto, &mut state.1.viewport);
     let mut h = egui_kittest::Harness::builder()
         .with_size(egui::vec2(1500.0, 900.0))
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
         .build_ui_state(|ui, s: &mut (AppState, UiState)| draw(ui, &mut s.0, &mut s.1), state);
     h.step();
     let mut g = c.benchmark_group("app_ui");
@@ -55,6 +64,7 @@ fn benches(c: &mut Criterion) {
             let t = h.state().0.time_s;
             h.state_mut().0.time_s = if t > 0.149 { 0.0 } else { t + 0.001 };
             h.step();
+            h.render().expect("the window renders");
         })
     });
     g.finish();

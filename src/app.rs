@@ -72,6 +72,9 @@ pub fn run(scene_path: &Path, exit_after_frames: Option<u32>, screenshot: Option
                 .unwrap_or_else(|| "unknown".into());
             let state = AppState::new(scene, path);
             let mut ui = UiState::default();
+            if let Some(rs) = cc.wgpu_render_state.as_ref() {
+                crate::ui::install_viewport(rs, crate::render::Msaa::Auto, &mut ui.viewport);
+            }
             ui.window_adapter = Some(window_adapter.clone());
             Ok(Box::new(CountingApp {
                 inner: SeatLabApp {

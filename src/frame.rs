@@ -335,6 +335,13 @@ pub const HEAD_COLOR: [f32; 4] = [0.95, 0.78, 0.15, 1.0];
 /// Tension at the top of the colour scale, N.
 pub const TENSION_SCALE_N: f32 = 10_000.0;
 
+/// [`tension_color`] as 8-bit sRGB (the legends drawn on images and in the app).
+pub fn tension_color_srgb8(t: f32) -> [u8; 4] {
+    let c = tension_color(t);
+    let srgb = |v: f32| (v.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0) as u8;
+    [srgb(c[0]), srgb(c[1]), srgb(c[2]), 255]
+}
+
 /// Colour of the belt-tension scale at `t` = tension / [`TENSION_SCALE_N`] in [0, 1] (the
 /// viewport, its legend and the recordings' line strips use this one scale): blue, cyan, green, yellow, red.
 pub fn tension_color(t: f32) -> [f32; 4] {

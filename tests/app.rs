@@ -11,8 +11,9 @@ use common::root;
 use egui::{Key, Modifiers};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use seatlab::render::Msaa;
 use seatlab::scene::Scene;
-use seatlab::ui::{AppState, UiState, draw};
+use seatlab::ui::{AppState, UiState, draw, install_viewport};
 
 type State = (AppState, UiState);
 
@@ -24,15 +25,20 @@ fn harness_for(scene_file: &str, renderer: bool) -> Harness<'static, State> {
     let path = root().join("scenes").join(scene_file);
     let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut ui = UiState::default();
-    // One backend everywhere (Mesa's GL is on every machine): the same pictures on any of them.
-    ui.viewport.backends = Some(wgpu::Backends::GL);
-    let state = (AppState::new(scene, path), ui);
     let mut b = Harness::builder().with_size(egui::vec2(1500.0, 900.0)).with_max_steps(1000);
     if renderer {
+        // One backend everywhere (Mesa's GL is on every machine): the same pictures on any of
+        // them. The viewport draws on the harness's own device, as it does on the window's.
         let mut setup = eframe::egui_wgpu::WgpuSetupCreateNew::without_display_handle();
         setup.instance_descriptor.backends = wgpu::Backends::GL;
-        b = b.wgpu_setup(eframe::egui_wgpu::WgpuSetup::CreateNew(setup));
+        let rs = egui_kittest::wgpu::create_render_state(
+            eframe::egui_wgpu::WgpuSetup::CreateNew(setup),
+            eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+        );
+        install_viewport(&rs, Msaa::Off, &mut ui.viewport);
+        b = b.renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs));
     }
+    let state = (AppState::new(scene, path), ui);
     b.build_ui_state(|ui, s: &mut State| draw(ui, &mut s.0, &mut s.1), state)
 }
 

@@ -12,7 +12,7 @@ pub mod window;
 use glam::{Mat4, Vec3, Vec4};
 
 use crate::frame::Frame;
-use mesh::{Overlays, TENSION_SCALE_N, Vertex, tension_color};
+use mesh::{Overlays, TENSION_SCALE_N, Vertex};
 use text::Image;
 
 /// Why rendering failed.
@@ -212,8 +212,8 @@ impl Default for RenderOptions {
     }
 }
 
-/// Colour format of off-screen images.
-const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Colour format of off-screen images (linear values behind sRGB encoding).
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 const SHADOW_SIZE: u32 = 1024;
 const GLOBALS_SIZE: u64 = 64 * 2 + 16 * 2;
@@ -269,12 +269,7 @@ impl Renderer {
     ) -> Result<Self, RenderError> {
         let info = adapter.get_info();
         let flags = adapter.get_texture_format_features(color_format).flags;
-        let want = match msaa {
-            Msaa::Off => false,
-            Msaa::X4 => true,
-            Msaa::Auto => info.device_type != wgpu::DeviceType::Cpu,
-        };
-        let samples = if want && flags.sample_count_supported(4) { 4 } else { 1 };
+        let samples = if msaa.wanted(&info) && flags.sample_count_supported(4) { 4 } else { 1 };
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("seatlab"),
             required_features: wgpu::Features::empty(),
@@ -282,170 +277,43 @@ impl Renderer {
             ..Default::default()
         }))
         .map_err(|e| RenderError::Device(e.to_string()))?;
-        let shader = |name: &str, src: &str| {
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(name),
-                source: wgpu::ShaderSource::Wgsl(src.into()),
-            })
-        };
-        let scene_sm = shader("scene", include_str!("../../shaders/scene.wgsl"));
-        let lines_sm = shader("lines", include_str!("../../shaders/lines.wgsl"));
-        let shadow_sm = shader("shadow", include_str!("../../shaders/shadow.wgsl"));
+        Ok(Self::on_device(device, queue, info, color_format, samples))
+    }
+
+    /// Builds the pipelines on a device someone else opened (the app's window device, so the
+    /// viewport draws without a second device or a CPU round trip). `samples` is 1 or 4 (every
+    /// WebGPU adapter supports ×4 for the formats used here).
+    pub fn on_device(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        info: wgpu::AdapterInfo,
+        color_format: wgpu::TextureFormat,
+        samples: u32,
+    ) -> Self {
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("globals"),
             size: GLOBALS_SIZE,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let uniform_entry = wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("scene"),
-            entries: &[
-                uniform_entry,
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Depth,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
-                    count: None,
-                },
-            ],
-        });
-        let shadow_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("shadow"),
-            entries: &[uniform_entry],
-        });
-        let shadow_tex = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("shadow map"),
-            size: wgpu::Extent3d { width: SHADOW_SIZE, height: SHADOW_SIZE, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let shadow_view = shadow_tex.create_view(&wgpu::TextureViewDescriptor::default());
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("shadow"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            compare: Some(wgpu::CompareFunction::LessEqual),
-            ..Default::default()
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("scene"),
-            layout: &layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&shadow_view) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&sampler) },
-            ],
-        });
-        let shadow_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("shadow"),
-            layout: &shadow_layout,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() }],
-        });
-        let pl = |l: &wgpu::BindGroupLayout| {
-            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: None,
-                bind_group_layouts: &[Some(l)],
-                immediate_size: 0,
-            })
-        };
-        let scene_pl = pl(&layout);
-        let shadow_pl = pl(&shadow_layout);
-        let depth = |bias: bool| wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::LessEqual),
-            stencil: wgpu::StencilState::default(),
-            bias: if bias {
-                wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 }
-            } else {
-                wgpu::DepthBiasState::default()
-            },
-        };
-        let color_target = [Some(wgpu::ColorTargetState {
-            format: color_format,
-            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-            write_mask: wgpu::ColorWrites::ALL,
-        })];
-        let ms = wgpu::MultisampleState { count: samples, mask: !0, alpha_to_coverage_enabled: false };
-        let color_pipeline = |label: &str, module: &wgpu::ShaderModule, topology: wgpu::PrimitiveTopology| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&scene_pl),
-                vertex: wgpu::VertexState {
-                    module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(vertex_layout())],
-                },
-                primitive: wgpu::PrimitiveState { topology, ..Default::default() },
-                depth_stencil: Some(depth(false)),
-                multisample: ms,
-                fragment: Some(wgpu::FragmentState {
-                    module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &color_target,
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let scene_pipeline = color_pipeline("scene", &scene_sm, wgpu::PrimitiveTopology::TriangleList);
-        let lines_pipeline = color_pipeline("lines", &lines_sm, wgpu::PrimitiveTopology::LineList);
-        let shadow_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("shadow"),
-            layout: Some(&shadow_pl),
-            vertex: wgpu::VertexState {
-                module: &shadow_sm,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout())],
-            },
-            primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleList, ..Default::default() },
-            depth_stencil: Some(depth(true)),
-            multisample: wgpu::MultisampleState::default(),
-            fragment: None,
-            multiview_mask: None,
-            cache: None,
-        });
-        Ok(Self {
+        let layouts = BindLayouts::new(&device);
+        let shadow_view = shadow_map(&device);
+        let (bind_group, shadow_bind_group) = layouts.bind_groups(&device, &globals, &shadow_view);
+        let pipelines = Pipelines::new(&device, &layouts, color_format, samples);
+        Self {
             device,
             queue,
             info,
             samples,
             color_format,
-            scene_pipeline,
-            lines_pipeline,
-            shadow_pipeline,
+            scene_pipeline: pipelines.scene,
+            lines_pipeline: pipelines.lines,
+            shadow_pipeline: pipelines.shadow,
             globals,
             bind_group,
             shadow_bind_group,
             shadow_view,
-        })
+        }
     }
 
     /// The adapter in use, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Gl)`.
@@ -680,6 +548,207 @@ impl Renderer {
     }
 }
 
+impl Msaa {
+    /// Whether ×4 is wanted on this adapter (before asking whether it supports it).
+    pub fn wanted(self, info: &wgpu::AdapterInfo) -> bool {
+        match self {
+            Self::Off => false,
+            Self::X4 => true,
+            Self::Auto => info.device_type != wgpu::DeviceType::Cpu,
+        }
+    }
+}
+
+/// The bind group layouts: the lit pass's (globals, shadow map, comparison sampler) and the
+/// shadow pass's (globals).
+struct BindLayouts {
+    scene: wgpu::BindGroupLayout,
+    shadow: wgpu::BindGroupLayout,
+}
+
+const UNIFORM_ENTRY: wgpu::BindGroupLayoutEntry = wgpu::BindGroupLayoutEntry {
+    binding: 0,
+    visibility: wgpu::ShaderStages::VERTEX.union(wgpu::ShaderStages::FRAGMENT),
+    ty: wgpu::BindingType::Buffer {
+        ty: wgpu::BufferBindingType::Uniform,
+        has_dynamic_offset: false,
+        min_binding_size: None,
+    },
+    count: None,
+};
+
+impl BindLayouts {
+    fn new(device: &wgpu::Device) -> Self {
+        let scene = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene"),
+            entries: &[
+                UNIFORM_ENTRY,
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
+            ],
+        });
+        let shadow = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow"),
+            entries: &[UNIFORM_ENTRY],
+        });
+        Self { scene, shadow }
+    }
+
+    /// The lit pass's and the shadow pass's bind groups.
+    fn bind_groups(
+        &self,
+        device: &wgpu::Device,
+        globals: &wgpu::Buffer,
+        shadow_view: &wgpu::TextureView,
+    ) -> (wgpu::BindGroup, wgpu::BindGroup) {
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let scene = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene"),
+            layout: &self.scene,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(shadow_view) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&sampler) },
+            ],
+        });
+        let shadow = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow"),
+            layout: &self.shadow,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() }],
+        });
+        (scene, shadow)
+    }
+}
+
+/// The key light's shadow map.
+fn shadow_map(device: &wgpu::Device) -> wgpu::TextureView {
+    let shadow_tex = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("shadow map"),
+        size: wgpu::Extent3d { width: SHADOW_SIZE, height: SHADOW_SIZE, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: DEPTH_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    shadow_tex.create_view(&wgpu::TextureViewDescriptor::default())
+}
+
+/// The three pipelines: lit triangles, unlit lines, shadow depth.
+struct Pipelines {
+    scene: wgpu::RenderPipeline,
+    lines: wgpu::RenderPipeline,
+    shadow: wgpu::RenderPipeline,
+}
+
+fn depth_state(bias: bool) -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(true),
+        depth_compare: Some(wgpu::CompareFunction::LessEqual),
+        stencil: wgpu::StencilState::default(),
+        bias: if bias {
+            wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 }
+        } else {
+            wgpu::DepthBiasState::default()
+        },
+    }
+}
+
+impl Pipelines {
+    fn new(device: &wgpu::Device, layouts: &BindLayouts, color_format: wgpu::TextureFormat, samples: u32) -> Self {
+        let shader = |name: &str, src: &str| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(name),
+                source: wgpu::ShaderSource::Wgsl(src.into()),
+            })
+        };
+        let scene_sm = shader("scene", include_str!("../../shaders/scene.wgsl"));
+        let lines_sm = shader("lines", include_str!("../../shaders/lines.wgsl"));
+        let shadow_sm = shader("shadow", include_str!("../../shaders/shadow.wgsl"));
+        let pl = |l: &wgpu::BindGroupLayout| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: None,
+                bind_group_layouts: &[Some(l)],
+                immediate_size: 0,
+            })
+        };
+        let scene_pl = pl(&layouts.scene);
+        let shadow_pl = pl(&layouts.shadow);
+        let color_target = [Some(wgpu::ColorTargetState {
+            format: color_format,
+            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let ms = wgpu::MultisampleState { count: samples, mask: !0, alpha_to_coverage_enabled: false };
+        let color_pipeline = |label: &str, module: &wgpu::ShaderModule, topology: wgpu::PrimitiveTopology| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&scene_pl),
+                vertex: wgpu::VertexState {
+                    module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(vertex_layout())],
+                },
+                primitive: wgpu::PrimitiveState { topology, ..Default::default() },
+                depth_stencil: Some(depth_state(false)),
+                multisample: ms,
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &color_target,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let shadow = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow"),
+            layout: Some(&shadow_pl),
+            vertex: wgpu::VertexState {
+                module: &shadow_sm,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout())],
+            },
+            primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleList, ..Default::default() },
+            depth_stencil: Some(depth_state(true)),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+        Self {
+            scene: color_pipeline("scene", &scene_sm, wgpu::PrimitiveTopology::TriangleList),
+            lines: color_pipeline("lines", &lines_sm, wgpu::PrimitiveTopology::LineList),
+            shadow,
+        }
+    }
+}
+
 /// Time label and tension legend.
 fn draw_labels(img: &mut Image, frame: &Frame) {
     let scale = i64::from((img.height / 240).max(1));
@@ -695,9 +764,7 @@ fn draw_labels(img: &mut Image, frame: &Frame) {
     let x0 = i64::from(img.width) - bw - 16 * scale;
     let y0 = i64::from(img.height) - 30 * scale;
     for i in 0..bw {
-        let c = tension_color(i as f32 / bw as f32);
-        let srgb = |v: f32| (v.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0) as u8;
-        img.fill(x0 + i, y0, 1, bh, [srgb(c[0]), srgb(c[1]), srgb(c[2]), 255]);
+        img.fill(x0 + i, y0, 1, bh, crate::frame::tension_color_srgb8(i as f32 / bw as f32));
     }
     img.text(x0, y0 + bh + 3 * scale, "0", scale, ink);
     let top = format!("{:.0} kN", TENSION_SCALE_N / 1000.0);

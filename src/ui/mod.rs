@@ -8,87 +8,28 @@ use egui::{Color32, RichText, Ui};
 use glam::Vec3;
 
 pub use crate::session::{AppState, RunResult};
+pub use viewport::{Viewport, install_viewport};
 
-use crate::render::{Camera, RenderOptions, Renderer, View};
+mod viewport;
+mod viewport_gpu;
+
 use crate::scene::{AnchorPoint, BeltNodeDesc, ContactLaw, PulseShape, Scene, SizePreset};
 
-/// The viewport: our renderer (off-screen, on its own device) and the texture it fills.
-pub struct Viewport {
-    renderer: Option<Result<Renderer, String>>,
-    /// Render on these backends only (tests pin GL for bit-stable pictures); None: any.
-    pub backends: Option<wgpu::Backends>,
-    texture: Option<egui::TextureHandle>,
-    drawn: Option<(usize, u64, [u32; 2], [u32; 4])>,
-    /// Camera (None: fit to the scene on the next frame).
-    pub camera: Option<Camera>,
-    /// Current view preset.
-    pub view: View,
-    /// Belt anchor being dragged: (belt, node).
-    dragging: Option<(usize, usize)>,
-    /// Latest pointer position of the drag.
-    drag_pos: Option<egui::Pos2>,
-    /// Last image rect on screen.
-    pub image_rect: egui::Rect,
-    /// Screen positions of the anchor handles: ((belt, node), point).
-    pub handles: Vec<((usize, usize), egui::Pos2)>,
-}
-
-impl Default for Viewport {
-    fn default() -> Self {
-        Self {
-            renderer: None,
-            backends: None,
-            texture: None,
-            drawn: None,
-            camera: None,
-            view: View::Side,
-            dragging: None,
-            drag_pos: None,
-            image_rect: egui::Rect::NOTHING,
-            handles: Vec::new(),
-        }
-    }
-}
-
-impl Viewport {
-    /// The adapter the viewport renders on (or why it cannot).
-    pub fn adapter(&mut self) -> String {
-        match self.renderer() {
-            Ok(r) => format!("{} (MSAA x{})", r.adapter(), r.samples()),
-            Err(e) => format!("no renderer: {e}"),
-        }
-    }
-
-    fn renderer(&mut self) -> Result<&Renderer, String> {
-        let backends = self.backends;
-        self.renderer
-            .get_or_insert_with(|| {
-                match backends {
-                    Some(b) => Renderer::new_headless_on(b, crate::render::Msaa::Auto),
-                    None => Renderer::new_headless(crate::render::Msaa::Auto),
-                }
-                .map_err(|e| e.to_string())
-            })
-            .as_ref()
-            .map_err(Clone::clone)
-    }
-}
-
 /// World position of a fixed belt point of belt `bi`, m (where the simulation puts it).
-fn anchor_world(scene: &Scene, bi: usize, a: &AnchorPoint) -> Vec3 {
+pub(crate) fn anchor_world(scene: &Scene, bi: usize, a: &AnchorPoint) -> Vec3 {
     let occupant = scene.belts.get(bi).map_or(0, |b| b.occupant);
     let [x, y, z] = scene.anchor_position_m(occupant, a);
     Vec3::new(x as f32, y as f32, z as f32)
 }
 
-fn node_anchor(node: &BeltNodeDesc) -> Option<&AnchorPoint> {
+pub(crate) fn node_anchor(node: &BeltNodeDesc) -> Option<&AnchorPoint> {
     match node {
         BeltNodeDesc::Anchor(a) | BeltNodeDesc::Retractor(a) | BeltNodeDesc::Ring { at: a, .. } => Some(a),
         _ => None,
     }
 }
 
-fn node_anchor_mut(node: &mut BeltNodeDesc) -> Option<&mut (f64, f64, f64)> {
+pub(crate) fn node_anchor_mut(node: &mut BeltNodeDesc) -> Option<&mut (f64, f64, f64)> {
     match node {
         BeltNodeDesc::Anchor(a) | BeltNodeDesc::Retractor(a) | BeltNodeDesc::Ring { at: a, .. } => match a {
             AnchorPoint::Vehicle(p) | AnchorPoint::Seat(p) => Some(p),
@@ -173,7 +114,7 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         app.message = note;
     }
     if app.poll() {
-        st.viewport.drawn = None;
+        st.viewport.invalidate();
     }
     let now = ctx.input(|i| i.time);
     if let Some(last) = st.last_time {
@@ -192,7 +133,7 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     egui::Panel::right("results").resizable(true).default_size(420.0).show(ui, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| results_panel(ui, app));
     });
-    egui::CentralPanel::default().show(ui, |ui| viewport(ui, app, st));
+    egui::CentralPanel::default().show(ui, |ui| viewport::viewport(ui, app, st));
 }
 
 fn shortcuts(ctx: &egui::Context, app: &mut AppState) {
@@ -255,7 +196,7 @@ fn menu(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         if ui.add_enabled(have, egui::Button::new("Open recording")).clicked() {
             result = Some(app.open_recording(&path));
             st.viewport.camera = None;
-            st.viewport.drawn = None;
+            st.viewport.invalidate();
         }
         if ui.add_enabled(have, egui::Button::new("Screenshot")).clicked() {
             request_screenshot(ui.ctx(), path.clone(), st.screenshot_note.clone(), false);
@@ -637,153 +578,5 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
         });
     } else {
         ui.label("no criteria (no occupant, or the run ended before any sample)");
-    }
-}
-
-fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
-    ui.horizontal(|ui| {
-        for (v, name) in [(View::Side, "side"), (View::Front, "front"), (View::Top, "top"), (View::Iso, "iso")] {
-            if ui.selectable_label(st.viewport.view == v, name).clicked() {
-                st.viewport.view = v;
-                st.viewport.camera = None;
-                st.viewport.drawn = None;
-            }
-        }
-        ui.label(RichText::new("drag: orbit , right-drag: pan , wheel: zoom , circles: belt anchors (drag)").small());
-    });
-    let Some(frame) = app.display_frame() else {
-        ui.centered_and_justified(|ui| ui.label(if app.busy() { "simulating..." } else { "no frame" }));
-        return;
-    };
-    let avail = ui.available_size();
-    let size = [(avail.x.max(64.0)) as u32, (avail.y.max(64.0)) as u32];
-    let vp = &mut st.viewport;
-    let cam = *vp.camera.get_or_insert_with(|| Camera::fit(vp.view, &frame));
-    let (resp, painter) = ui.allocate_painter(avail, egui::Sense::click_and_drag());
-    vp.image_rect = resp.rect;
-    // Anchor handles.
-    let project = |p: Vec3| {
-        let (x, y) = cam.project(p, size[0], size[1]);
-        resp.rect.min + egui::vec2(x, y)
-    };
-    vp.handles.clear();
-    for (bi, belt) in app.scene.belts.iter().enumerate() {
-        for (ni, node) in belt.path.iter().enumerate() {
-            if let Some(a) = node_anchor(node) {
-                vp.handles.push(((bi, ni), project(anchor_world(&app.scene, bi, a))));
-            }
-        }
-    }
-    if resp.drag_started() {
-        if let Some(p) = ui.input(|i| i.pointer.press_origin()) {
-            vp.dragging = vp.handles.iter().find(|(_, h)| h.distance(p) < 10.0).map(|(k, _)| *k);
-        }
-    }
-    if let Some(p) = resp.interact_pointer_pos() {
-        vp.drag_pos = Some(p);
-    }
-    if resp.dragged() {
-        let d = resp.drag_delta();
-        match vp.dragging {
-            Some(_) => {}
-            None if resp.dragged_by(egui::PointerButton::Secondary) => {
-                if let Some(c) = &mut vp.camera {
-                    c.pan_by(-d.x / size[0] as f32, d.y / size[1] as f32);
-                }
-            }
-            None => {
-                if let Some(c) = &mut vp.camera {
-                    c.orbit(-d.x * 0.01, d.y * 0.01);
-                }
-            }
-        }
-    }
-    if resp.drag_stopped() {
-        if let (Some((bi, ni)), Some(end)) = (vp.dragging.take(), vp.drag_pos.take()) {
-            // Move the anchor in the view plane: solve the pixel displacement for the two
-            // world axes that move it most on screen.
-            if let Some(a) = app.scene.belts.get(bi).and_then(|b| b.path.get(ni)).and_then(node_anchor) {
-                let w = anchor_world(&app.scene, bi, a);
-                let p0 = project(w);
-                let axes = [Vec3::X, Vec3::Y, Vec3::Z].map(|ax| project(w + ax * 0.01) - p0);
-                let mut order = [0usize, 1, 2];
-                order.sort_by(|i, j| axes[*j].length().total_cmp(&axes[*i].length()));
-                let (i, j) = (order[0], order[1]);
-                let (a1, a2) = (axes[i], axes[j]);
-                let det = a1.x * a2.y - a1.y * a2.x;
-                if det.abs() > 1e-6 {
-                    let dp = end - p0;
-                    let s1 = (dp.x * a2.y - dp.y * a2.x) / det * 10.0;
-                    let s2 = (a1.x * dp.y - a1.y * dp.x) / det * 10.0;
-                    let (s1, s2) = (f64::from((s1 * 10.0).round() / 10.0), f64::from((s2 * 10.0).round() / 10.0));
-                    let _ = app.edit(move |s| {
-                        if let Some(p) = node_anchor_mut(&mut s.belts[bi].path[ni]) {
-                            for (axis, delta) in [(i, s1), (j, s2)] {
-                                match axis {
-                                    0 => p.0 += delta,
-                                    1 => p.1 += delta,
-                                    _ => p.2 += delta,
-                                }
-                            }
-                        }
-                    });
-                }
-            }
-        }
-    }
-    if resp.hovered() {
-        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-        if scroll != 0.0 {
-            if let Some(c) = &mut vp.camera {
-                c.zoom_by((-scroll * 0.002).exp());
-            }
-        }
-    }
-    let cam_now = vp.camera.unwrap_or(cam);
-    let cam_key = {
-        use std::hash::{Hash, Hasher};
-        let mut h = std::collections::hash_map::DefaultHasher::new();
-        format!("{cam_now:?}").hash(&mut h);
-        h.finish()
-    };
-    let key = (
-        ((app.time_s / crate::session::FRAME_STEP_S).round() as usize),
-        cam_key,
-        size,
-        [u32::from(app.reference.is_some()), 0, 0, 0],
-    );
-    if vp.drawn != Some(key) || vp.texture.is_none() {
-        let opts = RenderOptions { width: size[0], height: size[1], ..RenderOptions::default() };
-        let img = vp.renderer().and_then(|r| r.render(&frame, &cam_now, &opts).map_err(|e| e.to_string()));
-        match img {
-            Ok(img) => {
-                let ci = egui::ColorImage::from_rgba_unmultiplied([img.width as usize, img.height as usize], &img.rgba);
-                match &mut vp.texture {
-                    Some(t) => t.set(ci, egui::TextureOptions::LINEAR),
-                    None => vp.texture = Some(ui.ctx().load_texture("viewport", ci, egui::TextureOptions::LINEAR)),
-                }
-                vp.drawn = Some(key);
-            }
-            Err(e) => app.message = format!("viewport: {e}"),
-        }
-    }
-    if let Some(t) = &vp.texture {
-        painter.image(
-            t.id(),
-            resp.rect,
-            egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
-            Color32::WHITE,
-        );
-    }
-    for ((bi, ni), p) in &vp.handles {
-        let active = vp.dragging == Some((*bi, *ni));
-        painter.circle_stroke(
-            *p,
-            6.0,
-            egui::Stroke::new(2.0, if active { Color32::YELLOW } else { Color32::from_rgb(240, 240, 255) }),
-        );
-    }
-    if let (Some(_), Some(p)) = (vp.dragging, vp.drag_pos) {
-        painter.circle_filled(p, 4.0, Color32::YELLOW);
     }
 }

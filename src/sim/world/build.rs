@@ -333,34 +333,7 @@ fn build_seat_and_occupants(
         let pose = positioning::position(&model, &occ.posture, &planes, occ.y_mm * 1e-3);
         let head = segment_index("head").unwrap_or(5);
         if let Some(h) = &seat.headrest {
-            let hs = positioning::shape(&model, head);
-            let r = DMat3::from_quat(pose.rotations[head]);
-            let back = pose.centers_m[head] + r * hs.support_point(r.transpose() * -DVec3::X);
-            let top_z = pose.centers_m[head].z + hs.support(r.transpose() * DVec3::Z);
-            let tilt = h.tilt_deg.to_radians();
-            let face_top = top_z + h.height_mm * 1e-3;
-            let zc = face_top - 0.5 * h.face_height_mm * 1e-3;
-            let xc = back.x - h.backset_mm * 1e-3 + (zc - back.z) * tilt.tan();
-            // With several occupants each headrest is the occupant's own.
-            let only: Vec<String> =
-                if multi { SEGMENT_NAMES.iter().map(|n| format!("{prefix}{n}")).collect() } else { Vec::new() };
-            plates.push(
-                Plate::new(
-                    format!("{prefix}headrest"),
-                    DVec3::new(xc, occ.y_mm * 1e-3, zc),
-                    DVec3::new(tilt.cos(), 0.0, -tilt.sin()),
-                    0.5 * h.face_height_mm * 1e-3,
-                    0.5 * h.width_mm * 1e-3,
-                    h.thickness_mm * 1e-3,
-                    h.law.clone(),
-                    h.friction.clone(),
-                    only,
-                )
-                .with_kind(PlateKind::Headrest),
-            );
-            if let Some(h) = plates.last_mut() {
-                h.on_seat = true;
-            }
+            plates.push(headrest_plate(h, &model, &pose, head, &prefix, multi, occ.y_mm * 1e-3));
         }
 
         for (i, seg) in model.segments.iter().enumerate() {
@@ -434,6 +407,43 @@ fn build_seat_and_occupants(
     plates.insert(0, backrest);
     plates.insert(0, cushion);
     Ok(())
+}
+
+/// An occupant's headrest: its face `backset` behind and `height` above the back and top of the
+/// head as positioned, tilted forward by `tilt`; with several occupants only this one's segments touch it.
+fn headrest_plate(
+    h: &crate::scene::HeadrestDesc,
+    model: &OccupantModel,
+    pose: &positioning::SeatedPose,
+    head: usize,
+    prefix: &str,
+    multi: bool,
+    y_m: f64,
+) -> Plate {
+    let hs = positioning::shape(model, head);
+    let r = DMat3::from_quat(pose.rotations[head]);
+    let back = pose.centers_m[head] + r * hs.support_point(r.transpose() * -DVec3::X);
+    let top_z = pose.centers_m[head].z + hs.support(r.transpose() * DVec3::Z);
+    let tilt = h.tilt_deg.to_radians();
+    let face_top = top_z + h.height_mm * 1e-3;
+    let zc = face_top - 0.5 * h.face_height_mm * 1e-3;
+    let xc = back.x - h.backset_mm * 1e-3 + (zc - back.z) * tilt.tan();
+    let only: Vec<String> =
+        if multi { SEGMENT_NAMES.iter().map(|n| format!("{prefix}{n}")).collect() } else { Vec::new() };
+    let mut plate = Plate::new(
+        format!("{prefix}headrest"),
+        DVec3::new(xc, y_m, zc),
+        DVec3::new(tilt.cos(), 0.0, -tilt.sin()),
+        0.5 * h.face_height_mm * 1e-3,
+        0.5 * h.width_mm * 1e-3,
+        h.thickness_mm * 1e-3,
+        h.law.clone(),
+        h.friction.clone(),
+        only,
+    )
+    .with_kind(PlateKind::Headrest);
+    plate.on_seat = true;
+    plate
 }
 
 /// The scene's plain rigid bodies.
