@@ -329,6 +329,16 @@ pub fn body_color(name: &str) -> [f32; 4] {
     }
 }
 
+/// Colour of a plate by name: seat plates dark (an occupant's own headrest on a bench is
+/// `name.headrest`), the interior light.
+pub fn plate_color(name: &str) -> [f32; 4] {
+    match name.rsplit('.').next().unwrap_or(name) {
+        "cushion" | "backrest" => [0.32, 0.32, 0.34, 1.0],
+        "headrest" => [0.42, 0.36, 0.32, 1.0],
+        _ => [0.6, 0.6, 0.58, 1.0],
+    }
+}
+
 /// The head's colour.
 pub const HEAD_COLOR: [f32; 4] = [0.95, 0.78, 0.15, 1.0];
 

@@ -41,7 +41,7 @@ pub struct Geometry {
     pub lines: Vec<Vertex>,
 }
 
-pub use crate::frame::{HEAD_COLOR, TENSION_SCALE_N, body_color, tension_color};
+pub use crate::frame::{HEAD_COLOR, TENSION_SCALE_N, body_color, plate_color, tension_color};
 
 fn superellipsoid(g: &mut Geometry, c: Vec3, q: Quat, a: Vec3, n: f32, color: [f32; 4]) {
     let base = g.triangles.len() as u32;
@@ -114,11 +114,7 @@ pub fn build(frame: &Frame, overlays: Overlays) -> Geometry {
     for p in &frame.plates {
         let n = v3(p.normal);
         let c = v3(p.center_m) - n * (0.5 * p.thickness_m);
-        let color = match p.name.as_str() {
-            "cushion" | "backrest" => [0.32, 0.32, 0.34, 1.0],
-            "headrest" => [0.42, 0.36, 0.32, 1.0],
-            _ => [0.6, 0.6, 0.58, 1.0],
-        };
+        let color = plate_color(&p.name);
         boxed(&mut g, c, [v3(p.u), v3(p.w), n], Vec3::new(p.half_length_m, p.half_width_m, 0.5 * p.thickness_m), color);
     }
     for part in &frame.belts {
