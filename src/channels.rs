@@ -1,8 +1,11 @@
 //! Channel identifiers, defined once: the sensors name every channel through [`Channel`] and every consumer (criteria, plots, headline, events, ISO-MME) builds or parses names through it, so producer and consumers cannot drift apart.
 //!
 //! A channel's name is its [`Channel`] displayed; an occupant's channels on a bench carry the
-//! occupant's `name.` in front ([`prefixed`]). Frames: `local` is the body's segment frame,
-//! `vehicle` the sled frame (x forward, y left, z up).
+//! occupant's `name.` in front ([`prefixed`]). Frames: `vehicle` is the sled frame (ISO: x
+//! forward, y left, z up); `sae` the dummy's SAE J211-1 / J1733 axes of a segment (x forward, y
+//! right, z down: the segment frame turned 180° about x), used by every transducer channel
+//! (segment accelerations, head angular velocity, load cells) with the J211 polarities; `local`
+//! (joint loads of every joint) the segment frame in ISO orientation (x forward, y left, z up).
 
 use std::fmt;
 
@@ -47,6 +50,8 @@ pub enum Frame {
     Local,
     /// The vehicle (sled) frame.
     Vehicle,
+    /// The segment's SAE J211 axes (x forward, y right, z down).
+    Sae,
 }
 
 impl Frame {
@@ -55,6 +60,7 @@ impl Frame {
         match self {
             Self::Local => "local",
             Self::Vehicle => "vehicle",
+            Self::Sae => "sae",
         }
     }
 
@@ -62,6 +68,7 @@ impl Frame {
         match s {
             "local" => Some(Self::Local),
             "vehicle" => Some(Self::Vehicle),
+            "sae" => Some(Self::Sae),
             _ => None,
         }
     }
@@ -76,6 +83,24 @@ pub enum Suspension {
     Vel,
     /// Spring, damper and stop force on the seat, N.
     Force,
+}
+
+/// What a load cell channel measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Load {
+    /// Force, N.
+    Force,
+    /// Moment, N·m.
+    Moment,
+}
+
+impl Load {
+    fn as_str(self) -> &'static str {
+        match self {
+            Self::Force => "force",
+            Self::Moment => "moment",
+        }
+    }
 }
 
 /// Which contact force.
@@ -106,7 +131,7 @@ pub enum Channel<'a> {
         /// Body.
         body: &'a str,
     },
-    /// Angular velocity in the body's frame, rad/s.
+    /// Angular velocity in the body's SAE J211 axes, rad/s.
     AngVel {
         /// Body.
         body: &'a str,
@@ -136,8 +161,20 @@ pub enum Channel<'a> {
         /// Axis.
         axis: Axis,
     },
-    /// Mid-shaft axial section force of a long bone (`L_femur`, …), tension positive, N.
-    BoneAxial(&'a str),
+    /// A Hybrid III load cell in SAE J211-1 polarity: the load the part below (proximal) exerts
+    /// on the part above (distal) across the cell, in the upper part's SAE axes (x forward, y
+    /// right, z down). Upper neck (head on the neck, at the occipital condyles) and lower neck
+    /// (neck on the thorax, C7/T1): Fz > 0 tension, My > 0 flexion, Fx > 0 when the head is
+    /// pushed rearward relative to the torso. Femur and tibia (mid-shaft section): Fz only, along
+    /// the bone, < 0 in compression.
+    LoadCell {
+        /// Cell: [`UPPER_NECK_CELL`], [`LOWER_NECK_CELL`], `L_femur`, `R_femur`, `L_tibia`, `R_tibia`.
+        cell: &'a str,
+        /// Force or moment.
+        load: Load,
+        /// Axis.
+        axis: Axis,
+    },
     /// Position of a plain rigid body, vehicle frame, m.
     Pos {
         /// Body.
@@ -224,12 +261,12 @@ impl fmt::Display for Channel<'_> {
             Self::VehicleDecel => write!(f, "vehicle.decel"),
             Self::Acc { body, frame, axis } => write!(f, "{body}.acc.{}.{}", frame.as_str(), axis.as_str()),
             Self::AccRes { body } => write!(f, "{body}.acc.vehicle.res"),
-            Self::AngVel { body, axis } => write!(f, "{body}.angvel.local.{}", axis.as_str()),
+            Self::AngVel { body, axis } => write!(f, "{body}.angvel.sae.{}", axis.as_str()),
             Self::Disp { body, axis } => write!(f, "{body}.disp.vehicle.{}", axis.as_str()),
             Self::HeadRotRelThorax(axis) => write!(f, "head.rot_rel_thorax.{}", axis.as_str()),
             Self::JointForce { joint, axis } => write!(f, "joint.{joint}.force.local.{}", axis.as_str()),
             Self::JointMoment { joint, axis } => write!(f, "joint.{joint}.moment.local.{}", axis.as_str()),
-            Self::BoneAxial(bone) => write!(f, "{bone}.axial"),
+            Self::LoadCell { cell, load, axis } => write!(f, "loadcell.{cell}.{}.{}", load.as_str(), axis.as_str()),
             Self::Pos { body, axis } => write!(f, "{body}.pos.vehicle.{}", axis.as_str()),
             Self::Vel { body, axis } => write!(f, "{body}.vel.vehicle.{}", axis.as_str()),
             Self::BeltTension { belt, part } => write!(f, "belt.{belt}.{part}.tension"),
@@ -304,11 +341,12 @@ impl<'a> Channel<'a> {
             }
             [body, "acc", "vehicle", "res"] => Self::AccRes { body },
             [body, "acc", frame, a] => Self::Acc { body, frame: Frame::parse(frame)?, axis: ax(a)? },
-            [body, "angvel", "local", a] => Self::AngVel { body, axis: ax(a)? },
+            [body, "angvel", "sae", a] => Self::AngVel { body, axis: ax(a)? },
             [body, "disp", "vehicle", a] => Self::Disp { body, axis: ax(a)? },
             [body, "pos", "vehicle", a] => Self::Pos { body, axis: ax(a)? },
             [body, "vel", "vehicle", a] => Self::Vel { body, axis: ax(a)? },
-            [bone, "axial"] => Self::BoneAxial(bone),
+            ["loadcell", cell, "force", a] => Self::LoadCell { cell, load: Load::Force, axis: ax(a)? },
+            ["loadcell", cell, "moment", a] => Self::LoadCell { cell, load: Load::Moment, axis: ax(a)? },
             _ => return None,
         })
     }
@@ -317,6 +355,18 @@ impl<'a> Channel<'a> {
 /// An occupant's channel name: `prefix` is `""` for a lone occupant, `"name."` on a bench.
 pub fn prefixed(prefix: &str, channel: Channel<'_>) -> String {
     format!("{prefix}{channel}")
+}
+
+/// The upper-neck load cell's name in [`Channel::LoadCell`].
+pub const UPPER_NECK_CELL: &str = "upper_neck";
+
+/// The lower-neck load cell's name in [`Channel::LoadCell`].
+pub const LOWER_NECK_CELL: &str = "lower_neck";
+
+/// A vector in a segment's ISO axes (x forward, y left, z up) in its SAE J211 axes (x forward,
+/// y right, z down): the 180° turn about x, for forces, moments, accelerations and rates alike.
+pub fn iso_to_sae(v: [f64; 3]) -> [f64; 3] {
+    [v[0], -v[1], -v[2]]
 }
 
 /// The upper-neck load cell: the atlanto-occipital joint (on the head).
@@ -333,15 +383,16 @@ mod tests {
     fn every_form_round_trips_through_its_name() {
         let all = [
             Channel::VehicleDecel,
-            Channel::Acc { body: "head", frame: Frame::Local, axis: Axis::X },
-            Channel::Acc { body: "t1", frame: Frame::Local, axis: Axis::Z },
+            Channel::Acc { body: "t1", frame: Frame::Sae, axis: Axis::Z },
             Channel::AccRes { body: "thorax" },
             Channel::AngVel { body: "head", axis: Axis::Y },
             Channel::Disp { body: "head", axis: Axis::X },
             Channel::HeadRotRelThorax(Axis::Y),
             Channel::JointForce { joint: UPPER_NECK_JOINT, axis: Axis::Z },
             Channel::JointMoment { joint: LOWER_NECK_JOINT, axis: Axis::Y },
-            Channel::BoneAxial("L_femur"),
+            Channel::LoadCell { cell: "L_femur", load: Load::Force, axis: Axis::Z },
+            Channel::LoadCell { cell: UPPER_NECK_CELL, load: Load::Moment, axis: Axis::Y },
+            Channel::Acc { body: "head", frame: Frame::Sae, axis: Axis::Y },
             Channel::Pos { body: "pebble", axis: Axis::Z },
             Channel::Vel { body: "pebble", axis: Axis::X },
             Channel::BeltTension { belt: "belt", part: "shoulder" },

@@ -108,7 +108,7 @@ fn good_run_writes_channels_with_units_and_report() {
         "contact.cushion.pelvis.normal [N]",
         "11HEAD0000H3DSX0 [m]",
         "head.rot_rel_thorax.y [rad]",
-        "t1.acc.local.x [m/s^2]",
+        "t1.acc.sae.x [m/s^2]",
     ] {
         assert!(header.contains(ch), "missing {ch}");
     }
@@ -123,5 +123,5 @@ fn good_run_writes_channels_with_units_and_report() {
     assert!(hic15["t2_s"].as_f64() > hic15["t_s"].as_f64());
     assert!(stdout.contains("hic15") && stdout.contains("FMVSS 208"), "criteria table printed: {stdout}");
     let index = std::fs::read_to_string(dir.join("channels_index.csv")).expect("index");
-    assert!(index.contains("11NECKUP00H3FOZ0,joint.atlanto_occipital_OC.force.local.z,N,-1"), "{index}");
+    assert!(index.contains("11NECKUP00H3FOZ0,loadcell.upper_neck.force.z,N,1"), "{index}");
 }

@@ -78,8 +78,8 @@ fn bench_occupants_get_codes_at_their_seat_positions_each_code_once() {
         let i = names.iter().position(|n| *n == ch).unwrap_or_else(|| panic!("no channel {ch}"));
         codes[i].as_ref().map(|c| c.code.clone())
     };
-    assert_eq!(code_of("rear_left.head.acc.local.x").as_deref(), Some("14HEAD0000H3ACX0"));
-    assert_eq!(code_of("rear_right.head.acc.local.x").as_deref(), Some("16HEAD0000H3ACX0"));
+    assert_eq!(code_of("rear_left.head.acc.sae.x").as_deref(), Some("14HEAD0000H3ACX0"));
+    assert_eq!(code_of("rear_right.head.acc.sae.x").as_deref(), Some("16HEAD0000H3ACX0"));
     assert_eq!(code_of("belt.belt_left.lap.tension").as_deref(), Some("14SEBE0000B6FO00"));
     assert_eq!(code_of("belt.belt_right.shoulder.tension").as_deref(), Some("16SEBE0000B3FO00"));
     assert_eq!(code_of("vehicle.decel").as_deref(), Some("10SLED000000ACX0"));

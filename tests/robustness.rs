@@ -303,7 +303,7 @@ fn criteria_agree_across_accepted_steps_and_a_coarser_step_is_refused() {
     let table = seatlab::criteria::ChannelTable {
         dt_s: 5e-4,
         t0_s: 0.0,
-        names: ["x", "y", "z"].iter().map(|a| format!("head.acc.local.{a}")).collect(),
+        names: ["x", "y", "z"].iter().map(|a| format!("head.acc.sae.{a}")).collect(),
         columns: vec![vec![100.0; 400]; 3],
     };
     let r = seatlab::criteria::evaluate(

@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use filter::{Cfc, cfc_filter};
 
-use crate::channels::{Axis, Channel, ContactForce, Frame, UPPER_NECK_JOINT};
+use crate::channels::{Axis, Channel, ContactForce, Frame, Load, UPPER_NECK_CELL};
 
 pub use crate::units::G0;
 
@@ -270,7 +270,7 @@ fn peak(x: &[f64], dt: f64, t0: f64) -> (f64, f64) {
 
 /// Resultant of a body's filtered local accelerations, g.
 fn resultant_g(table: &ChannelTable, body: &str, cfc: Cfc) -> Option<Vec<f64>> {
-    let acc = |axis| table.channel(Channel::Acc { body, frame: Frame::Local, axis }, cfc);
+    let acc = |axis| table.channel(Channel::Acc { body, frame: Frame::Sae, axis }, cfc);
     let (x, y, z) = (acc(Axis::X)?, acc(Axis::Y)?, acc(Axis::Z)?);
     Some(x.iter().zip(&y).zip(&z).map(|((a, b), c)| (a * a + b * b + c * c).sqrt() / G0).collect())
 }
@@ -361,15 +361,13 @@ fn head_and_chest(e: &mut Eval<'_>) {
 /// Upper-neck Nij, Nkm, forces and moments, and the duration checks.
 fn neck(e: &mut Eval<'_>) {
     let (table, dummy, impact, limits, dt, t0) = (e.table, e.dummy, e.impact, e.limits, e.dt, e.t0);
-    let oc = UPPER_NECK_JOINT;
-    let force = |axis, cfc| table.channel(Channel::JointForce { joint: oc, axis }, cfc);
-    let moment = |axis, cfc| table.channel(Channel::JointMoment { joint: oc, axis }, cfc);
+    // The upper-neck load cell in J211 polarity: Fz > 0 tension, My > 0 flexion.
+    let cell = |load, axis, cfc| table.channel(Channel::LoadCell { cell: UPPER_NECK_CELL, load, axis }, cfc);
+    let force = |axis, cfc| cell(Load::Force, axis, cfc);
     if let (Some(fx), Some(fz), Some(my)) =
-        (force(Axis::X, Cfc::C600), force(Axis::Z, Cfc::C600), moment(Axis::Y, Cfc::C600))
+        (force(Axis::X, Cfc::C600), force(Axis::Z, Cfc::C600), cell(Load::Moment, Axis::Y, Cfc::C600))
     {
-        // SeatLab: force on the head by the neck, head frame z up → tension = −Fz; My + is flexion.
-        let tension: Vec<f64> = fz.iter().map(|v| -v).collect();
-        let n = neck::nij(&tension, &fx, &my, &dummy.nij_intercepts(), dt, t0);
+        let n = neck::nij(&fz, &fx, &my, &dummy.nij_intercepts(), dt, t0);
         e.values.push(val(
             "nij",
             n.max,
@@ -390,8 +388,8 @@ fn neck(e: &mut Eval<'_>) {
         e.values.push(val("neck_flexion", v, "N*m", Some(t), Some(Cfc::C600), "upper neck, occipital condyles"));
     }
     if let (Some(fx), Some(fz)) = (force(Axis::X, Cfc::C1000), force(Axis::Z, Cfc::C1000)) {
-        let tension: Vec<f64> = fz.iter().map(|v| -v).collect();
-        let compression: Vec<f64> = fz.clone();
+        let tension: Vec<f64> = fz.clone();
+        let compression: Vec<f64> = fz.iter().map(|v| -v).collect();
         let shear: Vec<f64> = fx.iter().map(|v| v.abs()).collect();
         let (v, t) = peak(&tension, dt, t0);
         e.values.push(val("neck_tension", v, "N", Some(t), Some(Cfc::C1000), "upper neck Fz"));
@@ -417,7 +415,9 @@ fn legs(e: &mut Eval<'_>) {
     let (table, dummy, impact, limits, dt, t0) = (e.table, e.dummy, e.impact, e.limits, e.dt, e.t0);
     let mut femur_worst: Option<(f64, f64)> = None;
     for side in ["L", "R"] {
-        if let Some(axial) = table.channel(Channel::BoneAxial(&format!("{side}_femur")), Cfc::C600) {
+        if let Some(axial) = table
+            .channel(Channel::LoadCell { cell: &format!("{side}_femur"), load: Load::Force, axis: Axis::Z }, Cfc::C600)
+        {
             let comp: Vec<f64> = axial.iter().map(|v| -v).collect();
             let (v, t) = peak(&comp, dt, t0);
             if femur_worst.is_none_or(|w| v > w.0) {
@@ -438,7 +438,12 @@ fn legs(e: &mut Eval<'_>) {
     }
     let tibia: Option<(f64, f64)> = ["L", "R"]
         .iter()
-        .filter_map(|side| table.channel(Channel::BoneAxial(&format!("{side}_tibia")), Cfc::C600))
+        .filter_map(|side| {
+            table.channel(
+                Channel::LoadCell { cell: &format!("{side}_tibia"), load: Load::Force, axis: Axis::Z },
+                Cfc::C600,
+            )
+        })
         .map(|a| peak(&a.iter().map(|v| -v).collect::<Vec<_>>(), dt, t0))
         .fold(None, |acc, p| if acc.is_none_or(|a: (f64, f64)| p.0 > a.0) { Some(p) } else { acc });
     if let Some((v, t)) = tibia {
@@ -491,8 +496,8 @@ fn head_contact_kinematics_and_belts(e: &mut Eval<'_>) {
         None => e.not_evaluated.push(("headrest_contact_time".into(), "no headrest in the scene".into())),
     }
     if let (Some(t1), Some(hx)) = (
-        table.channel(Channel::Acc { body: "t1", frame: Frame::Local, axis: Axis::X }, Cfc::C60),
-        table.channel(Channel::Acc { body: "head", frame: Frame::Local, axis: Axis::X }, Cfc::C60),
+        table.channel(Channel::Acc { body: "t1", frame: Frame::Sae, axis: Axis::X }, Cfc::C60),
+        table.channel(Channel::Acc { body: "head", frame: Frame::Sae, axis: Axis::X }, Cfc::C60),
     ) {
         let (until, note) = match contact_span {
             Some((_, b)) => (b + 1, "over 0 … end of head-restraint contact"),

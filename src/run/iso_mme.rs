@@ -6,17 +6,16 @@
 //! female, `HM` 95th male), physical dimension, direction, filter class (`0`: unfiltered — SeatLab
 //! writes raw samples; the criteria filter them by class).
 //!
-//! Frames and signs: ISO/SAE J211 axes are x forward, y right, z down, so y and z components of
-//! SeatLab's y-left, z-up segment-frame channels change sign. Upper/lower neck channels follow the
-//! convention Nij uses (tension Fz > 0, flexion My > 0 — criteria.md 4, pyisomme): FOZ is the
-//! tension (−Fz of the force on the head), MOY is the flexion moment (SeatLab's +My), [A] pending
-//! a check against the J211 figure. Femur and tibia FOZ are the axial section force, tension
-//! positive (compression negative, as J211 reports femur loads).
+//! Frames and signs: the transducer channels (`*.acc.sae.*`, `head.angvel.sae.*`, `loadcell.*`)
+//! are produced in SAE J211-1 axes and polarities (x forward, y right, z down; neck Fz > 0
+//! tension, My > 0 flexion; femur/tibia Fz < 0 compression) and written unchanged; each sign is
+//! checked by a rig in `tests/j211_signs.rs`. Vehicle-frame channels (ISO: y left, z up) change
+//! the sign of y and z.
 
 use std::io::Write;
 use std::path::Path;
 
-use crate::channels::{Axis, Channel, Frame, LOWER_NECK_JOINT, UPPER_NECK_JOINT};
+use crate::channels::{Axis, Channel, Frame, LOWER_NECK_CELL, Load, UPPER_NECK_CELL};
 use crate::criteria::{ChannelTable, Dummy};
 
 /// ISO code and the factor that converts a SeatLab value to the code's sign convention.
@@ -46,8 +45,8 @@ pub fn iso_channel(name: &str, dummy: Dummy) -> Option<IsoChannel> {
 pub fn iso_channel_at(name: &str, dummy: Dummy, position: u8) -> Option<IsoChannel> {
     let dm = dummy_code(dummy);
     let to = format!("1{}", position.min(9));
-    // SAE J211 axes: x forward, y right, z down; SeatLab's y left, z up.
-    let axis_sign = |ax: Axis| match ax {
+    // Vehicle-frame channels: SAE J211 axes are x forward, y right, z down; SeatLab's y left, z up.
+    let vehicle_axis = |ax: Axis| match ax {
         Axis::X => ("X", 1.0),
         Axis::Y => ("Y", -1.0),
         Axis::Z => ("Z", -1.0),
@@ -59,50 +58,37 @@ pub fn iso_channel_at(name: &str, dummy: Dummy, position: u8) -> Option<IsoChann
         _ => None,
     };
     let mk = |code: String, factor: f64| Some(IsoChannel { code, factor });
-    // Upper/lower neck load cells: FOZ tension-positive and MOY flexion-positive as Nij reads them.
-    let neck = |joint: &str, moment: bool, axis: Axis| {
-        let fl = match joint {
-            UPPER_NECK_JOINT => "UP",
-            LOWER_NECK_JOINT => "LO",
-            _ => return None,
-        };
-        let (dim, factor) = match (moment, axis) {
-            (false, Axis::X) => ("FOX", 1.0),
-            (false, Axis::Y) => ("FOY", -1.0),
-            (false, Axis::Z) => ("FOZ", -1.0),
-            (true, Axis::X) => ("MOX", 1.0),
-            (true, Axis::Y) => ("MOY", 1.0),
-            (true, Axis::Z) => ("MOZ", -1.0),
-        };
-        mk(format!("{to}NECK{fl}00{dm}{dim}0"), factor)
-    };
+    // Transducer channels (`sae` accelerations, rates, load cells) are already in J211 axes and
+    // polarity: written as they are.
     match Channel::parse(name)? {
         Channel::VehicleDecel => mk("10SLED000000ACX0".into(), -1.0),
-        Channel::Acc { body, frame: Frame::Local, axis } => {
+        Channel::Acc { body, frame: Frame::Sae, axis } => {
             let loc = location(body)?;
-            let (d, f) = axis_sign(axis);
-            mk(format!("{to}{loc}0000{dm}AC{d}0"), f)
+            mk(format!("{to}{loc}0000{dm}AC{}0", axis.as_str().to_uppercase()), 1.0)
         }
         Channel::AccRes { body } => mk(format!("{to}{}0000{dm}ACR0", location(body)?), 1.0),
         Channel::AngVel { body: "head", axis } => {
-            let (d, f) = axis_sign(axis);
-            mk(format!("{to}HEAD0000{dm}AV{d}0"), f)
+            mk(format!("{to}HEAD0000{dm}AV{}0", axis.as_str().to_uppercase()), 1.0)
         }
         Channel::Disp { body: "head", axis } => {
-            let (d, f) = axis_sign(axis);
+            let (d, f) = vehicle_axis(axis);
             mk(format!("{to}HEAD0000{dm}DS{d}0"), f)
         }
-        Channel::JointForce { joint, axis } => neck(joint, false, axis),
-        Channel::JointMoment { joint, axis } => neck(joint, true, axis),
-        Channel::BoneAxial(bone) => {
-            let (side, loc, fl2) = match bone {
-                "L_femur" => ("LE", "FEMR", "00"),
-                "R_femur" => ("RI", "FEMR", "00"),
-                "L_tibia" => ("LE", "TIBI", "MI"),
-                "R_tibia" => ("RI", "TIBI", "MI"),
+        Channel::LoadCell { cell, load, axis } => {
+            let (loc, side, fl2) = match cell {
+                UPPER_NECK_CELL => ("NECK", "UP", "00"),
+                LOWER_NECK_CELL => ("NECK", "LO", "00"),
+                "L_femur" => ("FEMR", "LE", "00"),
+                "R_femur" => ("FEMR", "RI", "00"),
+                "L_tibia" => ("TIBI", "LE", "MI"),
+                "R_tibia" => ("TIBI", "RI", "MI"),
                 _ => return None,
             };
-            mk(format!("{to}{loc}{side}{fl2}{dm}FOZ0"), 1.0)
+            let dim = match load {
+                Load::Force => "FO",
+                Load::Moment => "MO",
+            };
+            mk(format!("{to}{loc}{side}{fl2}{dm}{dim}{}0", axis.as_str().to_uppercase()), 1.0)
         }
         Channel::BeltTension { part, .. } => {
             let b = match part {
@@ -189,19 +175,25 @@ mod tests {
     fn codes_are_16_characters() {
         for name in [
             "vehicle.decel",
-            "head.acc.local.x",
+            "head.acc.sae.x",
             "thorax.acc.vehicle.res",
-            "joint.atlanto_occipital_OC.moment.local.y",
-            "joint.cervicothoracic_C7T1.force.local.z",
-            "L_femur.axial",
-            "R_tibia.axial",
+            "loadcell.upper_neck.moment.y",
+            "loadcell.lower_neck.force.z",
+            "loadcell.L_femur.force.z",
+            "loadcell.R_tibia.force.z",
             "belt.belt.shoulder.tension",
-            "head.angvel.local.z",
+            "head.angvel.sae.z",
         ] {
             let c = iso_channel(name, Dummy::M50).unwrap_or_else(|| panic!("{name} has a code"));
             assert_eq!(c.code.len(), 16, "{name}: {}", c.code);
         }
-        assert_eq!(iso_channel("head.acc.local.x", Dummy::M50).map(|c| c.code), Some("11HEAD0000H3ACX0".into()));
+        assert_eq!(iso_channel("head.acc.sae.x", Dummy::M50).map(|c| c.code), Some("11HEAD0000H3ACX0".into()));
+        let upper_my = iso_channel("loadcell.upper_neck.moment.y", Dummy::M50);
+        assert_eq!(upper_my.as_ref().map(|c| (c.code.as_str(), c.factor)), Some(("11NECKUP00H3MOY0", 1.0)));
+        let femur = iso_channel("loadcell.L_femur.force.z", Dummy::M50);
+        assert_eq!(femur.as_ref().map(|c| c.code.as_str()), Some("11FEMRLE00H3FOZ0"));
+        // Joint loads of the segment frames are not transducers: no code.
+        assert!(iso_channel("joint.atlanto_occipital_OC.moment.local.y", Dummy::M50).is_none());
         assert!(iso_channel("contact.cushion.pelvis.normal", Dummy::M50).is_none());
     }
 }

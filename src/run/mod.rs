@@ -483,10 +483,14 @@ fn headline_channels() -> [(&'static str, Channel<'static>, f64, bool); 5] {
         ("chest (thorax) resultant acceleration [g]", Channel::AccRes { body: "thorax" }, g, false),
         ("pelvis resultant acceleration [g]", Channel::AccRes { body: "pelvis" }, g, false),
         (
-            "upper neck tension (OC, -Fz min) [kN]",
-            Channel::JointForce { joint: crate::channels::UPPER_NECK_JOINT, axis: Axis::Z },
-            -1e-3,
-            true,
+            "upper neck tension (OC, J211 Fz) [kN]",
+            Channel::LoadCell {
+                cell: crate::channels::UPPER_NECK_CELL,
+                load: crate::channels::Load::Force,
+                axis: Axis::Z,
+            },
+            1e-3,
+            false,
         ),
         ("head forward excursion [mm]", Channel::Disp { body: "head", axis: Axis::X }, 1e3, false),
     ]

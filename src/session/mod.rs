@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
 
-use crate::channels::{Axis, Channel};
+use crate::channels::{Axis, Channel, Load};
 use crate::criteria::{self, ChannelTable};
 use crate::frame::Frame;
 use crate::record::Recording;
@@ -123,14 +123,19 @@ impl RunResult {
 /// Channels plotted: (group, label, channel, scale).
 fn plotted() -> [(&'static str, &'static str, Channel<'static>, f64); 6] {
     let g = 1.0 / crate::units::G0;
-    let oc = crate::channels::UPPER_NECK_JOINT;
+    let oc = crate::channels::UPPER_NECK_CELL;
     [
         ("acceleration [g]", "head", Channel::AccRes { body: "head" }, g),
         ("acceleration [g]", "chest", Channel::AccRes { body: "thorax" }, g),
         ("acceleration [g]", "pelvis", Channel::AccRes { body: "pelvis" }, g),
-        ("upper neck [kN, N*m/100]", "Fz (OC)", Channel::JointForce { joint: oc, axis: Axis::Z }, 1e-3),
-        ("upper neck [kN, N*m/100]", "Fx (OC)", Channel::JointForce { joint: oc, axis: Axis::X }, 1e-3),
-        ("upper neck [kN, N*m/100]", "My/100 (OC)", Channel::JointMoment { joint: oc, axis: Axis::Y }, 1e-2),
+        ("upper neck [kN, N*m/100]", "Fz (OC)", Channel::LoadCell { cell: oc, load: Load::Force, axis: Axis::Z }, 1e-3),
+        ("upper neck [kN, N*m/100]", "Fx (OC)", Channel::LoadCell { cell: oc, load: Load::Force, axis: Axis::X }, 1e-3),
+        (
+            "upper neck [kN, N*m/100]",
+            "My/100 (OC)",
+            Channel::LoadCell { cell: oc, load: Load::Moment, axis: Axis::Y },
+            1e-2,
+        ),
     ]
 }
 

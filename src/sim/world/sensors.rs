@@ -1,7 +1,10 @@
 //! The sensor sample of one step: accelerations, joint loads, belt and contact channels, in the order of the channel list.
 
 use super::*;
-use crate::channels::{Axis, Channel, ContactForce, Frame, Suspension, prefixed};
+use crate::channels::{
+    Axis, Channel, ContactForce, Frame, LOWER_NECK_CELL, LOWER_NECK_JOINT, Load, Suspension, UPPER_NECK_CELL,
+    UPPER_NECK_JOINT, iso_to_sae, prefixed,
+};
 
 impl World {
     /// Fills the sample; with `layout` also (re)builds the channel list.
@@ -36,15 +39,15 @@ impl World {
                 s.push(|| prefixed(p, Channel::Acc { body: name, frame: Frame::Vehicle, axis }), "m/s^2", v);
             }
             s.push(|| prefixed(p, Channel::AccRes { body: name }), "m/s^2", a.length());
-            let al = b.rot.inverse() * a;
-            for (axis, v) in Axis::ALL.into_iter().zip(al.to_array()) {
-                s.push(|| prefixed(p, Channel::Acc { body: name, frame: Frame::Local, axis }), "m/s^2", v);
+            let al = iso_to_sae((b.rot.inverse() * a).to_array());
+            for (axis, v) in Axis::ALL.into_iter().zip(al) {
+                s.push(|| prefixed(p, Channel::Acc { body: name, frame: Frame::Sae, axis }), "m/s^2", v);
             }
         }
         let head = first + seg("head");
         let hb = &self.bodies[head];
-        let w_local = hb.rot.inverse() * hb.angvel;
-        for (axis, v) in Axis::ALL.into_iter().zip(w_local.to_array()) {
+        let w_sae = iso_to_sae((hb.rot.inverse() * hb.angvel).to_array());
+        for (axis, v) in Axis::ALL.into_iter().zip(w_sae) {
             s.push(|| prefixed(p, Channel::AngVel { body: "head", axis }), "rad/s", v);
         }
         // T1: the thorax point at the C7/T1 joint, a = a_cg + α × r + ω × (ω × r), thorax frame.
@@ -52,8 +55,8 @@ impl World {
         let th = &self.bodies[first + seg("thorax")];
         let r = self.bodies[ln].pos + self.bodies[ln].rot * self.bodies[ln].joint_in_child_m - th.pos;
         let a_t1 = th.acc + th.angacc.cross(r) + th.angvel.cross(th.angvel.cross(r));
-        for (axis, v) in Axis::ALL.into_iter().zip((th.rot.inverse() * a_t1).to_array()) {
-            s.push(|| prefixed(p, Channel::Acc { body: "t1", frame: Frame::Local, axis }), "m/s^2", v);
+        for (axis, v) in Axis::ALL.into_iter().zip(iso_to_sae((th.rot.inverse() * a_t1).to_array())) {
+            s.push(|| prefixed(p, Channel::Acc { body: "t1", frame: Frame::Sae, axis }), "m/s^2", v);
         }
         let d = self.bodies[head].pos - o.head_pos0;
         for (axis, v) in Axis::ALL.into_iter().zip(d.to_array()) {
@@ -75,6 +78,17 @@ impl World {
             for (axis, v) in Axis::ALL.into_iter().zip(ml.to_array()) {
                 s.push(|| prefixed(p, Channel::JointMoment { joint, axis }), "N*m", v);
             }
+            // The neck load cells: the same loads (parent on child, child frame) in J211 axes.
+            let cell = match *joint {
+                UPPER_NECK_JOINT => UPPER_NECK_CELL,
+                LOWER_NECK_JOINT => LOWER_NECK_CELL,
+                _ => continue,
+            };
+            for (load, v3, unit) in [(Load::Force, fl, "N"), (Load::Moment, ml, "N*m")] {
+                for (axis, v) in Axis::ALL.into_iter().zip(iso_to_sae(v3.to_array())) {
+                    s.push(|| prefixed(p, Channel::LoadCell { cell, load, axis }), unit, v);
+                }
+            }
         }
         for (bone, thigh, distal) in [
             ("L_femur", "L_thigh", "L_shank"),
@@ -87,7 +101,9 @@ impl World {
             let f_mid =
                 0.5 * b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext_distal + self.joint_force[k];
             let axis = b.rot * DVec3::Z;
-            s.push(|| prefixed(p, Channel::BoneAxial(bone)), "N", f_mid.dot(axis));
+            // Along the bone's axis, tension positive (J211: compression is Fz < 0).
+            let cell = Channel::LoadCell { cell: bone, load: Load::Force, axis: Axis::Z };
+            s.push(|| prefixed(p, cell), "N", f_mid.dot(axis));
         }
     }
 

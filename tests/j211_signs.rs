@@ -1,0 +1,253 @@
+//! SAE J211-1 / J1733 signs of every coded transducer channel, each proven by a rig that applies a
+//! known load or motion: tethers pull the head up, forward, rearward and sideways, push a knee
+//! back along the femur, lift a foot; a frontal pulse decelerates head, chest and pelvis. Each
+//! rig checks the sign the standard prescribes and the size a static hand calculation gives.
+
+mod common;
+
+use common::{column, root};
+use glam::{DQuat, DVec3};
+use seatlab::anthropometry::segment_index;
+use seatlab::run::{RunOptions, run_scene};
+use seatlab::scene::{PulseShape, Scene, TetherDesc};
+use seatlab::sim::World;
+
+fn default_scene() -> (Scene, std::path::PathBuf) {
+    let path = root().join("scenes/frontal_50m_3pt.ron");
+    (Scene::load(&path).unwrap_or_else(|e| panic!("{e}")), path)
+}
+
+/// The body's centre before settling, m.
+fn centre_m(scene: &Scene, path: &std::path::Path, body: &str) -> DVec3 {
+    let w = World::new(scene, path).unwrap_or_else(|e| panic!("{e}"));
+    w.body_poses().into_iter().find(|p| p.0 == body).map(|p| p.1).unwrap_or_else(|| panic!("no body {body}"))
+}
+
+/// What a static rig measured: channel means over its last 40 ms, and the final poses.
+struct Static {
+    names: Vec<String>,
+    rows: Vec<Vec<f64>>,
+    poses: Vec<(String, DVec3, DQuat, DVec3, f64)>,
+    gravity: f64,
+}
+
+impl Static {
+    fn mean(&self, ch: &str) -> f64 {
+        let c = column(&self.names, &self.rows, ch);
+        c.iter().sum::<f64>() / c.len() as f64
+    }
+
+    fn pose(&self, body: &str) -> (DVec3, DQuat) {
+        self.poses.iter().find(|p| p.0 == body).map(|p| (p.1, p.2)).unwrap_or_else(|| panic!("no body {body}"))
+    }
+}
+
+/// The default occupant, no pulse, no headrest, the belts kept (they hold the torso), with
+/// tethers pulling at body centres: (body, direction of pull, tension at rest, N).
+fn static_rig(pulls: &[(&str, DVec3, f64)]) -> Static {
+    static_rig_with(pulls, |_, _| {})
+}
+
+/// [`static_rig`] with a change to the scene first.
+fn static_rig_with(pulls: &[(&str, DVec3, f64)], change: impl FnOnce(&mut Scene, &std::path::Path)) -> Static {
+    let (mut scene, path) = default_scene();
+    change(&mut scene, &path);
+    scene.pulse.shape = PulseShape::None;
+    scene.simulation.duration_ms = 300.0;
+    if let Some(seat) = scene.seat.as_mut() {
+        seat.headrest = None;
+    }
+    scene.simulation.settling.kinetic_energy_threshold_j = 1e-3;
+    scene.simulation.settling.max_duration_ms = 10_000.0;
+    // A soft tether stretched far: its pull barely changes as the body gives way.
+    let (stiffness, reach) = (400.0, 2.0);
+    for (k, (body, dir, tension)) in pulls.iter().enumerate() {
+        let c = centre_m(&scene, &path, body);
+        let anchor = c + dir.normalize() * reach;
+        scene.tethers.push(TetherDesc {
+            name: format!("pull{k}"),
+            body: (*body).to_owned(),
+            anchor_mm: (anchor.x * 1e3, anchor.y * 1e3, anchor.z * 1e3),
+            stiffness_n_per_m: stiffness,
+            damping_n_s_per_m: 200.0,
+            rest_length_mm: Some((reach - tension / stiffness) * 1e3),
+        });
+    }
+    let mut w = World::new(&scene, &path).unwrap_or_else(|e| panic!("{e}"));
+    w.settle(|_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<String> = w.channels().iter().map(|c| c.name.clone()).collect();
+    let mut rows = Vec::new();
+    let steps = (w.duration_s() / w.dt_s()).round() as usize;
+    for k in 0..steps {
+        w.step().unwrap_or_else(|e| panic!("{e}"));
+        if k >= steps / 3 {
+            rows.push(w.sample().to_vec());
+        }
+    }
+    Static { names, rows, poses: w.body_poses(), gravity: scene.simulation.gravity_m_per_s2 }
+}
+
+/// The static load the neck exerts on the head (force, and moment about the occipital condyles)
+/// in the head's SAE J211 axes, from the head's free-body balance: tether at the head centre and
+/// weight, nothing else touching it.
+fn head_balance(s: &Static, tether_n: DVec3) -> (DVec3, DVec3) {
+    let model = seatlab::anthropometry::OccupantModel::load(seatlab::scene::SizePreset::Male50, None, None)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let h = segment_index("head").expect("segment");
+    let (c, q) = s.pose("head");
+    let oc = c + q * model.segments[h].joint_in_child_m;
+    let weight = DVec3::new(0.0, 0.0, -model.segments[h].mass_kg * s.gravity);
+    let f = -(tether_n + weight);
+    let m = -(c - oc).cross(tether_n + weight);
+    let sae = |v: DVec3| {
+        let l = q.inverse() * v;
+        DVec3::new(l.x, -l.y, -l.z)
+    };
+    (sae(f), sae(m))
+}
+
+/// The first tether's mean pull (its anchor is 2 m away along `dir`: the direction barely turns).
+fn tether_vector(s: &Static, dir: DVec3) -> DVec3 {
+    dir.normalize() * s.mean("tether.pull0.tension")
+}
+
+/// Within 20 % of the pull: the head does not come fully to rest on the neck under a steady pull
+/// (it keeps rocking at about 20 Hz, measured), so the static balance holds only on average.
+fn close(what: &str, got: f64, want: f64, scale: f64) {
+    assert!((got - want).abs() <= 0.2 * scale + 0.5, "{what}: {got:.2} vs hand calculation {want:.2}");
+}
+
+#[test]
+fn pulling_the_head_up_is_upper_and_lower_neck_tension() {
+    let up = DVec3::Z;
+    let s = static_rig(&[("head", up, 300.0)]);
+    let t = tether_vector(&s, up);
+    assert!(t.length() > 150.0, "the tether pulls: {t}");
+    let (f, _) = head_balance(&s, t);
+    let fz = s.mean("loadcell.upper_neck.force.z");
+    assert!(fz > 100.0, "upper neck Fz {fz} N: tension is positive");
+    close("upper neck Fz", fz, f.z, t.length());
+    let lo = s.mean("loadcell.lower_neck.force.z");
+    assert!(lo > 80.0, "lower neck Fz {lo} N: tension is positive");
+}
+
+#[test]
+fn pulling_the_head_forward_is_flexion_and_rearward_is_extension() {
+    for (dir, flexion) in [(DVec3::X, true), (-DVec3::X, false)] {
+        let s = static_rig(&[("head", dir, 120.0)]);
+        let t = tether_vector(&s, dir);
+        let (f, m) = head_balance(&s, t);
+        let (fx, my) = (s.mean("loadcell.upper_neck.force.x"), s.mean("loadcell.upper_neck.moment.y"));
+        let lower_my = s.mean("loadcell.lower_neck.moment.y");
+        if flexion {
+            assert!(my > 1.0, "chin towards the chest: upper neck My {my} N·m must be > 0 (flexion)");
+            assert!(fx < -40.0, "head pulled forward: the neck holds it back, Fx {fx} N < 0");
+            assert!(lower_my > my, "lower neck flexion {lower_my} N·m > upper {my} N·m (longer lever)");
+        } else {
+            assert!(my < -1.0, "head pulled back: upper neck My {my} N·m must be < 0 (extension)");
+            assert!(fx > 40.0, "head pulled rearward: Fx {fx} N > 0");
+            assert!(lower_my < my, "lower neck extension {lower_my} N·m beyond upper {my} N·m");
+        }
+        close("upper neck Fx", fx, f.x, t.length());
+        close("upper neck My", my, m.y, t.length() * 0.1);
+    }
+}
+
+#[test]
+fn pulling_the_head_to_the_right_is_negative_neck_fy() {
+    // SeatLab's y is left: the occupant's right is −y.
+    let dir = -DVec3::Y;
+    let s = static_rig(&[("head", dir, 40.0)]);
+    let t = tether_vector(&s, dir);
+    let (f, m) = head_balance(&s, t);
+    let fy = s.mean("loadcell.upper_neck.force.y");
+    assert!(fy < -15.0, "head pulled to the right (J211 +y): the neck holds it left, Fy {fy} N < 0");
+    close("upper neck Fy", fy, f.y, t.length());
+    close("upper neck Mx", s.mean("loadcell.upper_neck.moment.x"), m.x, t.length() * 0.1);
+}
+
+#[test]
+fn knees_against_a_bolster_compress_the_femurs_and_a_lifted_foot_the_tibia() {
+    // A knee bolster just ahead of the knees and the pelvis pulled forward: both femurs carry
+    // the pull (less the cushion's friction) in compression.
+    let s = static_rig_with(&[("pelvis", DVec3::X, 700.0)], |scene, path| {
+        let model = seatlab::anthropometry::OccupantModel::load(seatlab::scene::SizePreset::Male50, None, None)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let w = World::new(scene, path).unwrap_or_else(|e| panic!("{e}"));
+        let poses = w.body_poses();
+        let knee_x = ["L_shank", "R_shank"]
+            .iter()
+            .map(|n| {
+                let i = segment_index(n).expect("segment");
+                let p = poses.iter().find(|p| p.0 == *n).expect("body");
+                (p.1 + p.2 * model.segments[i].joint_in_child_m).x
+            })
+            .fold(f64::MIN, f64::max);
+        let knee_z = poses.iter().find(|p| p.0 == "L_shank").map_or(0.4, |p| p.1.z + 0.2);
+        // The lap belt would hold the pelvis back: the knees alone must.
+        scene.belts.clear();
+        scene.interior.knee_bolster = Some(seatlab::scene::PlateDesc {
+            name: None,
+            center_mm: ((knee_x + 0.07) * 1e3, 0.0, knee_z * 1e3),
+            normal: (-1.0, 0.0, 0.0),
+            half_length_mm: 150.0,
+            half_width_mm: 300.0,
+            thickness_mm: 100.0,
+            law: seatlab::scene::ContactLaw::Linear { stiffness_n_per_m: 200_000.0, damping_n_s_per_m: 2_000.0 },
+            friction: Default::default(),
+            bodies: Vec::new(),
+        });
+    });
+    let t = s.mean("tether.pull0.tension");
+    let (l, r) = (s.mean("loadcell.L_femur.force.z"), s.mean("loadcell.R_femur.force.z"));
+    let bolster: f64 = ["L_thigh", "R_thigh", "L_shank", "R_shank"]
+        .iter()
+        .map(|n| format!("contact.knee_bolster.{n}.normal"))
+        .map(|ch| if s.names.contains(&ch) { s.mean(&ch) } else { 0.0 })
+        .sum();
+    assert!(bolster > 0.3 * t, "the knees bear on the bolster: {bolster} N of a {t} N pull");
+    assert!(
+        l < -0.2 * bolster && r < -0.2 * bolster,
+        "femur compression is Fz < 0: L {l} N, R {r} N, bolster {bolster} N"
+    );
+    assert!(
+        (l + r + bolster).abs() < 0.35 * bolster,
+        "the femurs carry the bolster load: L {l} + R {r} vs {bolster} N"
+    );
+
+    // The left shank pushed down onto its foot on the floor: tibia compression.
+    let s = static_rig(&[("L_shank", -DVec3::Z, 300.0)]);
+    let t = s.mean("tether.pull0.tension");
+    let (l, r) = (s.mean("loadcell.L_tibia.force.z"), s.mean("loadcell.R_tibia.force.z"));
+    assert!(l < r - 0.3 * t, "left shank pushed down: tibia Fz {l} N < 0 (compression), right {r} N, pull {t} N");
+}
+
+#[test]
+fn a_frontal_pulse_decelerates_head_chest_and_pelvis_and_flexes_the_neck() {
+    let (scene, path) = default_scene();
+    let dir = std::env::temp_dir().join(format!("seatlab-j211-{}", std::process::id()));
+    run_scene(&scene, &path, &RunOptions { out_dir: Some(&dir), ..RunOptions::default() }, |_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    let text = std::fs::read_to_string(dir.join("channels.csv")).expect("written");
+    // Coded channels carry their ISO-MME code in the CSV header.
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<String> =
+        lines.next().expect("header").split(',').map(|h| h.split(" [").next().unwrap_or(h).to_owned()).collect();
+    let rows: Vec<Vec<f64>> =
+        lines.map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect()).collect();
+    let col = |n: &str| column(&header, &rows, n);
+    for (body, code) in [("head", "11HEAD0000H3ACX0"), ("chest", "11CHST0000H3ACX0"), ("pelvis", "11PELV0000H3ACX0")] {
+        let ax = col(code);
+        let (lo, hi) = ax.iter().fold((0.0f64, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+        assert!(lo < -10.0 * 9.81 && -lo > 2.0 * hi, "{body} x: min {lo} max {hi} m/s²: deceleration is −x");
+    }
+    // At peak head flexion the upper neck is in flexion (My > 0) and tension (Fz > 0).
+    let rot = col("head.rot_rel_thorax.y");
+    let k = (0..rot.len()).max_by(|&a, &b| rot[a].total_cmp(&rot[b])).expect("samples");
+    assert!(rot[k].to_degrees() > 15.0, "the head flexes: {}°", rot[k].to_degrees());
+    let my = col("11NECKUP00H3MOY0")[k];
+    let fz = col("11NECKUP00H3FOZ0")[k];
+    assert!(my > 0.0, "upper neck My {my} N·m at peak flexion must be flexion-positive");
+    assert!(fz > 0.0, "upper neck Fz {fz} N at peak flexion: tension");
+    let _ = std::fs::remove_dir_all(&dir);
+}
