@@ -98,17 +98,38 @@ pub struct AxisResistance {
     pub stop_stiffness_nm_per_rad: f64,
     /// Viscous damping.
     pub damping_nms_per_rad: f64,
+    /// Progression of the stop: beyond the free range by e the stop torque is
+    /// k_stop e (1 + e / e₀); e₀ in rad (0: a linear stop).
+    pub stop_progression_rad: f64,
+    /// Fraction of the stop torque lost while the joint moves back out of the stop (a rubber
+    /// bumper's hysteresis), 0–1.
+    pub stop_energy_loss: f64,
 }
 
+/// Rotation rate below which the stop hysteresis fades in, rad/s.
+const JOINT_RATE_SCALE_RAD_PER_S: f64 = 0.5;
+
 impl AxisResistance {
-    /// Resisting torque about this axis for a rotation `theta_rad` (sign opposite to the rotation).
-    pub fn torque_nm(&self, theta_rad: f64) -> f64 {
+    /// Resisting torque about this axis for a rotation `theta_rad` at rate `rate_rad_per_s`
+    /// (sign opposite to the rotation): the range's stiffness and the progressive stop beyond it
+    /// (less its hysteresis when moving back out).
+    pub fn torque_nm(&self, theta_rad: f64, rate_rad_per_s: f64) -> f64 {
         let k = if theta_rad >= 0.0 { self.stiffness_pos_nm_per_rad } else { self.stiffness_neg_nm_per_rad };
         let mut tau = -k * theta_rad;
-        if theta_rad > self.free_max_rad {
-            tau -= self.stop_stiffness_nm_per_rad * (theta_rad - self.free_max_rad);
+        let beyond = if theta_rad > self.free_max_rad {
+            theta_rad - self.free_max_rad
         } else if theta_rad < self.free_min_rad {
-            tau -= self.stop_stiffness_nm_per_rad * (theta_rad - self.free_min_rad);
+            theta_rad - self.free_min_rad
+        } else {
+            0.0
+        };
+        if beyond != 0.0 {
+            let progression =
+                if self.stop_progression_rad > 0.0 { 1.0 + beyond.abs() / self.stop_progression_rad } else { 1.0 };
+            // +1 driving deeper into the stop, −1 coming back out; smooth through rest.
+            let loading = (beyond.signum() * rate_rad_per_s / JOINT_RATE_SCALE_RAD_PER_S).tanh();
+            let kept = 1.0 - self.stop_energy_loss * 0.5 * (1.0 - loading);
+            tau -= self.stop_stiffness_nm_per_rad * beyond * progression * kept;
         }
         tau
     }
@@ -229,6 +250,8 @@ fn parse_joints(segs: &[SegmentDesc]) -> Result<Vec<JointResistance>, AssetError
                 stiffness_neg_nm_per_rad: 0.0,
                 stop_stiffness_nm_per_rad: 0.0,
                 damping_nms_per_rad: 0.0,
+                stop_progression_rad: 0.0,
+                stop_energy_loss: 0.0,
             }; 3],
             source: String::new(),
         })
@@ -251,6 +274,10 @@ fn parse_joints(segs: &[SegmentDesc]) -> Result<Vec<JointResistance>, AssetError
         if lo > 0.0 || hi < 0.0 {
             return Err(e(format!("free range [{lo}, {hi}] rad must contain 0")));
         }
+        let loss = n(9)?;
+        if !(0.0..=1.0).contains(&loss) {
+            return Err(e(format!("stop_energy_loss {loss}: allowed 0 to 1")));
+        }
         joints[idx].axes[axis] = AxisResistance {
             free_min_rad: lo,
             free_max_rad: hi,
@@ -258,8 +285,10 @@ fn parse_joints(segs: &[SegmentDesc]) -> Result<Vec<JointResistance>, AssetError
             stiffness_neg_nm_per_rad: n(5)?,
             stop_stiffness_nm_per_rad: n(6)?,
             damping_nms_per_rad: n(7)?,
+            stop_progression_rad: n(8)?.to_radians(),
+            stop_energy_loss: loss,
         };
-        joints[idx].source = f.get(8).cloned().unwrap_or_default();
+        joints[idx].source = f.get(10).cloned().unwrap_or_default();
         seen[idx][axis] = true;
     }
     for (i, s) in segs.iter().enumerate().skip(1) {
@@ -349,9 +378,37 @@ mod tests {
             stiffness_neg_nm_per_rad: 20.0,
             stop_stiffness_nm_per_rad: 100.0,
             damping_nms_per_rad: 0.0,
+            stop_progression_rad: 0.0,
+            stop_energy_loss: 0.0,
         };
-        assert!((a.torque_nm(0.2) + 2.0).abs() < 1e-12);
-        assert!((a.torque_nm(-0.2) - 4.0).abs() < 1e-12);
-        assert!((a.torque_nm(0.6) + 6.0 + 10.0).abs() < 1e-9);
+        assert!((a.torque_nm(0.2, 0.0) + 2.0).abs() < 1e-12);
+        assert!((a.torque_nm(-0.2, 0.0) - 4.0).abs() < 1e-12);
+        assert!((a.torque_nm(0.6, 0.0) + 6.0 + 10.0).abs() < 1e-9);
+        // Progressive: 0.1 rad beyond with e0 = 0.1 rad doubles the stop torque.
+        let p = AxisResistance { stop_progression_rad: 0.1, ..a };
+        assert!((p.torque_nm(0.6, 0.0) + 6.0 + 20.0).abs() < 1e-9);
+        // Hysteresis: driving in keeps the full stop torque, backing out loses 60 % of it.
+        let h = AxisResistance { stop_energy_loss: 0.6, ..a };
+        assert!((h.torque_nm(0.6, 100.0) + 6.0 + 10.0).abs() < 1e-6);
+        assert!((h.torque_nm(0.6, -100.0) + 6.0 + 4.0).abs() < 1e-6);
+    }
+}
+
+#[cfg(test)]
+mod hip_tests {
+    use super::*;
+
+    /// 49 CFR 572.35(c) [V]: femur flexed from horizontal at 5–10 °/s, pelvis fixed: at most
+    /// 94.9 N·m at 30°, and 203.4 N·m reached between 40° and 50° (flexion is −y at the hip).
+    #[test]
+    fn hip_flexion_meets_the_part_572_hip_joint_femur_flexion_requirement() {
+        let m = OccupantModel::load(SizePreset::Male50, None, None).expect("loads");
+        let hip = &m.joints[segment_index("L_thigh").expect("segment")].axes[1];
+        let rate = -(7.5f64).to_radians();
+        // The torque resisting a flexion of `deg` (positive: it opposes the negative rotation).
+        let resisting = |deg: f64| hip.torque_nm(-(deg.to_radians()), rate);
+        let (t30, t40, t50) = (resisting(30.0), resisting(40.0), resisting(50.0));
+        assert!(t30 <= 94.9, "{t30} N·m at 30°");
+        assert!(t40 < 203.4 && t50 > 203.4, "203.4 N·m between 40° ({t40}) and 50° ({t50})");
     }
 }

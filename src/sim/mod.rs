@@ -11,4 +11,4 @@ pub mod pulse;
 pub mod superellipsoid;
 mod world;
 
-pub use world::{ChannelDesc, Phase, SettleReport, SimError, World, settling_key};
+pub use world::{ChannelDesc, ContactPair, Phase, SettleReport, SimError, World, settling_key};

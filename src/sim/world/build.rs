@@ -486,38 +486,90 @@ fn build_rigid_bodies(scene: &Scene, physics: &mut PhysicsWorld, bodies: &mut Ve
     }
 }
 
-/// Segment pairs within each occupant, and between neighbours on a bench.
+/// Segment–segment contact between every two segments of an occupant that are not joined (less
+/// [`UNCONTACTED_PAIRS`]), and between neighbours on a bench, with the force law of
+/// [`segment_contact_law`]; each acts beyond the overlap the pair has in the positioned pose.
 fn segment_pairs(bodies: &[Body], occupants: &[OccupantSlot]) -> Vec<PairElem> {
     let body_index = |name: &str| bodies.iter().position(|b| b.name == name);
-    // Segment pairs within each occupant, and between neighbours: the facing side of the
-    // occupant further left (+y) against the facing side of the one to its right.
-    let mut pair_names: Vec<(String, String)> = Vec::new();
+    let excluded = |a: &str, b: &str| UNCONTACTED_PAIRS.iter().any(|&(x, y)| (x, y) == (a, b) || (y, x) == (a, b));
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
     for o in occupants {
-        pair_names.extend(SEGMENT_PAIRS.iter().map(|(a, b)| (format!("{}{a}", o.prefix), format!("{}{b}", o.prefix))));
+        let n = SEGMENT_NAMES.len();
+        for i in o.first..o.first + n {
+            for j in i + 1..o.first + n {
+                let joined = bodies[j].parent == Some(i) || bodies[i].parent == Some(j);
+                if !joined && !excluded(&bodies[i].segment, &bodies[j].segment) {
+                    pairs.push((i, j));
+                }
+            }
+        }
     }
+    // Between neighbours: the facing side of the occupant further left (+y) against the facing
+    // side of the one to its right.
     for (i, a) in occupants.iter().enumerate() {
         for b in &occupants[i + 1..] {
             let (left, right) = if a.y_m >= b.y_m { (a, b) } else { (b, a) };
             for l in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "R")) {
                 for r in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "L")) {
-                    pair_names.push((format!("{}{l}", left.prefix), format!("{}{r}", right.prefix)));
+                    if let (Some(x), Some(y)) =
+                        (body_index(&format!("{}{l}", left.prefix)), body_index(&format!("{}{r}", right.prefix)))
+                    {
+                        pairs.push((x, y));
+                    }
                 }
             }
         }
     }
-    pair_names
-        .iter()
-        .filter_map(|(a, b)| {
-            Some(PairElem {
-                a: body_index(a)?,
-                b: body_index(b)?,
-                law: ContactLaw::Linear { stiffness_n_per_m: 3.0e4, damping_n_s_per_m: 100.0 },
+    pairs
+        .into_iter()
+        .map(|(a, b)| {
+            let (ba, bb) = (&bodies[a], &bodies[b]);
+            // The head meets the chest with its chin: the rest of the head sits on the neck just
+            // above the thorax ellipsoid, which the neck, not a contact, keeps apart.
+            let b_part = (ba.segment == "thorax" && bb.segment == "head").then(|| chin(&bb.shape));
+            let (shape_b, centre_b) = match &b_part {
+                Some((s, c)) => (s, bb.pos + bb.rot_m * *c),
+                None => (&bb.shape, bb.pos),
+            };
+            let (depth, _, _) = pair_penetration((&ba.shape, &ba.rot_m, ba.pos), (shape_b, &bb.rot_m, centre_b));
+            PairElem {
+                a,
+                b,
+                allowance_m: depth.max(0.0),
+                b_part,
+                law: segment_contact_law(),
                 friction: FrictionDesc { mu: 0.3, v0_m_per_s: 0.01 },
                 state: ContactState::default(),
                 normal_n: 0.0,
-            })
+                point_m: DVec3::ZERO,
+                normal: DVec3::ZERO,
+            }
         })
         .collect()
+}
+
+/// The chin of a head: a sphere of 0.25 × the head's half depth at the front and bottom of the
+/// head, its surface inside the head's (centre 0.7 of the half depth forward, 0.55 of the half
+/// height down) [A].
+fn chin(head: &Superellipsoid) -> (Superellipsoid, DVec3) {
+    let s = head.semi_axes_m;
+    let r = 0.2 * s.x;
+    (Superellipsoid { semi_axes_m: DVec3::splat(r), exponent: 2.0 }, DVec3::new(0.78 * s.x, 0.0, -0.45 * s.z))
+}
+
+/// Segment-on-segment contact: a progressive loading curve (skin and flesh on the dummy's
+/// skeleton, stiffening to the rigid-plate stiffness of the head drop, 3–4.5 kN/mm, hybrid3.md
+/// 4.3) with elastic unloading from the peak, so a contact returns part of its energy [A: no
+/// published Hybrid III segment-on-segment curve was found]. 2 kN at 5 mm, 10 kN at 10 mm,
+/// 30 kN at 15 mm, 60 kN at 20 mm: stiff enough that the torso folding onto the thighs and the
+/// chin onto the chest stop within about 10 mm in a 56 km/h frontal pulse (`tests/contact_pairs.rs`).
+fn segment_contact_law() -> ContactLaw {
+    ContactLaw::Table {
+        loading_mm_n: vec![(0.0, 0.0), (5.0, 2_000.0), (10.0, 10_000.0), (15.0, 30_000.0), (20.0, 60_000.0)],
+        // The explicit step stays stable on the lightest segment (a hand, 0.59 kg): ω dt < 0.5.
+        unloading_stiffness_n_per_m: 3.0e6,
+        damping_n_s_per_m: 150.0,
+    }
 }
 
 /// The scene's tethers (rest length: the initial distance unless given).

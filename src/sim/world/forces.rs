@@ -74,7 +74,12 @@ impl World {
                 pair.state = ContactState::default();
                 continue;
             }
-            let (depth, n, at) = pair_penetration((&a.shape, &a.rot_m, a.pos), (&b.shape, &b.rot_m, b.pos));
+            let (shape_b, centre_b) = match &pair.b_part {
+                Some((s, c)) => (s, b.pos + b.rot_m * *c),
+                None => (&b.shape, b.pos),
+            };
+            let (overlap, n, at) = pair_penetration((&a.shape, &a.rot_m, a.pos), (shape_b, &b.rot_m, centre_b));
+            let depth = overlap - pair.allowance_m;
             if depth <= 0.0 {
                 pair.state = ContactState::default();
                 continue;
@@ -85,6 +90,7 @@ impl World {
             let v_t = v_rel - v_rel.dot(n) * n;
             let f_on_b = fn_ * n + friction_force_n(&pair.friction, fn_, v_t);
             pair.normal_n = fn_;
+            (pair.point_m, pair.normal) = (at, n);
             self.bodies[pair.b].apply(f_on_b, at);
             self.bodies[pair.a].apply(-f_on_b, at);
         }
@@ -153,10 +159,12 @@ impl World {
             if theta.length() > std::f64::consts::PI {
                 theta = (-dev).to_scaled_axis();
             }
+            // Rate of the relative rotation, parent frame (the small-deviation rate of `theta`).
+            let rate = qp.inverse() * (self.bodies[j.child].angvel - self.bodies[j.parent].angvel);
             let tau_parent = DVec3::new(
-                j.resistance.axes[0].torque_nm(theta.x),
-                j.resistance.axes[1].torque_nm(theta.y),
-                j.resistance.axes[2].torque_nm(theta.z),
+                j.resistance.axes[0].torque_nm(theta.x, rate.x),
+                j.resistance.axes[1].torque_nm(theta.y, rate.y),
+                j.resistance.axes[2].torque_nm(theta.z, rate.z),
             );
             j.torque_world = qp * tau_parent;
         }

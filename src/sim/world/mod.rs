@@ -182,21 +182,47 @@ struct Tether {
 struct PairElem {
     a: usize,
     b: usize,
+    /// Overlap of the two surfaces in the positioned pose (flesh already in contact at rest), m:
+    /// the contact acts on the penetration beyond it.
+    allowance_m: f64,
+    /// Where only part of `b` makes the contact (the chin of the head against the chest): that
+    /// part's surface and its centre in `b`'s frame; None: all of `b`.
+    b_part: Option<(Superellipsoid, DVec3)>,
     law: ContactLaw,
     friction: FrictionDesc,
     state: ContactState,
     normal_n: f64,
+    /// Where the latest step's contact acted and its normal (towards `b`).
+    point_m: DVec3,
+    normal: DVec3,
 }
 
-/// Segment–segment pairs that meet in a seated occupant (adjacent segments are excluded).
-const SEGMENT_PAIRS: [(&str, &str); 7] = [
-    ("L_hand", "L_thigh"),
-    ("R_hand", "R_thigh"),
-    ("L_forearm", "L_thigh"),
-    ("R_forearm", "R_thigh"),
-    ("L_upper_arm", "thorax"),
-    ("R_upper_arm", "thorax"),
-    ("L_shank", "R_shank"),
+/// A segment–segment contact pair, as [`World::contact_pairs`] lists it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactPair {
+    /// First body.
+    pub a: String,
+    /// Second body.
+    pub b: String,
+    /// Overlap in the positioned pose, m.
+    pub allowance_m: f64,
+    /// The part of `b` that makes the contact: semi-axes (m), degree, centre in `b`'s frame (m).
+    pub b_part: Option<(DVec3, f64, DVec3)>,
+}
+
+/// Segment pairs that get no contact although not joined: the neck links and the shoulder
+/// girdle sit inside the thorax ellipsoid by construction (the C7/T1 and shoulder complexes are
+/// rigid there on the Hybrid III), and the two neck links against the head and each other.
+const UNCONTACTED_PAIRS: [(&str, &str); 9] = [
+    ("thorax", "lower_neck"),
+    ("thorax", "upper_neck"),
+    ("thorax", "L_clavicle"),
+    ("thorax", "R_clavicle"),
+    ("lower_neck", "head"),
+    ("lower_neck", "L_clavicle"),
+    ("lower_neck", "R_clavicle"),
+    ("abdomen", "thorax"),
+    ("pelvis", "abdomen"),
 ];
 
 /// Segments of one occupant that can meet its neighbour on a bench (`{side}`: the facing side).
@@ -340,6 +366,21 @@ impl World {
         self.bodies.iter().map(|b| b.name.as_str()).collect()
     }
 
+    /// The segment–segment contact pairs: the two bodies, the overlap their surfaces had in the
+    /// positioned pose (each contact acts beyond it), and the part of `b` that makes the contact
+    /// where it is not all of `b`.
+    pub fn contact_pairs(&self) -> Vec<ContactPair> {
+        self.pairs
+            .iter()
+            .map(|p| ContactPair {
+                a: self.bodies[p.a].name.clone(),
+                b: self.bodies[p.b].name.clone(),
+                allowance_m: p.allowance_m,
+                b_part: p.b_part.map(|(s, c)| (s.semi_axes_m, s.exponent, c)),
+            })
+            .collect()
+    }
+
     /// Pose of each body: (name, centre m, orientation, semi-axes m, exponent).
     pub fn body_poses(&self) -> Vec<(String, DVec3, DQuat, DVec3, f64)> {
         self.bodies.iter().map(|b| (b.name.clone(), b.pos, b.rot, b.shape.semi_axes_m, b.shape.exponent)).collect()
@@ -412,6 +453,9 @@ impl World {
                     }
                 }
             }
+        }
+        for pair in self.pairs.iter().filter(|p| p.normal_n > 0.0) {
+            snap.contacts.push((pair.point_m.to_array(), (pair.normal_n * pair.normal).to_array()));
         }
         snap
     }
