@@ -408,6 +408,7 @@ mod hip_tests {
         // The torque resisting a flexion of `deg` (positive: it opposes the negative rotation).
         let resisting = |deg: f64| hip.torque_nm(-(deg.to_radians()), rate);
         let (t30, t40, t50) = (resisting(30.0), resisting(40.0), resisting(50.0));
+        println!("hip flexion torque: {t30:.1} N·m at 30°, {t40:.1} at 40°, {t50:.1} at 50°");
         assert!(t30 <= 94.9, "{t30} N·m at 30°");
         assert!(t40 < 203.4 && t50 > 203.4, "203.4 N·m between 40° ({t40}) and 50° ({t50})");
     }
