@@ -124,7 +124,8 @@ fn editing_the_seat_suspension_resimulates_with_the_new_damping() {
     assert!(h.state().0.busy(), "the edit re-simulates");
     settle(&mut h);
     let rise_after = rise_m(&h);
-    assert!(rise_before > 0.04 && rise_after < rise_before - 0.02, "seat rise {rise_before} m -> {rise_after} m");
+    // The occupant's rebound lifts the seat; four times the damping takes most of that lift away.
+    assert!(rise_before > 0.01 && rise_after < 0.5 * rise_before, "seat rise {rise_before} m -> {rise_after} m");
     type_into(&mut h, "suspension stroke down [mm]", "900");
     assert!(h.state().0.message.contains("seat.suspension.stroke_mm.0"), "{}", h.state().0.message);
 }

@@ -506,37 +506,43 @@ impl World {
         if st.enabled {
             let (min_s, max_s) = (st.min_duration_ms * 1e-3, st.max_duration_ms * 1e-3);
             // Settled when the kinetic energy stays under the threshold for a whole window
-            // (an oscillation passes through zero kinetic energy at every turning point).
-            let mut quiet_since: Option<f64> = None;
+            // (an oscillation passes through zero kinetic energy at every turning point) and is
+            // still under it after the pre-roll at the crash step; else settling goes on.
             loop {
-                self.advance(self.dt_settle_s)?;
-                let ke = self.settling_energy_j();
-                if ke < st.kinetic_energy_threshold_j {
-                    let since = *quiet_since.get_or_insert(self.time_s);
-                    if self.time_s >= min_s && self.time_s - since >= SETTLE_WINDOW_S {
-                        break;
+                let mut quiet_since: Option<f64> = None;
+                loop {
+                    self.advance(self.dt_settle_s)?;
+                    let ke = self.settling_energy_j();
+                    if ke < st.kinetic_energy_threshold_j {
+                        let since = *quiet_since.get_or_insert(self.time_s);
+                        if self.time_s >= min_s && self.time_s - since >= SETTLE_WINDOW_S {
+                            break;
+                        }
+                    } else {
+                        quiet_since = None;
                     }
-                } else {
-                    quiet_since = None;
+                    if self.time_s >= max_s {
+                        return Err(SimError::NotSettled {
+                            max_s,
+                            energy_j: ke,
+                            threshold_j: st.kinetic_energy_threshold_j,
+                        });
+                    }
+                    progress(self.time_s / max_s);
                 }
-                if self.time_s >= max_s {
-                    return Err(SimError::NotSettled {
-                        max_s,
-                        energy_j: ke,
-                        threshold_j: st.kinetic_energy_threshold_j,
-                    });
+                // Pre-roll at the crash step so the switch of step size (rapier's constraint
+                // stabilisation scales with 1/dt) does not show as a spike at t = 0.
+                let pre_roll_steps = (PRE_ROLL_S / self.dt_crash_s).ceil() as usize;
+                // An automatic suspension preload is the static seat load averaged over the pre-roll.
+                if let Some(sp) = self.suspension.as_mut().filter(|sp| sp.auto_preload) {
+                    sp.preload_sum = Some((0.0, 0));
                 }
-                progress(self.time_s / max_s);
-            }
-            // Pre-roll at the crash step so the switch of step size (rapier's constraint
-            // stabilisation scales with 1/dt) does not show as a spike at t = 0.
-            let pre_roll_steps = (PRE_ROLL_S / self.dt_crash_s).ceil() as usize;
-            // An automatic suspension preload is the static seat load averaged over the pre-roll.
-            if let Some(sp) = self.suspension.as_mut().filter(|sp| sp.auto_preload) {
-                sp.preload_sum = Some((0.0, 0));
-            }
-            for _ in 0..pre_roll_steps {
-                self.advance(self.dt_crash_s)?;
+                for _ in 0..pre_roll_steps {
+                    self.advance(self.dt_crash_s)?;
+                }
+                if self.kinetic_energy_j() < st.kinetic_energy_threshold_j || self.time_s >= max_s {
+                    break;
+                }
             }
         }
         let report = SettleReport {
