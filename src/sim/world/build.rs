@@ -624,35 +624,36 @@ fn seat_plates(scene: &Scene, seat: &crate::scene::SeatDesc) -> (Plate, Plate) {
     let bight = DVec3::new(seat.bight_mm.0 * 1e-3, y_m, seat.bight_mm.1 * 1e-3);
     let (ca, ba) = (seat.cushion_angle_deg.to_radians(), seat.backrest_angle_deg.to_radians());
     let corner = 0.03;
-    let u_c = DVec3::new(ca.cos(), 0.0, ca.sin());
-    let n_c = DVec3::new(-ca.sin(), 0.0, ca.cos());
-    let l_c = seat.cushion_length_mm * 1e-3;
-    let cushion = Plate::new(
-        "cushion".into(),
-        bight + u_c * (0.5 * l_c - corner),
-        n_c,
-        0.5 * l_c + corner,
-        0.5 * seat.width_mm * 1e-3,
-        seat.foam_thickness_mm * 1e-3,
-        seat.cushion_law.clone(),
-        seat.friction.clone(),
-        Vec::new(),
-    )
-    .with_kind(PlateKind::Cushion);
-    let u_b = DVec3::new(-ba.sin(), 0.0, ba.cos());
-    let n_b = DVec3::new(ba.cos(), 0.0, ba.sin());
-    let h_b = seat.backrest_height_mm * 1e-3;
-    let backrest = Plate::new(
-        "backrest".into(),
-        bight + u_b * (0.5 * h_b - corner),
-        n_b,
-        0.5 * h_b + corner,
-        0.5 * seat.width_mm * 1e-3,
-        seat.foam_thickness_mm * 1e-3,
-        seat.backrest_law.clone(),
-        seat.friction.clone(),
-        Vec::new(),
-    )
-    .with_kind(PlateKind::Backrest);
+    // A seat plate from the bight along `u` for `length_m`, facing `normal`.
+    let plate = |name: &str, kind: PlateKind, u: DVec3, normal: DVec3, length_m: f64, law: &ContactLaw| {
+        Plate::new(
+            name.into(),
+            bight + u * (0.5 * length_m - corner),
+            normal,
+            0.5 * length_m + corner,
+            0.5 * seat.width_mm * 1e-3,
+            seat.foam_thickness_mm * 1e-3,
+            law.clone(),
+            seat.friction.clone(),
+            Vec::new(),
+        )
+        .with_kind(kind)
+    };
+    let cushion = plate(
+        "cushion",
+        PlateKind::Cushion,
+        DVec3::new(ca.cos(), 0.0, ca.sin()),
+        DVec3::new(-ca.sin(), 0.0, ca.cos()),
+        seat.cushion_length_mm * 1e-3,
+        &seat.cushion_law,
+    );
+    let backrest = plate(
+        "backrest",
+        PlateKind::Backrest,
+        DVec3::new(-ba.sin(), 0.0, ba.cos()),
+        DVec3::new(ba.cos(), 0.0, ba.sin()),
+        seat.backrest_height_mm * 1e-3,
+        &seat.backrest_law,
+    );
     (cushion, backrest)
 }
