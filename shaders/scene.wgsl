@@ -7,6 +7,8 @@ struct Globals {
     light_dir: vec4<f32>,
     // x: shadow bias; y: shadows on (1) or off (0).
     params: vec4<f32>,
+    // xyz: unit vector towards the (orthographic) eye; w unused.
+    to_eye: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> g: Globals;
@@ -52,6 +54,9 @@ fn fs_main(f: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f3
     let sky = vec3<f32>(0.58, 0.62, 0.70);
     let ground = vec3<f32>(0.30, 0.28, 0.26);
     let hemi = mix(ground, sky, n.z * 0.5 + 0.5);
-    let rgb = f.color.rgb * (hemi + vec3<f32>(0.72) * ndl * (0.25 + 0.75 * shadow));
+    // Edge shading: darken towards the silhouette so that overlapping segments read apart.
+    let facing = abs(dot(n, g.to_eye.xyz));
+    let edge = mix(0.45, 1.0, smoothstep(0.05, 0.45, facing));
+    let rgb = f.color.rgb * (hemi + vec3<f32>(0.72) * ndl * (0.25 + 0.75 * shadow)) * edge;
     return vec4<f32>(rgb, f.color.a);
 }

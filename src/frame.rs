@@ -48,6 +48,53 @@ pub struct BeltPartPath {
     pub tension_n: f32,
 }
 
+/// What a piece of belt hardware is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum HardwareKind {
+    /// The retractor (spool housing) at the belt's retractor end.
+    Retractor,
+    /// A slip ring high on the pillar or the seat back (D-ring).
+    DRing,
+    /// A buckle or buckle tongue: a low fixed ring or a ring riding on a segment.
+    Buckle,
+    /// A fixed end (anchor plate).
+    Anchor,
+}
+
+impl HardwareKind {
+    /// Name in legends.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Retractor => "retractor",
+            Self::DRing => "D-ring",
+            Self::Buckle => "buckle",
+            Self::Anchor => "anchor",
+        }
+    }
+}
+
+/// A piece of belt hardware at one instant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hardware {
+    /// Kind.
+    pub kind: HardwareKind,
+    /// Position (the belt node), vehicle frame, m.
+    pub point_m: [f32; 3],
+    /// Unit direction of the webbing leaving it (towards the occupant).
+    pub webbing_dir: [f32; 3],
+}
+
+/// A belt node that carries hardware: its belt part and its point in that part's polyline.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct StaticHardware {
+    /// Kind.
+    pub kind: HardwareKind,
+    /// Index into `FrameStatics::belt_parts`.
+    pub part: usize,
+    /// Index into that part's points.
+    pub point: usize,
+}
+
 /// A contact force arrow.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ContactArrow {
@@ -74,6 +121,18 @@ pub struct Frame {
     pub head_trail_m: Vec<[f32; 3]>,
     /// Label lines drawn under the time (criteria so far, a run name).
     pub caption: Vec<String>,
+    /// Belt hardware (retractors, D-rings, buckles, anchors).
+    pub hardware: Vec<Hardware>,
+}
+
+impl Frame {
+    /// This frame with `ghost`'s bodies added as `ref:NAME` (drawn in [`GHOST_COLOR`]) and a
+    /// caption line naming `source`.
+    pub fn with_ghost(mut self, ghost: &Frame, source: &str) -> Self {
+        self.bodies.extend(ghost.bodies.iter().map(|b| BodyShape { name: format!("ref:{}", b.name), ..b.clone() }));
+        self.caption.push(format!("ghost: {source}"));
+        self
+    }
 }
 
 /// The parts of a frame that do not change during a run: shapes, plates, belt part names.
@@ -88,6 +147,9 @@ pub struct FrameStatics {
     /// Whether the seat moves on a suspension (`Snapshot::seat_offset_m` moves its plates).
     #[serde(default)]
     pub seat_moves: bool,
+    /// Belt hardware at belt nodes (absent from older recordings: none drawn).
+    #[serde(default)]
+    pub belt_hardware: Vec<StaticHardware>,
 }
 
 /// A body's fixed shape.
@@ -191,6 +253,19 @@ impl FrameStatics {
             })
             .collect();
         let contacts = snap.contacts.iter().map(|(p, f)| ContactArrow { point_m: f3(*p), force_n: f3(*f) }).collect();
+        let hardware = self
+            .belt_hardware
+            .iter()
+            .filter_map(|h| {
+                let pts = snap.belt_points.get(h.part)?;
+                let p = *pts.get(h.point)?;
+                // The webbing leaves towards the part's other points.
+                let other = if h.point + 1 < pts.len() { pts[h.point + 1] } else { pts[h.point.checked_sub(1)?] };
+                let d = [0, 1, 2].map(|k| other[k] - p[k]);
+                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt().max(1e-9);
+                Some(Hardware { kind: h.kind, point_m: f3(p), webbing_dir: f3(d.map(|v| v / n)) })
+            })
+            .collect();
         Frame {
             time_s: snap.time_s as f32,
             bodies,
@@ -199,6 +274,7 @@ impl FrameStatics {
             contacts,
             head_trail_m: Vec::new(),
             caption: Vec::new(),
+            hardware,
         }
     }
 }
@@ -263,7 +339,7 @@ impl History {
         f.head_trail_m = self.trail_m.clone();
         if self.samples > 0 {
             f.caption.push(format!("head peak {:.1} g", self.head_peak_m_per_s2 / crate::units::G0));
-            f.caption.push(format!("belt peak {:.2} kn", self.belt_peak_n * 1e-3));
+            f.caption.push(format!("belt peak {:.2} kN", self.belt_peak_n * 1e-3));
         }
         f
     }
@@ -315,19 +391,35 @@ pub fn superellipsoid_mesh(a: [f32; 3], n: f32, nu: usize, nv: usize) -> (Vec<[f
     (pos, nrm, idx)
 }
 
-/// Colour of a body by name (the head is the distinct yellow that tests look for).
+/// Colour of a body by name, in a Hybrid III livery: the yellow head (the one yellow body, which
+/// tests look for), black rubber neck and shoes, the dark chest jacket, skin-coloured vinyl limbs
+/// and pelvis; bodies of a reference run (`ref:…`) in [`GHOST_COLOR`]; other rigid bodies orange.
 pub fn body_color(name: &str) -> [f32; 4] {
+    if name.starts_with("ref:") {
+        return GHOST_COLOR;
+    }
     // An occupant's segments are `name.segment` when there are several.
     let name = name.rsplit('.').next().unwrap_or(name);
+    const SKIN: [f32; 4] = [0.62, 0.40, 0.27, 1.0];
+    const SKIN_DARK: [f32; 4] = [0.50, 0.31, 0.20, 1.0];
     match name {
         "head" => HEAD_COLOR,
-        "thorax" | "abdomen" | "pelvis" => [0.25, 0.42, 0.68, 1.0],
-        "lower_neck" | "upper_neck" => [0.55, 0.55, 0.6, 1.0],
-        n if n.ends_with("thigh") || n.ends_with("shank") || n.ends_with("foot") => [0.2, 0.3, 0.5, 1.0],
-        n if n.contains("arm") || n.ends_with("hand") || n.ends_with("clavicle") => [0.45, 0.58, 0.78, 1.0],
-        _ => [0.75, 0.45, 0.2, 1.0],
+        "thorax" | "abdomen" => [0.10, 0.11, 0.13, 1.0],
+        n if n.ends_with("clavicle") => [0.10, 0.11, 0.13, 1.0],
+        "lower_neck" | "upper_neck" => [0.03, 0.03, 0.035, 1.0],
+        n if n.ends_with("foot") => [0.03, 0.03, 0.035, 1.0],
+        "pelvis" => SKIN_DARK,
+        n if n.ends_with("thigh") || n.ends_with("forearm") => SKIN_DARK,
+        n if n.ends_with("shank") || n.contains("arm") || n.ends_with("hand") => SKIN,
+        _ => [0.75, 0.30, 0.05, 1.0],
     }
 }
+
+/// Colour of a reference run's bodies (the ghost).
+pub const GHOST_COLOR: [f32; 4] = [0.45, 0.62, 0.88, 1.0];
+
+/// Colour of belt hardware (retractor housings, D-rings, buckles, anchor plates).
+pub const HARDWARE_COLOR: [f32; 4] = [0.12, 0.12, 0.13, 1.0];
 
 /// Colour of a plate by name: seat plates dark (an occupant's own headrest on a bench is
 /// `name.headrest`), the interior light.

@@ -27,6 +27,7 @@ pub mod csv_io;
 pub mod frame;
 pub mod fuzzing;
 pub mod outputs;
+pub mod plot_svg;
 pub mod record;
 #[cfg(feature = "gui")]
 pub mod render;

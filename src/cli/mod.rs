@@ -33,24 +33,29 @@ pub struct FrameArgs {
     /// side, front, top or iso.
     #[arg(long, default_value = "side")]
     pub view: String,
-    /// Image size of one frame.
-    #[arg(long, default_value = "1280x720")]
-    pub size: String,
+    /// Image size of one frame (default 1280x720; 2400x1600 with --figure).
+    #[arg(long)]
+    pub size: Option<String>,
     /// Output PNG.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
     /// Force MSAA x4 (default: x4 on a hardware adapter, off on a software one).
     #[arg(long)]
     pub msaa: bool,
+    /// Supersampling factor 1-4 (default: 2 where there is no MSAA, 1 where there is).
+    #[arg(long)]
+    pub supersample: Option<u32>,
+    /// A report figure of one frame: print resolution, title, legend, scale bar and axis triad;
+    /// the run's plots are written beside it as NAME_plots.svg.
+    #[arg(long)]
+    pub figure: bool,
 }
 
-/// `FrameArgs` checked: times (s), view, size, MSAA.
+/// `FrameArgs` checked: times (s) and how to draw them.
 #[cfg(feature = "gui")]
 struct FrameSpec {
     times: Vec<f64>,
-    view: crate::render::View,
-    size: (u32, u32),
-    msaa: crate::render::Msaa,
+    picture: crate::cli::render::PictureSpec,
 }
 
 #[cfg(feature = "gui")]
@@ -61,9 +66,19 @@ impl FrameArgs {
             None => vec![crate::cli::render::parse_time_s(&self.at)?],
         };
         let view = self.view.parse()?;
-        let size = crate::cli::render::parse_size(&self.size)?;
+        let default_size = if self.figure { "2400x1600" } else { "1280x720" };
+        let size = crate::cli::render::parse_size(self.size.as_deref().unwrap_or(default_size))?;
         let msaa = if self.msaa { crate::render::Msaa::X4 } else { crate::render::Msaa::Auto };
-        Ok(FrameSpec { times, view, size, msaa })
+        let supersample = match self.supersample {
+            None => crate::render::Supersample::Auto,
+            Some(n @ 1..=4) => crate::render::Supersample::X(n),
+            Some(n) => return Err(format!("--supersample {n}: allowed 1 to 4")),
+        };
+        if self.figure && times.len() > 1 {
+            return Err("--figure draws one frame: give --at, not --sheet".to_owned());
+        }
+        let figure = self.figure.then(crate::render::FigureText::default);
+        Ok(FrameSpec { times, picture: crate::cli::render::PictureSpec { view, size, msaa, supersample, figure } })
     }
 }
 
@@ -163,6 +178,9 @@ pub struct RecoverArgs {
 pub struct RenderArgs {
     /// Scene file (RON).
     pub scene: PathBuf,
+    /// A reference scene whose occupant is drawn at the same times as a ghost (as in the app).
+    #[arg(long)]
+    pub reference: Option<PathBuf>,
     #[command(flatten)]
     #[allow(missing_docs)] // flattened: its fields carry the help text
     pub frames: FrameArgs,
@@ -342,14 +360,26 @@ fn view_cmd(a: ViewArgs) -> Outcome {
 
 #[cfg(feature = "gui")]
 fn render_cmd(a: RenderArgs) -> Outcome {
-    let RenderArgs { scene, frames } = a;
+    let RenderArgs { scene, reference, frames } = a;
     let s = load_scene(&scene)?;
-    let FrameSpec { times, view, size, msaa } = frames.parse().map_err(Fail::input)?;
+    let r = reference.as_deref().map(load_scene).transpose()?;
+    let FrameSpec { times, mut picture } = frames.parse().map_err(Fail::input)?;
+    if let Some(fig) = &mut picture.figure {
+        fig.title = s.name.clone();
+        fig.ghost = reference.as_ref().map(|p| p.display().to_string());
+    }
     let output = &frames.output;
     check_output(output, "image (-o)")?;
+    if picture.figure.is_some() {
+        check_output(&crate::cli::render::plots_path(output), "plots beside the figure")?;
+    }
+    let ref_pair = r.as_ref().zip(reference.as_deref());
     let adapter =
-        crate::cli::render::render_to_png(&s, &scene, &times, view, size, msaa, output).map_err(Fail::work)?;
+        crate::cli::render::render_to_png(&s, &scene, &times, ref_pair, &picture, output).map_err(Fail::work)?;
     say(&format!("rendered {} frame(s) on {adapter} to {}", times.len(), output.display()));
+    if picture.figure.is_some() {
+        say(&format!("plots: {}", crate::cli::render::plots_path(output).display()));
+    }
     Ok(())
 }
 
@@ -437,7 +467,7 @@ fn recover_cmd(a: RecoverArgs) -> Outcome {
 #[cfg(feature = "gui")]
 fn replay_cmd(a: ReplayArgs) -> Outcome {
     let ReplayArgs { recording, frames: args } = a;
-    let FrameSpec { times, view, size, msaa } = args.parse().map_err(Fail::input)?;
+    let FrameSpec { times, mut picture } = args.parse().map_err(Fail::input)?;
     let output = &args.output;
     check_output(output, "image (-o)")?;
     let rec = crate::record::Recording::open(&recording).map_err(Fail::input)?;
@@ -453,7 +483,18 @@ fn replay_cmd(a: ReplayArgs) -> Outcome {
         )));
     }
     let frames = rec.frames_with_history(&times).map_err(Fail::input)?;
-    let adapter = crate::cli::render::frames_to_png(&frames, view, size, msaa, output).map_err(Fail::work)?;
+    if let Some(fig) = &mut picture.figure {
+        fig.title = rec
+            .scene_ron()
+            .and_then(|t| crate::scene::Scene::from_ron_str(&t, &recording).ok())
+            .map_or_else(|| recording.display().to_string(), |s| s.name);
+        check_output(&crate::cli::render::plots_path(output), "plots beside the figure")?;
+    }
+    let adapter = crate::cli::render::frames_to_png(&frames, &picture, output).map_err(Fail::work)?;
+    if let Some(fig) = &picture.figure {
+        let table = rec.channel_table().map_err(Fail::input)?;
+        crate::cli::render::write_plots(&table, fig, times.first().copied(), output).map_err(Fail::work)?;
+    }
     say(&format!("rendered {} frame(s) from the recording on {adapter} to {}", times.len(), output.display()));
     Ok(())
 }

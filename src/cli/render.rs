@@ -2,8 +2,10 @@
 
 use std::path::Path;
 
+use crate::criteria::ChannelTable;
 use crate::frame::Frame;
-use crate::render::{Camera, Msaa, RenderOptions, Renderer, View};
+use crate::render::{Camera, FigureText, Msaa, RenderOptions, Renderer, Supersample, View};
+use crate::run::driver::{frames_and_table_at, frames_at};
 use crate::scene::Scene;
 
 /// Parses a time like `80ms`, `0.08s` or `80` (ms).
@@ -54,31 +56,80 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     }
 }
 
-use crate::run::driver::frames_at;
+/// How to draw: view, size, MSAA, supersampling, and figure furniture.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PictureSpec {
+    /// Camera view.
+    pub view: View,
+    /// Size of one frame, px.
+    pub size: (u32, u32),
+    /// MSAA choice.
+    pub msaa: Msaa,
+    /// Supersampling.
+    pub supersample: Supersample,
+    /// A figure's title and legend (one frame only).
+    pub figure: Option<FigureText>,
+}
 
-/// Renders one frame or a sheet to `out`; returns the adapter description.
+/// Renders `scene` at `times_s` to `out`, with `reference`'s bodies at the same times as a
+/// ghost; a figure also writes the run's plots beside it (`NAME_plots.svg`). Returns the adapter.
 pub fn render_to_png(
     scene: &Scene,
     path: &Path,
     times_s: &[f64],
-    view: View,
-    size: (u32, u32),
-    msaa: Msaa,
+    reference: Option<(&Scene, &Path)>,
+    spec: &PictureSpec,
     out: &Path,
 ) -> anyhow::Result<String> {
-    let frames = frames_at(scene, path, times_s)?;
-    frames_to_png(&frames, view, size, msaa, out)
+    let (mut frames, table) = if spec.figure.is_some() {
+        let (f, t) = frames_and_table_at(scene, path, times_s)?;
+        (f, Some(t))
+    } else {
+        (frames_at(scene, path, times_s)?, None)
+    };
+    if let Some((ref_scene, ref_path)) = reference {
+        let ghosts = frames_at(ref_scene, ref_path, times_s)?;
+        let source =
+            ref_path.file_name().map_or_else(|| ref_path.display().to_string(), |n| n.to_string_lossy().into());
+        frames = frames.into_iter().zip(&ghosts).map(|(f, g)| f.with_ghost(g, &source)).collect();
+    }
+    let adapter = frames_to_png(&frames, spec, out)?;
+    if let (Some(table), Some(fig)) = (table, &spec.figure) {
+        write_plots(&table, fig, times_s.first().copied(), out)?;
+    }
+    Ok(adapter)
+}
+
+/// The plots of a figure: `out` with `_plots.svg` in place of its extension.
+pub fn plots_path(out: &Path) -> std::path::PathBuf {
+    let stem = out.file_stem().map_or_else(|| "figure".into(), |s| s.to_string_lossy().into_owned());
+    out.with_file_name(format!("{stem}_plots.svg"))
+}
+
+/// Writes the plots of `table` beside the figure `out`.
+pub fn write_plots(table: &ChannelTable, fig: &FigureText, at_s: Option<f64>, out: &Path) -> anyhow::Result<()> {
+    let series = crate::session::series_from(table);
+    let svg = crate::plot_svg::plots_svg(&series, &fig.title, at_s.map(|t| t * 1e3), 900.0);
+    let path = plots_path(out);
+    std::fs::write(&path, svg).map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))
 }
 
 /// Renders frames (one, or a sheet of several with one camera) to `out`; returns the adapter.
-pub fn frames_to_png(frames: &[Frame], view: View, size: (u32, u32), msaa: Msaa, out: &Path) -> anyhow::Result<String> {
-    let renderer = Renderer::new_headless(msaa)?;
-    let opts = RenderOptions { width: size.0, height: size.1, ..RenderOptions::default() };
+pub fn frames_to_png(frames: &[Frame], spec: &PictureSpec, out: &Path) -> anyhow::Result<String> {
+    let renderer = Renderer::new_headless(spec.msaa)?;
+    let opts = RenderOptions {
+        width: spec.size.0,
+        height: spec.size.1,
+        supersample: spec.supersample,
+        figure: spec.figure.clone(),
+        ..RenderOptions::default()
+    };
     let img = match frames {
         [] => anyhow::bail!("no frames to render"),
-        [one] => renderer.render(one, &Camera::fit(view, one), &opts)?,
-        _ => renderer.sheet(frames, view, &opts, frames.len().min(6))?,
+        [one] => renderer.render(one, &Camera::fit(spec.view, one), &opts)?,
+        _ => renderer.sheet(frames, spec.view, &opts, frames.len().min(6))?,
     };
     img.write_png(out).map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", out.display()))?;
-    Ok(format!("{} (MSAA x{})", renderer.adapter(), renderer.samples()))
+    let ss = spec.supersample.factor(renderer.samples());
+    Ok(format!("{} (MSAA x{}, supersampling x{ss})", renderer.adapter(), renderer.samples()))
 }

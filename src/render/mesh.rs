@@ -41,16 +41,142 @@ pub struct Geometry {
     pub lines: Vec<Vertex>,
 }
 
-pub use crate::frame::{HEAD_COLOR, TENSION_SCALE_N, body_color, plate_color, tension_color};
+pub use crate::frame::{HARDWARE_COLOR, HEAD_COLOR, TENSION_SCALE_N, body_color, plate_color, tension_color};
+use crate::frame::{HardwareKind, PlateShape};
 
-fn superellipsoid(g: &mut Geometry, c: Vec3, q: Quat, a: Vec3, n: f32, color: [f32; 4]) {
+/// Colour of the seat frame, rails and headrest posts (painted steel).
+pub const FRAME_COLOR: [f32; 4] = [0.16, 0.17, 0.19, 1.0];
+
+fn superellipsoid(g: &mut Geometry, c: Vec3, q: Quat, a: Vec3, n: f32, color: [f32; 4], target: bool) {
     let base = g.triangles.len() as u32;
-    let (pos, nrm, idx) = crate::frame::superellipsoid_mesh(a.to_array(), n, 20, 32);
+    let (nu, nv) = if target { (64, 96) } else { (20, 32) };
+    let (pos, nrm, idx) = crate::frame::superellipsoid_mesh(a.to_array(), n, nu, nv);
     for (p, nr) in pos.into_iter().zip(nrm) {
         let normal = q * Vec3::from(nr);
+        let color = if target { head_target_color(Vec3::from(p), a).unwrap_or(color) } else { color };
         g.triangles.push(Vertex { pos: (c + q * Vec3::from(p)).to_array(), normal: normal.to_array(), color });
     }
     g.indices.extend(idx.into_iter().map(|i| base + i));
+}
+
+/// The quadrant target on each side of a Hybrid III head (black and white quarters about the
+/// head's centre of gravity), which shows the head's rotation in a side view.
+fn head_target_color(p: Vec3, a: Vec3) -> Option<[f32; 4]> {
+    let (x, z) = (p.x / a.x, p.z / a.z);
+    if p.y.abs() < 0.5 * a.y || x * x + z * z > 0.42 * 0.42 {
+        return None;
+    }
+    Some(if (x > 0.0) == (z > 0.0) { [0.02, 0.02, 0.02, 1.0] } else { [0.95, 0.95, 0.95, 1.0] })
+}
+
+/// A square bar of half side `r` from `a` to `b`.
+fn bar(g: &mut Geometry, a: Vec3, b: Vec3, r: f32, color: [f32; 4]) {
+    let d = b - a;
+    let len = d.length();
+    if len < 1e-4 {
+        return;
+    }
+    let ax = d / len;
+    let side = ax.cross(if ax.z.abs() < 0.9 { Vec3::Z } else { Vec3::X }).normalize();
+    let third = ax.cross(side);
+    boxed(g, 0.5 * (a + b), [ax, side, third], Vec3::new(0.5 * len, r, r), color);
+}
+
+fn suffix(name: &str) -> &str {
+    name.rsplit('.').next().unwrap_or(name)
+}
+
+/// Seat pan and back frames behind the foam, legs from the pan down to the floor, floor rails,
+/// and the headrest posts into the top of the backrest.
+fn seat_structure(g: &mut Geometry, plates: &[PlateShape]) {
+    let v3 = |a: [f32; 3]| Vec3::from_array(a);
+    let floor_z = plates.iter().find(|p| suffix(&p.name) == "floor").map_or(0.0, |p| p.center_m[2]);
+    let back_of = |p: &PlateShape| v3(p.center_m) - v3(p.normal) * p.thickness_m;
+    let backrests: Vec<&PlateShape> = plates.iter().filter(|p| suffix(&p.name) == "backrest").collect();
+    for p in plates {
+        let (c, n, u, w) = (back_of(p), v3(p.normal), v3(p.u), v3(p.w));
+        match suffix(&p.name) {
+            "cushion" => {
+                let pan = c - n * 0.015;
+                boxed(g, pan, [u, w, n], Vec3::new(p.half_length_m * 0.95, p.half_width_m * 0.95, 0.015), FRAME_COLOR);
+                let mut xs = Vec::new();
+                for su in [-0.85f32, 0.85] {
+                    for sw in [-0.8f32, 0.8] {
+                        let top = pan - n * 0.015 + u * p.half_length_m * su + w * p.half_width_m * sw;
+                        if top.z > floor_z + 0.02 {
+                            bar(g, top, Vec3::new(top.x, top.y, floor_z + 0.02), 0.014, FRAME_COLOR);
+                            xs.push(top);
+                        }
+                    }
+                }
+                for sw in [-0.8f32, 0.8] {
+                    let y = (pan + w * p.half_width_m * sw).y;
+                    let on_side: Vec<f32> = xs.iter().filter(|t| (t.y - y).abs() < 0.05).map(|t| t.x).collect();
+                    if let (Some(lo), Some(hi)) =
+                        (on_side.iter().copied().reduce(f32::min), on_side.iter().copied().reduce(f32::max))
+                    {
+                        let z = floor_z + 0.01;
+                        bar(g, Vec3::new(lo - 0.1, y, z), Vec3::new(hi + 0.1, y, z), 0.015, FRAME_COLOR);
+                    }
+                }
+            }
+            "backrest" => {
+                let panel = c - n * 0.012;
+                boxed(
+                    g,
+                    panel,
+                    [u, w, n],
+                    Vec3::new(p.half_length_m * 0.95, p.half_width_m * 0.95, 0.012),
+                    FRAME_COLOR,
+                );
+            }
+            "headrest" => {
+                let Some(back) = backrests.iter().min_by(|a, b| {
+                    let d = |x: &PlateShape| (v3(x.center_m) - v3(p.center_m)).length();
+                    d(a).total_cmp(&d(b))
+                }) else {
+                    continue;
+                };
+                let mid = v3(p.center_m) - n * (0.5 * p.thickness_m);
+                let bottom = [mid + u * p.half_length_m, mid - u * p.half_length_m]
+                    .into_iter()
+                    .min_by(|a, b| a.z.total_cmp(&b.z))
+                    .unwrap_or(mid);
+                let bmid = v3(back.center_m) - v3(back.normal) * (0.5 * back.thickness_m);
+                let bu = v3(back.u) * back.half_length_m;
+                let top = if (bmid + bu).z > (bmid - bu).z { bmid + bu } else { bmid - bu };
+                if bottom.z <= top.z {
+                    continue;
+                }
+                for sw in [-0.35f32, 0.35] {
+                    let lat = w * p.half_width_m * sw;
+                    bar(g, bottom + lat + (top - bottom) * -0.1, top + lat + (top - bottom) * 0.25, 0.006, FRAME_COLOR);
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Retractor housings, D-rings, buckles and anchor plates at the belt nodes.
+fn belt_hardware(g: &mut Geometry, frame: &Frame) {
+    for h in &frame.hardware {
+        let p = Vec3::from_array(h.point_m);
+        let d = Vec3::from_array(h.webbing_dir).normalize_or(Vec3::Z);
+        match h.kind {
+            HardwareKind::Retractor => {
+                boxed(g, p - d * 0.04, [Vec3::X, Vec3::Y, Vec3::Z], Vec3::new(0.035, 0.03, 0.05), HARDWARE_COLOR);
+            }
+            HardwareKind::DRing => {
+                bar(g, p - Vec3::Y * 0.03, p + Vec3::Y * 0.03, 0.007, HARDWARE_COLOR);
+                boxed(g, p - d * 0.02, [Vec3::X, Vec3::Y, Vec3::Z], Vec3::new(0.008, 0.035, 0.02), HARDWARE_COLOR);
+            }
+            HardwareKind::Buckle => bar(g, p, p - d * 0.07, 0.016, HARDWARE_COLOR),
+            HardwareKind::Anchor => {
+                boxed(g, p - d * 0.01, [Vec3::X, Vec3::Y, Vec3::Z], Vec3::new(0.022, 0.022, 0.022), HARDWARE_COLOR);
+            }
+        }
+    }
 }
 
 fn quad(g: &mut Geometry, p: [Vec3; 4], normal: Vec3, color: [f32; 4]) {
@@ -109,8 +235,11 @@ pub fn build(frame: &Frame, overlays: Overlays) -> Geometry {
     for b in &frame.bodies {
         let [x, y, z, w] = b.rotation_xyzw;
         let q = Quat::from_xyzw(x, y, z, w).normalize();
-        superellipsoid(&mut g, v3(b.center_m), q, v3(b.semi_axes_m), b.exponent.max(2.0), body_color(&b.name));
+        let target = b.name == "head" || b.name.ends_with(".head");
+        superellipsoid(&mut g, v3(b.center_m), q, v3(b.semi_axes_m), b.exponent.max(2.0), body_color(&b.name), target);
     }
+    seat_structure(&mut g, &frame.plates);
+    belt_hardware(&mut g, frame);
     for p in &frame.plates {
         let n = v3(p.normal);
         let c = v3(p.center_m) - n * (0.5 * p.thickness_m);

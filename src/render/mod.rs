@@ -2,9 +2,12 @@
 //! Mesa llvmpipe through GL or Vulkan) into an RGBA image; storyboard sheets compose several.
 //!
 //! Passes: a depth-only shadow pass from the key light, then lit triangles (hemisphere ambient +
-//! key light with the shadow map) and unlit lines, with MSAA ×4 where the adapter allows it.
-//! Labels and the tension legend are drawn into the read-back image.
+//! key light with the shadow map, edges darkened towards the silhouette) and unlit lines, with
+//! MSAA ×4 where the adapter allows it and supersampling otherwise. Labels, legends and figure
+//! furniture are drawn into the read-back image with a real font (`figure`, `text`).
 
+pub mod figure;
+pub mod image;
 pub mod mesh;
 pub mod text;
 pub mod window;
@@ -12,8 +15,8 @@ pub mod window;
 use glam::{Mat4, Vec3, Vec4};
 
 use crate::frame::Frame;
-use mesh::{Overlays, TENSION_SCALE_N, Vertex};
-use text::Image;
+use image::Image;
+use mesh::{Overlays, Vertex};
 
 /// Why rendering failed.
 #[derive(Debug, thiserror::Error)]
@@ -153,12 +156,25 @@ impl Camera {
         self.hi = self.hi.max(hi);
     }
 
-    /// View-projection matrix for an image of `aspect` = width / height.
-    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+    /// Unit vector from the target towards the eye (the orthographic view direction reversed).
+    pub fn to_eye(&self) -> Vec3 {
         let (dir0, up) = self.view.eye_dir_up();
         let side = dir0.cross(up).normalize_or_zero();
-        let dir =
-            glam::Quat::from_axis_angle(up, self.yaw_rad) * (glam::Quat::from_axis_angle(side, self.pitch_rad) * dir0);
+        glam::Quat::from_axis_angle(up, self.yaw_rad) * (glam::Quat::from_axis_angle(side, self.pitch_rad) * dir0)
+    }
+
+    /// Screen axes in the vehicle frame: (right, up), unit vectors.
+    pub fn screen_axes(&self) -> (Vec3, Vec3) {
+        let (_, up) = self.view.eye_dir_up();
+        let f = -self.to_eye();
+        let s = f.cross(up).normalize();
+        (s, s.cross(f))
+    }
+
+    /// View-projection matrix for an image of `aspect` = width / height.
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        let (_, up) = self.view.eye_dir_up();
+        let dir = self.to_eye();
         let center = 0.5 * (self.lo + self.hi);
         let radius = (0.5 * (self.hi - self.lo)).length().max(0.1);
         let eye = center + dir * (radius * 3.0);
@@ -194,7 +210,7 @@ impl Camera {
 }
 
 /// Render settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct RenderOptions {
     /// Image width, px.
     pub width: u32,
@@ -204,11 +220,60 @@ pub struct RenderOptions {
     pub overlays: Overlays,
     /// Draw the time label, the caption and the tension legend.
     pub labels: bool,
+    /// Supersampling of off-screen images.
+    pub supersample: Supersample,
+    /// Figure furniture (title, scale bar, axis triad, legend) instead of the plain labels.
+    pub figure: Option<FigureText>,
+}
+
+/// What a figure says besides the picture.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct FigureText {
+    /// Title line (the scene name).
+    pub title: String,
+    /// What a ghost drawn in the picture is (the reference run), if any.
+    pub ghost: Option<String>,
+}
+
+/// Anti-aliasing by supersampling: the image is rendered `n` times larger in each direction
+/// and filtered down in linear light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Supersample {
+    /// ×2 where the renderer has no MSAA (every software adapter), none where it has.
+    Auto,
+    /// None.
+    Off,
+    /// ×n (clamped to 1..=4 and to the largest texture).
+    X(u32),
+}
+
+impl Supersample {
+    /// The factor used for a renderer with `samples` MSAA samples.
+    pub fn factor(self, samples: u32) -> u32 {
+        match self {
+            Self::Auto => {
+                if samples > 1 {
+                    1
+                } else {
+                    2
+                }
+            }
+            Self::Off => 1,
+            Self::X(n) => n.clamp(1, 4),
+        }
+    }
 }
 
 impl Default for RenderOptions {
     fn default() -> Self {
-        Self { width: 1280, height: 720, overlays: Overlays::default(), labels: true }
+        Self {
+            width: 1280,
+            height: 720,
+            overlays: Overlays::default(),
+            labels: true,
+            supersample: Supersample::Auto,
+            figure: None,
+        }
     }
 }
 
@@ -216,7 +281,7 @@ impl Default for RenderOptions {
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 const SHADOW_SIZE: u32 = 1024;
-const GLOBALS_SIZE: u64 = 64 * 2 + 16 * 2;
+const GLOBALS_SIZE: u64 = 64 * 2 + 16 * 3;
 
 /// Long-lived GPU state: device, pipelines, shadow map.
 pub struct Renderer {
@@ -372,7 +437,9 @@ impl Renderer {
         for f in view_proj.to_cols_array().iter().chain(&light_vp.to_cols_array()) {
             globals.extend_from_slice(&f.to_le_bytes());
         }
-        for f in [light_dir.x, light_dir.y, light_dir.z, 0.0, 0.0015, 1.0, 0.0, 0.0] {
+        let to_eye = camera.to_eye();
+        for f in [light_dir.x, light_dir.y, light_dir.z, 0.0, 0.0015, 1.0, 0.0, 0.0, to_eye.x, to_eye.y, to_eye.z, 0.0]
+        {
             globals.extend_from_slice(&f32::to_le_bytes(f));
         }
         self.queue.write_buffer(&self.globals, 0, &globals);
@@ -460,9 +527,48 @@ impl Renderer {
         enc
     }
 
-    /// Renders one frame with `camera` into an image.
+    /// Renders one frame with `camera` into an image: supersampled where asked, the head trail
+    /// and contact arrows drawn as anti-aliased 2D lines over the picture, then the labels; a
+    /// figure puts its title and legend in a band above the picture and the scale bar and axis
+    /// triad in a band below.
     pub fn render(&self, frame: &Frame, camera: &Camera, opts: &RenderOptions) -> Result<Image, RenderError> {
-        let (w, h) = (opts.width.max(16), opts.height.max(16));
+        let (out_w, out_h) = (opts.width.max(16), opts.height.max(16));
+        let Some(fig) = &opts.figure else {
+            let mut img = self.picture(frame, camera, opts, out_w, out_h)?;
+            figure::draw_overlay_lines(&mut img, frame, camera, opts.overlays);
+            if opts.labels {
+                figure::draw_labels(&mut img, frame);
+            }
+            return Ok(img);
+        };
+        let (top, bottom) = figure::bands_px(frame, fig, out_w, out_h);
+        let pic_h = out_h.saturating_sub(top + bottom).max(16);
+        let mut pic = self.picture(frame, camera, opts, out_w, pic_h)?;
+        figure::draw_overlay_lines(&mut pic, frame, camera, opts.overlays);
+        let mut img = Image::new(out_w, out_h, pic.pixel(0, 0));
+        img.blit(&pic, 0, i64::from(top));
+        figure::draw_figure(&mut img, frame, camera, fig, (top, pic_h));
+        Ok(img)
+    }
+
+    /// The 3D picture alone (no 2D overlays), `w` × `h`.
+    fn picture(
+        &self,
+        frame: &Frame,
+        camera: &Camera,
+        opts: &RenderOptions,
+        out_w: u32,
+        out_h: u32,
+    ) -> Result<Image, RenderError> {
+        let max_side = self.device.limits().max_texture_dimension_2d;
+        let ss = opts.supersample.factor(self.samples).min((max_side / out_w.max(out_h)).max(1));
+        let (w, h) = (out_w * ss, out_h * ss);
+        // Trail and arrows are drawn in 2D afterwards, at the output resolution.
+        let gpu_opts = RenderOptions {
+            overlays: Overlays { head_trail: false, contact_forces: false, ..opts.overlays },
+            ..opts.clone()
+        };
+        let opts = &gpu_opts;
         let resolved = self.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("image"),
             size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
@@ -514,11 +620,7 @@ impl Renderer {
             }
         }
         readback.unmap();
-        let mut img = Image { width: w, height: h, rgba };
-        if opts.labels {
-            draw_labels(&mut img, frame);
-        }
-        Ok(img)
+        Ok(Image { width: w, height: h, rgba }.downsample(ss))
     }
 
     /// Renders frames side by side (a storyboard) with one camera fitted to all of them.
@@ -747,27 +849,4 @@ impl Pipelines {
             shadow,
         }
     }
-}
-
-/// Time label and tension legend.
-fn draw_labels(img: &mut Image, frame: &Frame) {
-    let scale = i64::from((img.height / 240).max(1));
-    let ink = [20, 20, 30, 255];
-    img.text(8 * scale, 8 * scale, &format!("t = {:.1} ms", frame.time_s * 1e3), 2 * scale, ink);
-    for (k, line) in frame.caption.iter().enumerate() {
-        img.text(8 * scale, (28 + 10 * k as i64) * scale, line, scale, ink);
-    }
-    if frame.belts.is_empty() {
-        return;
-    }
-    let (bw, bh) = (120 * scale, 8 * scale);
-    let x0 = i64::from(img.width) - bw - 16 * scale;
-    let y0 = i64::from(img.height) - 30 * scale;
-    for i in 0..bw {
-        img.fill(x0 + i, y0, 1, bh, crate::frame::tension_color_srgb8(i as f32 / bw as f32));
-    }
-    img.text(x0, y0 + bh + 3 * scale, "0", scale, ink);
-    let top = format!("{:.0} kN", TENSION_SCALE_N / 1000.0);
-    img.text(x0 + bw - 6 * scale * top.len() as i64, y0 + bh + 3 * scale, &top, scale, ink);
-    img.text(x0, y0 - 10 * scale, "belt tension", scale, ink);
 }

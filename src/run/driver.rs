@@ -171,19 +171,46 @@ pub fn settled(
 /// Simulates `scene` to the latest of `times_s` (crash time, nearest step) and returns the frames
 /// there, each with the head trail up to its time.
 pub fn frames_at(scene: &crate::scene::Scene, path: &std::path::Path, times_s: &[f64]) -> Result<Vec<Frame>, SimError> {
+    frames_through(scene, path, times_s, false).map(|(f, _)| f)
+}
+
+/// The frames at `times_s` as [`frames_at`], and the whole run's channel table (the run goes on
+/// to its end).
+pub fn frames_and_table_at(
+    scene: &crate::scene::Scene,
+    path: &std::path::Path,
+    times_s: &[f64],
+) -> Result<(Vec<Frame>, ChannelTable), SimError> {
+    let (frames, table) = frames_through(scene, path, times_s, true)?;
+    Ok((frames, table.unwrap_or_default()))
+}
+
+fn frames_through(
+    scene: &crate::scene::Scene,
+    path: &std::path::Path,
+    times_s: &[f64],
+    whole_run: bool,
+) -> Result<(Vec<Frame>, Option<ChannelTable>), SimError> {
     let (mut world, _) = settled(scene, path, |_| {})?;
     let dt = world.dt_s();
     let last = times_s.iter().copied().fold(0.0, f64::max).min(world.duration_s());
-    let steps = (last / dt).round() as usize;
+    let steps = if whole_run { crash_steps(&world) } else { (last / dt).round() as usize };
     let wanted: Vec<usize> = times_s.iter().map(|t| ((t.min(last)) / dt).round() as usize).collect();
     let keep = wanted.clone();
     let mut frames = FramesObserver::new(&world, move |k| keep.contains(&k));
-    let driven = drive(&mut world, steps, &mut [&mut frames]).map_err(|e| match e {
+    let mut table = TableObserver::with_capacity(&world, if whole_run { steps + 1 } else { 0 });
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut frames];
+    if whole_run {
+        observers.push(&mut table);
+    }
+    let driven = drive(&mut world, steps, &mut observers).map_err(|e| match e {
         super::RunError::Sim(s) => s,
         other => SimError::Diverged { time_s: 0.0, phase: "crash", body: String::new(), what: other.to_string() },
     })?;
     if let Some(e) = driven.error {
         return Err(e);
     }
-    Ok(wanted.iter().filter_map(|w| frames.frames.iter().find(|(k, _)| k == w).map(|(_, f)| f.clone())).collect())
+    let out =
+        wanted.iter().filter_map(|w| frames.frames.iter().find(|(k, _)| k == w).map(|(_, f)| f.clone())).collect();
+    Ok((out, whole_run.then(|| table.into_table(&world))))
 }

@@ -139,7 +139,8 @@ fn plotted() -> [(&'static str, &'static str, Channel<'static>, f64); 6] {
     ]
 }
 
-fn series_from(table: &ChannelTable) -> Series {
+/// The plotted curves of `table` (the first occupant's, with several), sampled at the frame rate.
+pub fn series_from(table: &ChannelTable) -> Series {
     let every = ((FRAME_STEP_S / table.dt_s).round() as usize).max(1);
     let n = table.columns.first().map_or(0, Vec::len);
     let t_ms: Vec<f64> = (0..n).step_by(every).map(|k| (table.t0_s + k as f64 * table.dt_s) * 1e3).collect();
@@ -428,10 +429,7 @@ impl AppState {
         if let Some(r) = &self.reference {
             let k = ((self.time_s / FRAME_STEP_S).round() as usize).min(r.frames.len().saturating_sub(1));
             if let Some(g) = r.frames.get(k) {
-                f.bodies.extend(
-                    g.bodies.iter().map(|b| crate::frame::BodyShape { name: format!("ref:{}", b.name), ..b.clone() }),
-                );
-                f.caption.push(format!("ghost: {}", r.source));
+                f = f.with_ghost(g, &r.source);
             }
         }
         Some(f)

@@ -77,7 +77,7 @@ pub struct UiState {
 
 /// Writes a window screenshot as PNG.
 pub fn save_screenshot(image: &egui::ColorImage, path: &std::path::Path) -> Result<(), String> {
-    let mut img = crate::render::text::Image::new(image.size[0] as u32, image.size[1] as u32, [0, 0, 0, 255]);
+    let mut img = crate::render::image::Image::new(image.size[0] as u32, image.size[1] as u32, [0, 0, 0, 255]);
     for (i, c) in image.pixels.iter().enumerate() {
         img.rgba[i * 4..i * 4 + 4].copy_from_slice(&c.to_array());
     }

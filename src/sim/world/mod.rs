@@ -426,7 +426,59 @@ impl World {
                 .flat_map(|b| b.parts.iter().map(move |p| format!("{}.{}", b.name, p.name)))
                 .collect(),
             seat_moves: self.suspension.is_some(),
+            belt_hardware: self.belt_hardware(),
         }
+    }
+
+    /// Retractors, D-rings, buckles and anchors at the belt nodes, by part and point. A fixed
+    /// ring above the belt's body points is a D-ring, one below them (or one riding on a body) a
+    /// buckle.
+    fn belt_hardware(&self) -> Vec<crate::frame::StaticHardware> {
+        use crate::frame::{HardwareKind, StaticHardware};
+        use crate::sim::belt::NodeKind;
+        let mut out = Vec::new();
+        let mut part_base = 0;
+        for (bi, belt) in self.belts.iter().enumerate() {
+            let pos = self.belt_node_positions(bi);
+            let body_z: Vec<f64> = belt
+                .nodes
+                .iter()
+                .zip(&pos)
+                .filter(|(n, _)| matches!(n, NodeKind::Body { .. }))
+                .map(|(_, p)| p.z)
+                .collect();
+            let mean_body_z = body_z.iter().sum::<f64>() / body_z.len().max(1) as f64;
+            let last = belt.nodes.len().saturating_sub(1);
+            for (j, node) in belt.nodes.iter().enumerate() {
+                let kind = match node {
+                    NodeKind::Fixed => {
+                        let retractor_here = belt.retractor.as_ref().is_some_and(|r| r.at_start == (j == 0));
+                        if retractor_here && (j == 0 || j == last) {
+                            HardwareKind::Retractor
+                        } else {
+                            HardwareKind::Anchor
+                        }
+                    }
+                    NodeKind::Ring(_, Some(_)) => HardwareKind::Buckle,
+                    NodeKind::Ring(_, None) if !body_z.is_empty() && pos[j].z > mean_body_z => HardwareKind::DRing,
+                    NodeKind::Ring(_, None) => HardwareKind::Buckle,
+                    NodeKind::Body { .. } => continue,
+                };
+                // The part that starts here (the last part for the path's end).
+                let Some((pi, part)) = belt
+                    .parts
+                    .iter()
+                    .enumerate()
+                    .find(|(_, p)| p.first == j)
+                    .or_else(|| belt.parts.iter().enumerate().find(|(_, p)| p.first <= j && j <= p.last))
+                else {
+                    continue;
+                };
+                out.push(StaticHardware { kind, part: part_base + pi, point: j - part.first });
+            }
+            part_base += belt.parts.len();
+        }
+        out
     }
 
     /// The moving state of this instant at full precision: poses, webbing, contact forces.
