@@ -125,3 +125,57 @@ fn good_run_writes_channels_with_units_and_report() {
     let index = std::fs::read_to_string(dir.join("channels_index.csv")).expect("index");
     assert!(index.contains("11NECKUP00H3FOZ0,loadcell.upper_neck.force.z,N,1"), "{index}");
 }
+
+#[cfg(feature = "gui")]
+fn scene_path(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+}
+
+#[cfg(feature = "gui")]
+#[test]
+fn render_figure_writes_the_picture_and_its_plots_and_refuses_bad_options_with_exit_2() {
+    let dir = tmp("figure");
+    let png = dir.join("fig.png");
+    let out = bin()
+        .env("WGPU_BACKEND", "gl")
+        .args(["render"])
+        .arg(scene_path("frontal_50m_3pt.ron"))
+        .args(["--at", "80ms", "--figure", "--size", "900x600", "--reference"])
+        .arg(scene_path("frontal_50m_4pt.ron"))
+        .arg("-o")
+        .arg(&png)
+        .output()
+        .expect("runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("supersampling x"), "{stdout}");
+    let img = seatlab::render::image::Image::read_png(&png).expect("figure PNG");
+    assert_eq!((img.width, img.height), (900, 600));
+    let svg = std::fs::read_to_string(dir.join("fig_plots.svg")).expect("plots beside the figure");
+    assert!(svg.contains("time [ms]") && svg.contains("frontal_50m_3pt") && svg.matches("<path").count() >= 6, "{svg}");
+    for (args, says) in [
+        (vec!["--sheet", "0:100:50ms", "--figure"], "--figure draws one frame"),
+        (vec!["--at", "10ms", "--supersample", "9"], "--supersample 9: allowed 1 to 4"),
+    ] {
+        let out = bin()
+            .arg("render")
+            .arg(scene_path("frontal_50m_3pt.ron"))
+            .args(&args)
+            .arg("-o")
+            .arg(dir.join("bad.png"))
+            .output()
+            .expect("runs");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains(says), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(!dir.join("bad.png").exists());
+    }
+    let missing = bin()
+        .arg("render")
+        .arg(scene_path("frontal_50m_3pt.ron"))
+        .args(["--reference", "no_such_scene.ron", "-o"])
+        .arg(dir.join("bad.png"))
+        .output()
+        .expect("runs");
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("no_such_scene.ron"));
+}

@@ -11,8 +11,8 @@ use crate::frame::{Frame, GHOST_COLOR, TENSION_SCALE_N, plate_color, tension_col
 const INK: [u8; 4] = [20, 20, 30, 255];
 
 /// Font size of ordinary label text for an image of this size, px.
-fn base_px(img: &Image) -> f32 {
-    (img.height.min(img.width * 3 / 4) as f32 / 42.0).max(9.0)
+fn base_px(width: u32, height: u32) -> f32 {
+    (height.min(width * 3 / 4) as f32 / 42.0).max(9.0)
 }
 
 fn srgb8(c: [f32; 4]) -> [u8; 4] {
@@ -20,22 +20,30 @@ fn srgb8(c: [f32; 4]) -> [u8; 4] {
     [e(c[0]), e(c[1]), e(c[2]), 255]
 }
 
-/// Time label, caption lines and, with belts, the tension legend.
+/// Height of the label band above a plain picture (time, caption lines, tension legend), px.
+pub fn label_band_px(frame: &Frame, width: u32, height: u32) -> u32 {
+    let s = base_px(width, height);
+    let left = text::line_height_px(1.6 * s) + frame.caption.len() as f32 * text::line_height_px(s);
+    let legend = if frame.belts.is_empty() { 0.0 } else { 2.0 * text::line_height_px(s) + 0.7 * s };
+    (left.max(legend) + 1.0 * s).round() as u32
+}
+
+/// Time label and caption lines top-left, with belts the tension legend top-right (the band
+/// of [`label_band_px`]).
 pub fn draw_labels(img: &mut Image, frame: &Frame) {
-    let s = base_px(img);
-    let pad = 0.6 * s;
+    let s = base_px(img.width, img.height);
+    let pad = 0.5 * s;
     let big = 1.6 * s;
     img.text(pad, pad, &format!("t = {:.1} ms", frame.time_s * 1e3), big, Align::Left, INK);
-    let mut y = pad + text::line_height_px(big) + 0.2 * s;
+    let mut y = pad + text::line_height_px(big);
     for line in &frame.caption {
         img.text(pad, y, line, s, Align::Left, INK);
         y += text::line_height_px(s);
     }
     if !frame.belts.is_empty() {
-        let bw = (img.width as f32 * 0.22).max(6.0 * s);
+        let bw = (img.width as f32 * 0.25).max(6.0 * s);
         let x0 = img.width as f32 - bw - pad;
-        let y0 = img.height as f32 - pad - text::line_height_px(s) - 0.7 * s;
-        tension_bar(img, x0, y0, bw, 0.7 * s, s);
+        tension_bar(img, x0, pad + text::line_height_px(s), bw, 0.7 * s, s);
     }
 }
 

@@ -96,6 +96,10 @@ impl Image {
         }
         let (w, h) = (self.width / factor, self.height / factor);
         let lut: Vec<f32> = (0..256).map(|v| srgb_to_linear(v as f32 / 255.0)).collect();
+        // Linear to sRGB through a table fine enough that every 8-bit output is exact.
+        const STEPS: usize = 1 << 14;
+        let enc: Vec<u8> =
+            (0..=STEPS).map(|k| (linear_to_srgb(k as f32 / STEPS as f32) * 255.0).round() as u8).collect();
         let n = (factor * factor) as f32;
         let mut rgba = Vec::with_capacity((w * h * 4) as usize);
         for y in 0..h {
@@ -112,7 +116,7 @@ impl Image {
                     }
                 }
                 for v in &acc[..3] {
-                    rgba.push((linear_to_srgb(v / n) * 255.0).round() as u8);
+                    rgba.push(enc[((v / n).clamp(0.0, 1.0) * STEPS as f32).round() as usize]);
                 }
                 rgba.push((acc[3] / n).round() as u8);
             }
@@ -152,4 +156,25 @@ fn srgb_to_linear(v: f32) -> f32 {
 fn linear_to_srgb(v: f32) -> f32 {
     let v = v.clamp(0.0, 1.0);
     if v <= 0.003_130_8 { v * 12.92 } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn downsampling_averages_in_linear_light() {
+        // A black and white checker of 2×2 cells averages to 50 % linear grey, sRGB 188, not 128.
+        let mut img = Image::new(4, 2, [0, 0, 0, 255]);
+        for (x, y) in [(0, 0), (1, 1), (2, 0), (3, 1)] {
+            img.put(x, y, [255, 255, 255, 255]);
+        }
+        let small = img.downsample(2);
+        assert_eq!((small.width, small.height), (2, 1));
+        assert_eq!(small.pixel(0, 0), [188, 188, 188, 255]);
+        // Uniform areas keep their value exactly for every 8-bit level.
+        for v in 0..=255u8 {
+            assert_eq!(Image::new(2, 2, [v, v, v, 255]).downsample(2).pixel(0, 0), [v, v, v, 255], "level {v}");
+        }
+    }
 }

@@ -528,26 +528,28 @@ impl Renderer {
     }
 
     /// Renders one frame with `camera` into an image: supersampled where asked, the head trail
-    /// and contact arrows drawn as anti-aliased 2D lines over the picture, then the labels; a
-    /// figure puts its title and legend in a band above the picture and the scale bar and axis
-    /// triad in a band below.
+    /// and contact arrows drawn as anti-aliased 2D lines over the picture; the labels (time,
+    /// caption, tension legend) in a band above the picture, so they never cover it; a figure puts
+    /// its title and legend in that band and the scale bar and axis triad in a band below.
     pub fn render(&self, frame: &Frame, camera: &Camera, opts: &RenderOptions) -> Result<Image, RenderError> {
         let (out_w, out_h) = (opts.width.max(16), opts.height.max(16));
-        let Some(fig) = &opts.figure else {
-            let mut img = self.picture(frame, camera, opts, out_w, out_h)?;
-            figure::draw_overlay_lines(&mut img, frame, camera, opts.overlays);
-            if opts.labels {
-                figure::draw_labels(&mut img, frame);
-            }
-            return Ok(img);
+        let (top, bottom) = match &opts.figure {
+            Some(fig) => figure::bands_px(frame, fig, out_w, out_h),
+            None if opts.labels => (figure::label_band_px(frame, out_w, out_h), 0),
+            None => (0, 0),
         };
-        let (top, bottom) = figure::bands_px(frame, fig, out_w, out_h);
         let pic_h = out_h.saturating_sub(top + bottom).max(16);
         let mut pic = self.picture(frame, camera, opts, out_w, pic_h)?;
         figure::draw_overlay_lines(&mut pic, frame, camera, opts.overlays);
+        if (top, bottom) == (0, 0) {
+            return Ok(pic);
+        }
         let mut img = Image::new(out_w, out_h, pic.pixel(0, 0));
         img.blit(&pic, 0, i64::from(top));
-        figure::draw_figure(&mut img, frame, camera, fig, (top, pic_h));
+        match &opts.figure {
+            Some(fig) => figure::draw_figure(&mut img, frame, camera, fig, (top, pic_h)),
+            None => figure::draw_labels(&mut img, frame),
+        }
         Ok(img)
     }
 
