@@ -350,10 +350,40 @@ fn app_cmd(a: AppArgs) -> Outcome {
 fn view_cmd(a: ViewArgs) -> Outcome {
     let ViewArgs { scene, exit_after_frames } = a;
     let s = load_scene(&scene)?;
-    let times: Vec<f64> = (0..=(s.simulation.duration_ms.round() as usize)).map(|k| k as f64 * 1e-3).collect();
-    let frames = crate::run::driver::frames_at(&s, &scene, &times).map_err(Fail::work)?;
-    let n =
-        crate::render::window::play(frames, &format!("SeatLab — {}", s.name), exit_after_frames).map_err(Fail::work)?;
+    let title = format!("SeatLab — {}", s.name);
+    // The run is stepped live: frames go to the window as they are computed; closing the window
+    // stops the run.
+    let (frame_tx, frame_rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        use crate::session::stream::{RunMsg, simulate_streaming};
+        let (tx, rx) = std::sync::mpsc::channel();
+        let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let flag = cancel.clone();
+        let worker = std::thread::spawn(move || {
+            if let Some(r) = simulate_streaming(&s, &scene, &flag, Some(&tx), None) {
+                let _ = tx.send(RunMsg::Done(Box::new(r)));
+            }
+        });
+        for msg in rx {
+            let gone = match msg {
+                RunMsg::Block { frames, .. } => frames.into_iter().any(|f| frame_tx.send(Ok(f)).is_err()),
+                RunMsg::Done(r) => {
+                    if let Some(e) = r.error {
+                        let _ = frame_tx.send(Err(e));
+                    }
+                    true
+                }
+                RunMsg::Cancelled => true,
+                RunMsg::Settling(_) | RunMsg::Started { .. } => false,
+            };
+            if gone {
+                cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+                break;
+            }
+        }
+        let _ = worker.join();
+    });
+    let n = crate::render::window::play_stream(frame_rx, &title, exit_after_frames).map_err(Fail::work)?;
     say(&format!("drew {n} frames"));
     Ok(())
 }

@@ -22,6 +22,8 @@ struct Gpu {
 
 struct App {
     frames: Vec<Frame>,
+    /// Frames still being computed arrive here (a streamed run); None once complete.
+    incoming: Option<std::sync::mpsc::Receiver<Result<Frame, String>>>,
     title: String,
     camera: Camera,
     position: f64,
@@ -37,6 +39,29 @@ struct App {
 }
 
 impl App {
+    /// Takes the frames computed since the last draw.
+    fn take_incoming(&mut self) {
+        let Some(rx) = &self.incoming else { return };
+        loop {
+            match rx.try_recv() {
+                Ok(Ok(f)) => {
+                    self.camera.include(&f);
+                    self.frames.push(f);
+                }
+                Ok(Err(e)) => {
+                    eprintln!("warning: {e}");
+                    self.incoming = None;
+                    return;
+                }
+                Err(std::sync::mpsc::TryRecvError::Empty) => return,
+                Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                    self.incoming = None;
+                    return;
+                }
+            }
+        }
+    }
+
     fn init(&mut self, event_loop: &ActiveEventLoop) -> Result<(), String> {
         let attrs = Window::default_attributes()
             .with_title(self.title.clone())
@@ -70,9 +95,15 @@ impl App {
         let now = Instant::now();
         let dt = now.duration_since(self.last).as_secs_f64();
         self.last = now;
+        self.take_incoming();
         let n = self.frames.len();
         if !self.paused && n > 1 {
-            self.position = (self.position + dt * self.playback) % n as f64;
+            // While frames are still computed, play up to the solver's front and wait there.
+            self.position = if self.incoming.is_some() {
+                (self.position + dt * self.playback).min((n - 1) as f64)
+            } else {
+                (self.position + dt * self.playback) % n as f64
+            };
         }
         let Some(gpu) = &mut self.gpu else { return Ok(()) };
         let frame = &self.frames[(self.position as usize).min(n.saturating_sub(1))];
@@ -173,6 +204,31 @@ impl ApplicationHandler for App {
 /// Opens a window playing `frames` (one per millisecond) at 1/20 of real time until it is
 /// closed, or for `exit_after` drawn frames (smoke tests).
 pub fn play(frames: Vec<Frame>, title: &str, exit_after: Option<u32>) -> Result<u32, String> {
+    run_window(frames, None, title, exit_after)
+}
+
+/// Opens a window playing frames as they are computed (`incoming`, one per millisecond; an
+/// `Err` ends the stream with a warning): at 1/20 of real time, or at the solver's pace where
+/// that is slower. Fails without a window when the stream ends before its first frame.
+pub fn play_stream(
+    incoming: std::sync::mpsc::Receiver<Result<Frame, String>>,
+    title: &str,
+    exit_after: Option<u32>,
+) -> Result<u32, String> {
+    let first = match incoming.recv() {
+        Ok(Ok(f)) => f,
+        Ok(Err(e)) => return Err(e),
+        Err(_) => return Err("the run ended before its first frame".into()),
+    };
+    run_window(vec![first], Some(incoming), title, exit_after)
+}
+
+fn run_window(
+    frames: Vec<Frame>,
+    incoming: Option<std::sync::mpsc::Receiver<Result<Frame, String>>>,
+    title: &str,
+    exit_after: Option<u32>,
+) -> Result<u32, String> {
     let Some(first) = frames.first() else { return Err("no frames to show".into()) };
     let mut camera = Camera::fit(View::Side, first);
     for f in &frames {
@@ -182,6 +238,7 @@ pub fn play(frames: Vec<Frame>, title: &str, exit_after: Option<u32>) -> Result<
         EventLoop::new().map_err(|e| format!("cannot open a window ({e}); use `seatlab render` without a display"))?;
     let mut app = App {
         frames,
+        incoming,
         title: title.to_owned(),
         camera,
         position: 0.0,

@@ -3,9 +3,16 @@
 //! Everything the panels change goes through here, so tests and benchmarks drive it directly or
 //! through the UI.
 
+pub mod stream;
+pub mod what_if;
+
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
+
+use stream::{RunMsg, SettledSlot};
 
 use crate::channels::{Axis, Channel, Load};
 use crate::criteria::{self, ChannelTable};
@@ -58,6 +65,10 @@ pub struct RunResult {
     pub error: Option<String>,
     /// With several occupants, each one's curves and criteria (`series` and `report` show one).
     pub occupants: Vec<OccupantView>,
+    /// Every sample of a simulated run (None for an opened recording).
+    pub table: Option<ChannelTable>,
+    /// Whether the run is still being computed (frames and curves up to its front, no criteria).
+    pub streaming: bool,
 }
 
 /// One occupant's plots and criteria.
@@ -181,31 +192,43 @@ pub fn series_from(table: &ChannelTable) -> Series {
 }
 
 /// Simulates `scene` (settle, crash) through the run driver, keeping frames every millisecond
-/// and every sample.
+/// and every sample (what a streamed run ends with, computed in one go).
 pub fn simulate(scene: &Scene, path: &Path) -> RunResult {
-    use crate::run::driver::{self, FramesObserver, TableObserver};
-    let start = Instant::now();
-    let mut out = RunResult { source: scene.name.clone(), ..RunResult::default() };
-    let (mut world, _) = match driver::settled(scene, path, |_| {}) {
-        Ok(w) => w,
-        Err(e) => {
-            out.error = Some(e.to_string());
-            return out;
-        }
-    };
-    let steps = driver::crash_steps(&world);
-    let every = ((FRAME_STEP_S / world.dt_s()).round() as usize).max(1);
-    let mut frames = FramesObserver::new(&world, move |k| k % every == 0);
-    let mut table = TableObserver::with_capacity(&world, steps);
-    match driver::drive(&mut world, steps, &mut [&mut frames, &mut table]) {
-        Ok(d) => out.error = d.error.map(|e| e.to_string()),
-        Err(e) => out.error = Some(e.to_string()),
+    stream::simulate_streaming(scene, path, &Arc::new(AtomicBool::new(false)), None, None).unwrap_or_default()
+}
+
+/// How far the current run has got.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Progress {
+    /// Nothing is being computed.
+    Idle,
+    /// Settling: this fraction of the longest allowed settling done.
+    Settling(f64),
+    /// The crash, computed up to `front_s` of `duration_s`.
+    Crash {
+        /// Crash time computed, s.
+        front_s: f64,
+        /// Crash duration, s.
+        duration_s: f64,
+    },
+}
+
+/// A run being computed on a worker thread.
+struct Job {
+    rx: Receiver<RunMsg>,
+    started: Instant,
+    cancel: Arc<AtomicBool>,
+    /// Samples received so far.
+    table: Option<ChannelTable>,
+}
+
+/// Decrements the live-worker count when a worker ends.
+struct LiveGuard(Arc<AtomicUsize>);
+
+impl Drop for LiveGuard {
+    fn drop(&mut self) {
+        self.0.fetch_sub(1, Ordering::SeqCst);
     }
-    out.frames = frames.frames.into_iter().map(|(_, f)| f).collect();
-    let table = table.into_table(&world);
-    (out.series, out.report, out.occupants) = curves_and_criteria(Some(scene), &table);
-    out.elapsed_s = start.elapsed().as_secs_f64();
-    out
 }
 
 /// Everything the app shows and edits.
@@ -226,8 +249,28 @@ pub struct AppState {
     pub speed: f64,
     /// Loop at the end.
     pub looping: bool,
-    job: Option<(u64, Receiver<RunResult>, Instant)>,
+    job: Option<Job>,
     generation: u64,
+    /// The worker of the latest job (the next one joins it before it starts computing).
+    worker: Option<std::thread::JoinHandle<()>>,
+    /// Worker threads alive.
+    live: Arc<AtomicUsize>,
+    /// Runs that computed to their end and were shown.
+    finished_runs: u64,
+    /// How far the current run has got.
+    pub progress: Progress,
+    /// The latest finished run (its criteria stand beside a streaming one).
+    pub previous: Option<RunResult>,
+    /// A field or handle is being dragged: edits wait for the running job instead of cancelling it.
+    dragging: bool,
+    /// The drag has pushed its one undo step.
+    drag_undo_pushed: bool,
+    /// An edit arrived while a drag's run was computing: run it when that one ends.
+    pending: bool,
+    /// The settled world of the latest run, reused by edits that keep the settling.
+    settled: SettledSlot,
+    /// The latest "what if ±δ" of a field.
+    pub what_if: Option<what_if::WhatIf>,
     /// Status line.
     pub message: String,
     /// Edit-to-result latency of the latest re-simulation, s.
@@ -257,6 +300,16 @@ impl AppState {
             looping: true,
             job: None,
             generation: 0,
+            worker: None,
+            live: Arc::new(AtomicUsize::new(0)),
+            finished_runs: 0,
+            progress: Progress::Idle,
+            previous: None,
+            dragging: false,
+            drag_undo_pushed: false,
+            pending: false,
+            settled: SettledSlot::default(),
+            what_if: None,
             message: String::new(),
             last_latency_s: None,
             path_input: String::new(),
@@ -292,7 +345,12 @@ impl AppState {
             self.message = format!("refused: {e}");
             return Err(self.message.clone());
         }
-        self.undo.push(std::mem::replace(&mut self.scene, next));
+        let before = std::mem::replace(&mut self.scene, next);
+        // A drag is one undo step.
+        if !(self.dragging && self.drag_undo_pushed) {
+            self.undo.push(before);
+            self.drag_undo_pushed = self.dragging;
+        }
         self.redo.clear();
         self.replaying = None;
         self.resimulate();
@@ -320,65 +378,193 @@ impl AppState {
         (!self.undo.is_empty(), !self.redo.is_empty())
     }
 
-    /// Starts simulating the current scene on a worker thread; an older job's result is dropped.
+    /// Starts simulating the current scene on a worker thread, streaming; the run it supersedes
+    /// is cancelled (it stops within a step) and the new one starts computing once the old one has
+    /// stopped, so one run computes at a time. While a drag is on and a run is computing, the
+    /// newest edit waits for that run to finish instead (a drag's edits come faster than runs).
     pub fn resimulate(&mut self) {
+        if self.dragging && self.job.is_some() {
+            self.pending = true;
+            return;
+        }
+        self.start_job();
+    }
+
+    fn start_job(&mut self) {
+        self.pending = false;
         self.generation += 1;
+        if let Some(old) = self.job.take() {
+            old.cancel.store(true, Ordering::Relaxed);
+        }
+        let cancel = Arc::new(AtomicBool::new(false));
         let (tx, rx) = channel();
         let (scene, path) = (self.scene.clone(), self.scene_path.clone());
-        std::thread::spawn(move || {
-            let _ = tx.send(simulate(&scene, &path));
-        });
-        self.job = Some((self.generation, rx, Instant::now()));
+        let previous_worker = self.worker.take();
+        let (flag, slot, live) = (cancel.clone(), self.settled.clone(), self.live.clone());
+        live.fetch_add(1, Ordering::SeqCst);
+        self.worker = Some(std::thread::spawn(move || {
+            let _guard = LiveGuard(live);
+            if let Some(h) = previous_worker {
+                let _ = h.join();
+            }
+            if flag.load(Ordering::Relaxed) {
+                let _ = tx.send(RunMsg::Cancelled);
+                return;
+            }
+            if let Some(r) = stream::simulate_streaming(&scene, &path, &flag, Some(&tx), Some(&slot)) {
+                let _ = tx.send(RunMsg::Done(Box::new(r)));
+            }
+        }));
+        self.job = Some(Job { rx, started: Instant::now(), cancel, table: None });
+        self.progress = Progress::Settling(0.0);
         self.message = "simulating...".into();
     }
 
-    /// Whether a simulation is running.
+    /// A drag of a field or handle starts: its edits are one undo step and re-run at the pace
+    /// runs finish, each with the newest value.
+    pub fn begin_drag(&mut self) {
+        if !self.dragging {
+            self.dragging = true;
+            self.drag_undo_pushed = false;
+        }
+    }
+
+    /// The drag ends: the final value is run to the end (cancelling a run of an older value).
+    pub fn end_drag(&mut self) {
+        if !self.dragging {
+            return;
+        }
+        self.dragging = false;
+        if self.pending {
+            self.start_job();
+        }
+    }
+
+    /// Whether a drag is on.
+    pub fn dragging(&self) -> bool {
+        self.dragging
+    }
+
+    /// Worker threads still alive (finished and cancelled ones are gone).
+    pub fn live_workers(&self) -> usize {
+        self.live.load(Ordering::SeqCst)
+    }
+
+    /// Runs that computed to their end and were shown since the session started.
+    pub fn finished_runs(&self) -> u64 {
+        self.finished_runs
+    }
+
+    /// Whether a simulation is running or waiting to run.
     pub fn busy(&self) -> bool {
-        self.job.is_some()
+        self.job.is_some() || self.pending
     }
 
     /// Shows occupant `k`'s plots and criteria (also for the reference run and later runs).
     pub fn select_occupant(&mut self, k: usize) {
         self.occupant = k;
-        for r in self.result.iter_mut().chain(self.reference.iter_mut()) {
+        for r in self.result.iter_mut().chain(self.reference.iter_mut()).chain(self.previous.iter_mut()) {
             r.show_occupant(k);
         }
     }
 
-    /// Takes a finished simulation; true when the shown result changed.
+    /// Runs the scene at `value ∓ δ` of the field `key` (set by `set`) in the background, unless
+    /// that what-if is already there; the older one is cancelled.
+    pub fn what_if(&mut self, key: &str, label: &str, value: f64, set: what_if::FieldSetter) {
+        if self.what_if.as_ref().is_some_and(|w| w.is_for(key, value, &self.scene)) {
+            return;
+        }
+        self.what_if = Some(what_if::WhatIf::start(&self.scene, self.scene_path.clone(), key, label, value, &set));
+    }
+
+    /// Takes what the running simulation has sent (progress, blocks, the finished run); true
+    /// when what is shown changed.
     pub fn poll(&mut self) -> bool {
-        let Some((generation, rx, started)) = &self.job else { return false };
-        match rx.try_recv() {
-            Ok(result) => {
-                if *generation == self.generation {
-                    self.last_latency_s = Some(started.elapsed().as_secs_f64());
-                    self.message = match &result.error {
-                        Some(e) => format!("run ended early: {e}"),
-                        None => format!("simulated in {:.2} s", result.elapsed_s),
-                    };
-                    self.time_s = self.time_s.min(result.duration_s());
-                    let mut result = result;
-                    result.show_occupant(self.occupant);
-                    self.result = Some(result);
+        let mut changed = self.what_if.as_mut().is_some_and(what_if::WhatIf::poll);
+        while let Some(job) = self.job.as_mut() {
+            let msg = match job.rx.try_recv() {
+                Ok(m) => m,
+                Err(std::sync::mpsc::TryRecvError::Empty) => break,
+                Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                    self.job = None;
+                    self.progress = Progress::Idle;
+                    self.message = "the simulation thread stopped".into();
+                    return true;
                 }
-                self.job = None;
-                true
+            };
+            changed = true;
+            match msg {
+                RunMsg::Settling(f) => self.progress = Progress::Settling(f),
+                RunMsg::Started { names, dt_s, duration_s } => {
+                    let columns = vec![Vec::new(); names.len()];
+                    job.table = Some(ChannelTable { dt_s, t0_s: 0.0, names, columns });
+                    self.progress = Progress::Crash { front_s: 0.0, duration_s };
+                }
+                RunMsg::Block { frames, rows, front_s } => self.take_block(frames, rows, front_s),
+                RunMsg::Done(result) => {
+                    self.finish(*result);
+                    if self.pending {
+                        self.start_job();
+                    }
+                }
+                RunMsg::Cancelled => {
+                    self.job = None;
+                    self.progress = Progress::Idle;
+                }
             }
-            Err(std::sync::mpsc::TryRecvError::Empty) => false,
-            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                self.job = None;
-                self.message = "the simulation thread stopped".into();
-                true
+        }
+        changed
+    }
+
+    /// Appends a block to the streaming run shown (the first block replaces the older run).
+    fn take_block(&mut self, frames: Vec<Frame>, rows: Vec<Vec<f64>>, front_s: f64) {
+        let Some(job) = self.job.as_mut() else { return };
+        let Some(table) = job.table.as_mut() else { return };
+        for row in &rows {
+            for (c, v) in table.columns.iter_mut().zip(row) {
+                c.push(*v);
             }
+        }
+        let series = series_from(table);
+        if let Progress::Crash { duration_s, .. } = self.progress {
+            self.progress = Progress::Crash { front_s, duration_s };
+        }
+        let fresh = !self.result.as_ref().is_some_and(|r| r.streaming);
+        if fresh {
+            self.result = Some(RunResult { source: self.scene.name.clone(), streaming: true, ..RunResult::default() });
+        }
+        if let Some(r) = self.result.as_mut() {
+            r.frames.extend(frames);
+            r.series = series;
         }
     }
 
-    /// Blocks until the running simulation is done (tests, benchmarks).
+    /// Shows a finished run.
+    fn finish(&mut self, mut result: RunResult) {
+        if let Some(job) = self.job.take() {
+            self.last_latency_s = Some(job.started.elapsed().as_secs_f64());
+        }
+        self.progress = Progress::Idle;
+        self.message = match &result.error {
+            Some(e) => format!("run ended early: {e}"),
+            None => format!("simulated in {:.2} s", result.elapsed_s),
+        };
+        self.time_s = self.time_s.min(result.duration_s());
+        result.show_occupant(self.occupant);
+        self.finished_runs += 1;
+        self.previous = Some(result.clone());
+        self.result = Some(result);
+    }
+
+    /// Blocks until the running simulation is done and its thread has ended (tests, benchmarks).
     pub fn wait(&mut self) {
         while self.busy() {
             if !self.poll() {
                 std::thread::sleep(std::time::Duration::from_millis(2));
             }
+        }
+        if let Some(h) = self.worker.take() {
+            let _ = h.join();
         }
     }
 
@@ -446,7 +632,11 @@ impl AppState {
         let scene = rec.scene_ron().and_then(|t| Scene::from_ron_str(&t, path).ok());
         let (series, report, occupants) = curves_and_criteria(scene.as_ref(), &table);
         self.generation += 1;
-        self.job = None;
+        if let Some(job) = self.job.take() {
+            job.cancel.store(true, Ordering::Relaxed);
+        }
+        self.pending = false;
+        self.progress = Progress::Idle;
         let mut result = RunResult {
             frames,
             series,
@@ -455,6 +645,8 @@ impl AppState {
             elapsed_s: start.elapsed().as_secs_f64(),
             error: rec.recovery().map(|r| format!("damaged recording: {r}")),
             occupants,
+            table: Some(table),
+            streaming: false,
         };
         result.show_occupant(self.occupant);
         self.result = Some(result);

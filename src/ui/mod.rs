@@ -61,6 +61,62 @@ fn number(ui: &mut Ui, buffers: &mut HashMap<String, String>, key: &str, label: 
     out
 }
 
+/// Sets one numeric scene field (shared by the edit, the drag handle and the what-if).
+pub type Setter = crate::session::what_if::FieldSetter;
+
+/// What the scene panel's fields did this frame: the edit, a drag of a handle, the field under the
+/// pointer.
+pub(crate) struct Fields<'a> {
+    buffers: &'a mut HashMap<String, String>,
+    edit: Option<Edit>,
+    /// A field's drag handle: (started this frame, stopped this frame).
+    drag: Option<(bool, bool)>,
+    /// The field under the pointer: key, label, value, setter.
+    hovered: Option<(String, String, f64, Setter)>,
+}
+
+/// A number field ([`number`]) with a drag handle "<>" beside it (a drag changes the value by
+/// 0.2 % of its size per pixel, at least 0.1); a committed value or a drag becomes `f.edit`.
+fn field(
+    ui: &mut Ui,
+    f: &mut Fields<'_>,
+    key: &str,
+    label: &str,
+    value: f64,
+    set: impl Fn(&mut Scene, f64) + Send + Sync + 'static,
+) {
+    let set: Setter = std::sync::Arc::new(set);
+    ui.horizontal(|ui| {
+        if let Some(v) = number(ui, f.buffers, key, label, value) {
+            let set = set.clone();
+            f.edit = Some(Box::new(move |s| set(s, v)));
+        }
+        // Coordinate triplets (one-letter labels in a row) are dragged as handles in the viewport.
+        if label.chars().count() <= 1 {
+            if ui.rect_contains_pointer(ui.min_rect()) {
+                f.hovered = Some((key.to_owned(), format!("belt node {key} [mm]"), value, set.clone()));
+            }
+            return;
+        }
+        let handle = ui.add(egui::Button::new("<>").small().sense(egui::Sense::click_and_drag()));
+        let handle = handle.on_hover_text("drag to change; the run follows");
+        if handle.dragged() || handle.drag_started() || handle.drag_stopped() {
+            let step = (value.abs() * 0.002).max(0.1);
+            let v = ((value + f64::from(handle.drag_delta().x) * step) * 10.0).round() / 10.0;
+            if v != value {
+                let set = set.clone();
+                f.edit = Some(Box::new(move |s| set(s, v)));
+                f.buffers.remove(key);
+            }
+            let (started, stopped) = f.drag.unwrap_or((false, false));
+            f.drag = Some((started || handle.drag_started(), stopped || handle.drag_stopped()));
+        }
+        if ui.rect_contains_pointer(ui.min_rect()) {
+            f.hovered = Some((key.to_owned(), label.to_owned(), value, set.clone()));
+        }
+    });
+}
+
 /// UI-only state: text buffers of the fields, the viewport.
 #[derive(Default)]
 pub struct UiState {
@@ -73,6 +129,8 @@ pub struct UiState {
     pub window_adapter: Option<String>,
     /// What the last screenshot did (filled by the screenshot callback).
     pub screenshot_note: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+    /// Run "what if ±δ" for the field under the pointer.
+    pub what_if: bool,
 }
 
 /// Writes a window screenshot as PNG.
@@ -121,7 +179,7 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         app.advance((now - last).clamp(0.0, 0.1));
     }
     st.last_time = Some(now);
-    if app.playing || app.busy() {
+    if app.playing || app.busy() || app.what_if.as_ref().is_some_and(|w| !w.done()) {
         ctx.request_repaint();
     }
     shortcuts(&ctx, app);
@@ -236,6 +294,24 @@ fn timeline(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     });
     ui.horizontal(|ui| {
         let adapter = st.viewport.adapter();
+        match app.progress {
+            crate::session::Progress::Idle => {}
+            crate::session::Progress::Settling(f) => {
+                ui.add(
+                    egui::ProgressBar::new(f as f32).desired_width(160.0).text(format!("settling {:.0} %", f * 100.0)),
+                );
+                ui.separator();
+            }
+            crate::session::Progress::Crash { front_s, duration_s } => {
+                let frac = (front_s / duration_s.max(1e-9)) as f32;
+                ui.add(egui::ProgressBar::new(frac).desired_width(160.0).text(format!(
+                    "computed {:.0} of {:.0} ms",
+                    front_s * 1e3,
+                    duration_s * 1e3
+                )));
+                ui.separator();
+            }
+        }
         ui.label(RichText::new(&app.message).small());
         ui.separator();
         if let Some(w) = &st.window_adapter {
@@ -263,28 +339,34 @@ type Edit = Box<dyn FnOnce(&mut Scene)>;
 
 fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     let scene = app.scene.clone();
-    let b = &mut st.buffers;
-    let mut edit: Option<Edit> = None;
+    let mut f = Fields { buffers: &mut st.buffers, edit: None, drag: None, hovered: None };
+    let f = &mut f;
     ui.heading(&scene.name);
+    ui.checkbox(&mut st.what_if, "what if ±δ: the field under the pointer, run at ±1 % (all cores)");
     if app.replaying.is_some() {
         ui.label(RichText::new("replaying a recording: edits re-simulate the scene").italics());
     }
-    egui::CollapsingHeader::new("Occupant")
-        .default_open(true)
-        .show(ui, |ui| occupant_section(ui, &scene, b, &mut edit));
-    egui::CollapsingHeader::new("Seat").default_open(true).show(ui, |ui| seat_section(ui, &scene, b, &mut edit));
-    egui::CollapsingHeader::new("Belts").default_open(true).show(ui, |ui| belts_section(ui, &scene, b, &mut edit));
-    egui::CollapsingHeader::new("Pulse").default_open(true).show(ui, |ui| pulse_section(ui, &scene, b, &mut edit));
-    egui::CollapsingHeader::new("Interior")
-        .default_open(false)
-        .show(ui, |ui| interior_section(ui, &scene, b, &mut edit));
-    if let Some(f) = edit {
-        let _ = app.edit(f);
+    egui::CollapsingHeader::new("Occupant").default_open(true).show(ui, |ui| occupant_section(ui, &scene, f));
+    egui::CollapsingHeader::new("Seat").default_open(true).show(ui, |ui| seat_section(ui, &scene, f));
+    egui::CollapsingHeader::new("Belts").default_open(true).show(ui, |ui| belts_section(ui, &scene, f));
+    egui::CollapsingHeader::new("Pulse").default_open(true).show(ui, |ui| pulse_section(ui, &scene, f));
+    egui::CollapsingHeader::new("Interior").default_open(false).show(ui, |ui| interior_section(ui, &scene, f));
+    if f.drag.is_some_and(|(started, _)| started) {
+        app.begin_drag();
+    }
+    if let Some(e) = f.edit.take() {
+        let _ = app.edit(e);
+    }
+    if f.drag.is_some_and(|(_, stopped)| stopped) {
+        app.end_drag();
+    }
+    if let (true, Some((key, label, value, set))) = (st.what_if, f.hovered.take()) {
+        app.what_if(&key, &label, value, set);
     }
 }
 
 /// The "Occupant" section of the scene panel; a change becomes `edit`.
-fn occupant_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edit: &mut Option<Edit>) {
+fn occupant_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
     if let Some(o) = scene.occupants.first() {
         let mut size = o.size;
         egui::ComboBox::from_label("size").selected_text(format!("{size:?}")).show_ui(ui, |ui| {
@@ -293,52 +375,44 @@ fn occupant_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>,
             }
         });
         if size != o.size {
-            *edit = Some(Box::new(move |s| s.occupants[0].size = size));
+            f.edit = Some(Box::new(move |s| s.occupants[0].size = size));
         }
-        if let Some(v) = number(ui, b, "ua", "upper arm angle [deg]", o.posture.upper_arm_angle_deg) {
-            *edit = Some(Box::new(move |s| s.occupants[0].posture.upper_arm_angle_deg = v));
-        }
-        if let Some(v) = number(ui, b, "hp", "head pitch [deg]", o.posture.head_pitch_deg) {
-            *edit = Some(Box::new(move |s| s.occupants[0].posture.head_pitch_deg = v));
-        }
+        field(ui, f, "ua", "upper arm angle [deg]", o.posture.upper_arm_angle_deg, move |s, v| {
+            s.occupants[0].posture.upper_arm_angle_deg = v
+        });
+        field(ui, f, "hp", "head pitch [deg]", o.posture.head_pitch_deg, move |s, v| {
+            s.occupants[0].posture.head_pitch_deg = v
+        });
     }
 }
 
 /// The "Seat" section of the scene panel; a change becomes `edit`.
-fn seat_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edit: &mut Option<Edit>) {
+fn seat_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
     if let Some(seat) = &scene.seat {
-        if let Some(v) = number(ui, b, "ca", "cushion angle [deg]", seat.cushion_angle_deg) {
-            *edit = Some(Box::new(move |s| s.seat.iter_mut().for_each(|x| x.cushion_angle_deg = v)));
-        }
-        if let Some(v) = number(ui, b, "ba", "backrest angle [deg]", seat.backrest_angle_deg) {
-            *edit = Some(Box::new(move |s| s.seat.iter_mut().for_each(|x| x.backrest_angle_deg = v)));
-        }
+        field(ui, f, "ca", "cushion angle [deg]", seat.cushion_angle_deg, move |s, v| {
+            s.seat.iter_mut().for_each(|x| x.cushion_angle_deg = v)
+        });
+        field(ui, f, "ba", "backrest angle [deg]", seat.backrest_angle_deg, move |s, v| {
+            s.seat.iter_mut().for_each(|x| x.backrest_angle_deg = v)
+        });
         if let Some(h) = &seat.headrest {
-            if let Some(v) = number(ui, b, "hb", "headrest backset [mm]", h.backset_mm) {
-                *edit = Some(Box::new(move |s| {
-                    s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.backset_mm = v)
-                }));
-            }
-            if let Some(v) = number(ui, b, "hh", "headrest height [mm]", h.height_mm) {
-                *edit = Some(Box::new(move |s| {
-                    s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.height_mm = v)
-                }));
-            }
-            if let Some(v) = number(ui, b, "ht", "headrest tilt [deg]", h.tilt_deg) {
-                *edit = Some(Box::new(move |s| {
-                    s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.tilt_deg = v)
-                }));
-            }
+            field(ui, f, "hb", "headrest backset [mm]", h.backset_mm, move |s, v| {
+                s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.backset_mm = v)
+            });
+            field(ui, f, "hh", "headrest height [mm]", h.height_mm, move |s, v| {
+                s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.height_mm = v)
+            });
+            field(ui, f, "ht", "headrest tilt [deg]", h.tilt_deg, move |s, v| {
+                s.seat.iter_mut().flat_map(|x| &mut x.headrest).for_each(|h| h.tilt_deg = v)
+            });
             if let ContactLaw::Linear { stiffness_n_per_m, .. } = h.law {
-                if let Some(v) = number(ui, b, "hk", "headrest stiffness [N/m]", stiffness_n_per_m) {
-                    *edit = Some(Box::new(move |s| {
-                        for h in s.seat.iter_mut().flat_map(|x| &mut x.headrest) {
-                            if let ContactLaw::Linear { stiffness_n_per_m, .. } = &mut h.law {
-                                *stiffness_n_per_m = v;
-                            }
+                field(ui, f, "hk", "headrest stiffness [N/m]", stiffness_n_per_m, move |s, v| {
+                    for h in s.seat.iter_mut().flat_map(|x| &mut x.headrest) {
+                        if let ContactLaw::Linear { stiffness_n_per_m, .. } = &mut h.law {
+                            *stiffness_n_per_m = v;
                         }
-                    }));
-                }
+                    }
+                });
             }
         }
         match &seat.suspension {
@@ -350,13 +424,11 @@ fn seat_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edi
                     ("su", "suspension stroke up [mm]", sp.stroke_mm.1, |d, v| d.stroke_mm.1 = v),
                 ];
                 for (id, label, value, set) in fields {
-                    if let Some(v) = number(ui, b, id, label, value) {
-                        *edit = Some(Box::new(move |s| {
-                            for d in s.seat.iter_mut().flat_map(|x| &mut x.suspension) {
-                                set(d, v);
-                            }
-                        }));
-                    }
+                    field(ui, f, id, label, value, move |s, v| {
+                        for d in s.seat.iter_mut().flat_map(|x| &mut x.suspension) {
+                            set(d, v);
+                        }
+                    });
                 }
             }
             None => {
@@ -369,36 +441,45 @@ fn seat_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edi
 }
 
 /// The "Belts" section of the scene panel; a change becomes `edit`.
-fn belts_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edit: &mut Option<Edit>) {
+fn belts_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
     for (bi, belt) in scene.belts.iter().enumerate() {
         ui.label(RichText::new(format!("{} ({} parts)", belt.name, belt.part_names.len())).strong());
-        if let Some(v) =
-            number(ui, b, &format!("bs{bi}"), &format!("{} stiffness scale [-]", belt.name), belt.stiffness_scale)
-        {
-            *edit = Some(Box::new(move |s| s.belts[bi].stiffness_scale = v));
-        }
+        field(
+            ui,
+            f,
+            &format!("bs{bi}"),
+            &format!("{} stiffness scale [-]", belt.name),
+            belt.stiffness_scale,
+            move |s, v| s.belts[bi].stiffness_scale = v,
+        );
         if let Some(r) = &belt.retractor {
             if let Some(p) = &r.pretensioner {
-                if let Some(v) =
-                    number(ui, b, &format!("pf{bi}"), &format!("{} pretensioner limit [N]", belt.name), p.force_limit_n)
-                {
-                    *edit = Some(Box::new(move |s| {
+                field(
+                    ui,
+                    f,
+                    &format!("pf{bi}"),
+                    &format!("{} pretensioner limit [N]", belt.name),
+                    p.force_limit_n,
+                    move |s, v| {
                         if let Some(p) = s.belts[bi].retractor.as_mut().and_then(|r| r.pretensioner.as_mut()) {
                             p.force_limit_n = v;
                         }
-                    }));
-                }
+                    },
+                );
             }
             if let Some(st) = r.load_limiter.first() {
-                if let Some(v) =
-                    number(ui, b, &format!("ll{bi}"), &format!("{} load limiter [N]", belt.name), st.force_n)
-                {
-                    *edit = Some(Box::new(move |s| {
+                field(
+                    ui,
+                    f,
+                    &format!("ll{bi}"),
+                    &format!("{} load limiter [N]", belt.name),
+                    st.force_n,
+                    move |s, v| {
                         if let Some(st) = s.belts[bi].retractor.as_mut().and_then(|r| r.load_limiter.first_mut()) {
                             st.force_n = v;
                         }
-                    }));
-                }
+                    },
+                );
             }
         }
         for (ni, node) in belt.path.iter().enumerate() {
@@ -408,17 +489,15 @@ fn belts_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, ed
                 ui.horizontal(|ui| {
                     ui.label(format!("node {ni} ({frame}) [mm]"));
                     for (axis, v) in ["x", "y", "z"].into_iter().zip([p.0, p.1, p.2]) {
-                        if let Some(nv) = number(ui, b, &format!("a{bi}.{ni}.{axis}"), axis, v) {
-                            *edit = Some(Box::new(move |s| {
-                                if let Some(p) = node_anchor_mut(&mut s.belts[bi].path[ni]) {
-                                    match axis {
-                                        "x" => p.0 = nv,
-                                        "y" => p.1 = nv,
-                                        _ => p.2 = nv,
-                                    }
+                        field(ui, f, &format!("a{bi}.{ni}.{axis}"), axis, v, move |s, nv| {
+                            if let Some(p) = node_anchor_mut(&mut s.belts[bi].path[ni]) {
+                                match axis {
+                                    "x" => p.0 = nv,
+                                    "y" => p.1 = nv,
+                                    _ => p.2 = nv,
                                 }
-                            }));
-                        }
+                            }
+                        });
                     }
                 });
             }
@@ -427,25 +506,25 @@ fn belts_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, ed
 }
 
 /// The "Pulse" section of the scene panel; a change becomes `edit`.
-fn pulse_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edit: &mut Option<Edit>) {
+fn pulse_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
     match scene.pulse.shape {
         PulseShape::HalfSine { delta_v_kmh, duration_ms } => {
             ui.label("half-sine");
-            if let Some(v) = number(ui, b, "pdv", "Δv [km/h]", delta_v_kmh) {
-                *edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh: v, duration_ms }));
-            }
-            if let Some(v) = number(ui, b, "pdt", "duration [ms]", duration_ms) {
-                *edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::HalfSine { delta_v_kmh, duration_ms: v }));
-            }
+            field(ui, f, "pdv", "Δv [km/h]", delta_v_kmh, move |s, v| {
+                s.pulse.shape = PulseShape::HalfSine { delta_v_kmh: v, duration_ms }
+            });
+            field(ui, f, "pdt", "duration [ms]", duration_ms, move |s, v| {
+                s.pulse.shape = PulseShape::HalfSine { delta_v_kmh, duration_ms: v }
+            });
         }
         PulseShape::Parabolic { delta_v_kmh, duration_ms } => {
             ui.label("parabolic");
-            if let Some(v) = number(ui, b, "pdv", "Δv [km/h]", delta_v_kmh) {
-                *edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh: v, duration_ms }));
-            }
-            if let Some(v) = number(ui, b, "pdt", "duration [ms]", duration_ms) {
-                *edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::Parabolic { delta_v_kmh, duration_ms: v }));
-            }
+            field(ui, f, "pdv", "Δv [km/h]", delta_v_kmh, move |s, v| {
+                s.pulse.shape = PulseShape::Parabolic { delta_v_kmh: v, duration_ms }
+            });
+            field(ui, f, "pdt", "duration [ms]", duration_ms, move |s, v| {
+                s.pulse.shape = PulseShape::Parabolic { delta_v_kmh, duration_ms: v }
+            });
         }
         ref other => {
             ui.label(format!("{other:?}").split(['(', '{']).next().unwrap_or("pulse").to_string());
@@ -457,13 +536,13 @@ fn pulse_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, ed
             pu.line(egui_plot::Line::new("decel [g]", pts));
         });
     }
-    if let Some(v) = number(ui, b, "dur", "simulated duration [ms]", scene.simulation.duration_ms) {
-        *edit = Some(Box::new(move |s| s.simulation.duration_ms = v));
-    }
+    field(ui, f, "dur", "simulated duration [ms]", scene.simulation.duration_ms, move |s, v| {
+        s.simulation.duration_ms = v
+    });
 }
 
 /// The "Interior" section of the scene panel; a change becomes `edit`.
-fn interior_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>, edit: &mut Option<Edit>) {
+fn interior_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
     for (k, (kind, plate)) in scene.interior.plates().into_iter().enumerate() {
         let name = kind.label();
         let Some(p) = plate else {
@@ -471,22 +550,20 @@ fn interior_section(ui: &mut Ui, scene: &Scene, b: &mut HashMap<String, String>,
             continue;
         };
         ui.label(RichText::new(name).strong());
-        if let Some(v) = number(ui, b, &format!("ix{k}"), &format!("{name} centre x [mm]"), p.center_mm.0) {
-            *edit = Some(Box::new(move |s| interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.0 = v)));
-        }
-        if let Some(v) = number(ui, b, &format!("iz{k}"), &format!("{name} centre z [mm]"), p.center_mm.2) {
-            *edit = Some(Box::new(move |s| interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.2 = v)));
-        }
+        field(ui, f, &format!("ix{k}"), &format!("{name} centre x [mm]"), p.center_mm.0, move |s, v| {
+            interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.0 = v)
+        });
+        field(ui, f, &format!("iz{k}"), &format!("{name} centre z [mm]"), p.center_mm.2, move |s, v| {
+            interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.2 = v)
+        });
         if let ContactLaw::Linear { stiffness_n_per_m, .. } = p.law {
-            if let Some(v) = number(ui, b, &format!("ik{k}"), &format!("{name} stiffness [N/m]"), stiffness_n_per_m) {
-                *edit = Some(Box::new(move |s| {
-                    if let Some(p) = interior_slot(s, kind) {
-                        if let ContactLaw::Linear { stiffness_n_per_m, .. } = &mut p.law {
-                            *stiffness_n_per_m = v;
-                        }
+            field(ui, f, &format!("ik{k}"), &format!("{name} stiffness [N/m]"), stiffness_n_per_m, move |s, v| {
+                if let Some(p) = interior_slot(s, kind) {
+                    if let ContactLaw::Linear { stiffness_n_per_m, .. } = &mut p.law {
+                        *stiffness_n_per_m = v;
                     }
-                }));
-            }
+                }
+            });
         }
     }
 }
@@ -548,7 +625,23 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
         });
     }
     ui.label(RichText::new("Injury criteria").strong());
-    if let Some(rep) = &r.report {
+    // A streaming run has no criteria yet: the previous finished run's stand in, marked.
+    let shown = if r.streaming {
+        ui.label(RichText::new("computing: the criteria of the previous run until this one ends").italics());
+        app.previous.as_ref().and_then(|p| p.report.as_ref())
+    } else {
+        r.report.as_ref()
+    };
+    let what_if = app.what_if.as_ref().filter(|w| w.of_scene(&app.scene));
+    let sens = what_if.map(crate::session::what_if::WhatIf::sensitivities).unwrap_or_default();
+    if let Some(w) = what_if {
+        let state = if w.done() { String::new() } else { " (running)".to_owned() };
+        ui.label(format!("what if {} ± {:.3}{state}: change per unit in the last column", w.label, w.delta));
+        if let Some(e) = &w.refused {
+            ui.colored_label(Color32::from_rgb(220, 80, 60), e);
+        }
+    }
+    if let Some(rep) = shown {
         let reference = app.reference.as_ref().and_then(|r| r.report.as_ref());
         egui::Grid::new("criteria").striped(true).show(ui, |ui| {
             for h in ["criterion", "value", "limit set", "limit", ""] {
@@ -556,6 +649,9 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
             }
             if reference.is_some() {
                 ui.label(RichText::new("reference").strong());
+            }
+            if !sens.is_empty() {
+                ui.label(RichText::new("per unit").strong());
             }
             ui.end_row();
             for (i, row) in rep.rows.iter().enumerate() {
@@ -572,6 +668,9 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
                     let same =
                         refr.rows.get(i).filter(|x| x.criterion == row.criterion && x.limit_set == row.limit_set);
                     ui.label(same.map(|x| format!("ref {:.3}", x.value)).unwrap_or_default());
+                }
+                if let Some(x) = sens.get(i).filter(|x| x.criterion == row.criterion && x.limit_set == row.limit_set) {
+                    ui.label(format!("{:+.4} {}", x.per_unit, x.unit));
                 }
                 ui.end_row();
             }

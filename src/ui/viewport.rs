@@ -92,6 +92,9 @@ pub(super) fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     if resp.drag_started() {
         if let Some(p) = ui.input(|i| i.pointer.press_origin()) {
             vp.dragging = vp.handles.iter().find(|(_, h)| h.distance(p) < 10.0).map(|(k, _)| *k);
+            if vp.dragging.is_some() {
+                app.begin_drag();
+            }
         }
     }
     if let Some(p) = resp.interact_pointer_pos() {
@@ -100,9 +103,16 @@ pub(super) fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     if resp.dragged() && vp.dragging.is_none() {
         orbit_or_pan(vp, &resp, size);
     }
+    // The anchor follows the pointer while dragged; the run follows at the pace runs finish.
+    if resp.dragged() && resp.drag_delta() != egui::Vec2::ZERO {
+        if let (Some(handle), Some(at)) = (vp.dragging, vp.drag_pos) {
+            drop_anchor(app, handle, at, &project);
+        }
+    }
     if resp.drag_stopped() {
         if let (Some(handle), Some(end)) = (vp.dragging.take(), vp.drag_pos.take()) {
             drop_anchor(app, handle, end, &project);
+            app.end_drag();
         }
     }
     if resp.hovered() {

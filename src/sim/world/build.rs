@@ -81,6 +81,7 @@ impl World {
             joint_force: vec![DVec3::ZERO; n],
             joint_moment: vec![DVec3::ZERO; n],
             scratch_torque: Vec::with_capacity(n),
+            cancel: None,
         };
         world.read_state();
         world.fill_sample(true);
@@ -143,6 +144,7 @@ impl World {
             joint_force: self.joint_force.clone(),
             joint_moment: self.joint_moment.clone(),
             scratch_torque: Vec::with_capacity(self.bodies.len()),
+            cancel: self.cancel.clone(),
         }
     }
 

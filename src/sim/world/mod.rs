@@ -28,6 +28,12 @@ use crate::scene::{AnchorPoint, BeltNodeDesc, ContactLaw, FrictionDesc, Interior
 /// Why a world could not be built or stepped.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
+    /// The run was stopped from outside ([`World::set_cancel`]), e.g. superseded by a newer edit.
+    #[error("run cancelled at t = {time_s:.4} s (superseded)")]
+    Cancelled {
+        /// Time of the step it stopped before (settling time during settling).
+        time_s: f64,
+    },
     /// Bad scene input.
     #[error(transparent)]
     Scene(#[from] SceneError),
@@ -286,6 +292,8 @@ pub struct World {
     joint_force: Vec<DVec3>,
     joint_moment: Vec<DVec3>,
     scratch_torque: Vec<DVec3>,
+    /// Set by another thread to stop the run at the next step (a superseded run in the app).
+    cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// One occupant's place in the world.
@@ -315,6 +323,12 @@ fn to_f64(v: Vec3) -> DVec3 {
 }
 
 impl World {
+    /// Stops settling or the crash at the next step once `flag` is set (from any thread); the
+    /// step then fails with [`SimError::Cancelled`]. Results are unchanged while it is unset.
+    pub fn set_cancel(&mut self, flag: std::sync::Arc<std::sync::atomic::AtomicBool>) {
+        self.cancel = Some(flag);
+    }
+
     /// Whether any headrest carried load during settling (then its law shaped the settled state).
     pub fn headrest_loaded_while_settling(&self) -> bool {
         self.headrest_loaded_settling
@@ -679,6 +693,9 @@ impl World {
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), SimError> {
+        if self.cancel.as_ref().is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
+            return Err(SimError::Cancelled { time_s: self.time_s });
+        }
         self.read_state();
         self.place_seat();
         let crash = self.phase == Phase::Crash;
