@@ -1,7 +1,8 @@
 //! Benchmarks: edit-to-updated-criteria latency on the default scene (the background
 //! re-simulation an edit starts, until its criteria are shown), and the UI frame time (layout,
 //! viewport render through its paint callback and egui's wgpu render of the window, read back)
-//! while a run plays, in a 1500x900 headless harness.
+//! while a run plays, in a 1500x900 headless harness; and the time per fresh set of criteria
+//! while a field is dragged (edits at 60 Hz, the newest value re-run as each run finishes).
 
 // criterion_group! generates undocumented public functions.
 #![allow(missing_docs)]
@@ -24,6 +25,19 @@ fn app() -> AppState {
 fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("app");
     g.sample_size(10);
+    // What streaming costs: the same run in one go, and streamed in blocks to a receiver.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
+    let scene = Scene::load(&path).expect("default scene");
+    g.bench_function("simulate_default_scene_in_one_go", |b| b.iter(|| seatlab::session::simulate(&scene, &path)));
+    g.bench_function("simulate_default_scene_streamed", |b| {
+        b.iter(|| {
+            let (tx, rx) = std::sync::mpsc::channel();
+            let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+            let r = seatlab::session::stream::simulate_streaming(&scene, &path, &cancel, Some(&tx), None);
+            drop(tx);
+            (r, rx.iter().count())
+        })
+    });
     let mut a = app();
     let mut flip = false;
     g.bench_function("edit_headrest_backset_to_criteria", |b| {
@@ -40,6 +54,29 @@ fn benches(c: &mut Criterion) {
             assert!(a.result.as_ref().is_some_and(|r| r.report.is_some()));
         })
     });
+    // A drag: edits of the belt stiffness scale every 16 ms; one iteration is the wall time
+    // until one more run has finished (fresh criteria); its inverse is criteria sets per second.
+    let mut value = 1.0;
+    a.begin_drag();
+    g.bench_function("drag_belt_stiffness_time_per_fresh_criteria", |b| {
+        b.iter_custom(|iters| {
+            let start = std::time::Instant::now();
+            for _ in 0..iters {
+                let target = a.finished_runs() + 1;
+                while a.finished_runs() < target {
+                    value = if value > 1.5 { 1.0 } else { value + 0.01 };
+                    let v = value;
+                    a.edit(move |s| s.belts[0].stiffness_scale = v).expect("valid edit");
+                    a.poll();
+                    std::thread::sleep(std::time::Duration::from_millis(16));
+                    a.poll();
+                }
+            }
+            start.elapsed()
+        })
+    });
+    a.end_drag();
+    a.wait();
     g.finish();
 
     let mut state = (app(), UiState::default());

@@ -82,9 +82,11 @@ impl World {
             joint_moment: vec![DVec3::ZERO; n],
             scratch_torque: Vec::with_capacity(n),
             cancel: None,
+            belt_hardware: Vec::new(),
         };
         world.read_state();
         world.fill_sample(true);
+        world.belt_hardware = world.compute_belt_hardware();
         Ok(world)
     }
 
@@ -145,6 +147,7 @@ impl World {
             joint_moment: self.joint_moment.clone(),
             scratch_torque: Vec::with_capacity(self.bodies.len()),
             cancel: self.cancel.clone(),
+            belt_hardware: self.belt_hardware.clone(),
         }
     }
 
@@ -159,6 +162,7 @@ impl World {
         self.belt_fixed = belt_fixed;
         self.seat_belt_nodes = seat_belt_nodes;
         self.belt_body_force = belt_body_force;
+        self.belt_hardware = self.compute_belt_hardware();
         self.pulse = Pulse::from_desc(&scene.pulse)?;
         self.duration_s = scene.simulation.duration_ms * 1e-3;
         if let Some(seat) = &scene.seat {

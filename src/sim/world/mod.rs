@@ -294,6 +294,8 @@ pub struct World {
     scratch_torque: Vec<DVec3>,
     /// Set by another thread to stop the run at the next step (a superseded run in the app).
     cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    /// Belt hardware for frames (kinds fixed when the belts are built).
+    belt_hardware: Vec<crate::frame::StaticHardware>,
 }
 
 /// One occupant's place in the world.
@@ -440,14 +442,14 @@ impl World {
                 .flat_map(|b| b.parts.iter().map(move |p| format!("{}.{}", b.name, p.name)))
                 .collect(),
             seat_moves: self.suspension.is_some(),
-            belt_hardware: self.belt_hardware(),
+            belt_hardware: self.belt_hardware.clone(),
         }
     }
 
     /// Retractors, D-rings, buckles and anchors at the belt nodes, by part and point. A fixed
     /// ring above the belt's body points is a D-ring, one below them (or one riding on a body) a
     /// buckle.
-    fn belt_hardware(&self) -> Vec<crate::frame::StaticHardware> {
+    pub(super) fn compute_belt_hardware(&self) -> Vec<crate::frame::StaticHardware> {
         use crate::frame::{HardwareKind, StaticHardware};
         use crate::sim::belt::NodeKind;
         let mut out = Vec::new();
