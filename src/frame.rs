@@ -322,6 +322,19 @@ impl History {
         }
     }
 
+    /// Index of the body whose centre makes the trail (the first occupant's head).
+    pub fn head_body(&self) -> Option<usize> {
+        self.head_body
+    }
+
+    /// Adds the head centre of the next instant without a whole frame (what [`Self::push_frame`]
+    /// takes from a frame: the same trail).
+    pub fn push_head_center(&mut self, center_m: Option<[f32; 3]>) {
+        if let (Some(_), Some(c)) = (self.head_body, center_m) {
+            self.trail_m.push(c);
+        }
+    }
+
     /// Adds the sample of a step.
     pub fn push_sample(&mut self, sample: &[f64]) {
         if let Some(v) = self.head_acc_channel.and_then(|i| sample.get(i)) {

@@ -122,9 +122,10 @@ impl FramesObserver {
 
 impl Observer for FramesObserver {
     fn state(&mut self, k: usize, world: &World) -> Result<(), ObserverError> {
-        let frame = world.frame();
-        self.history.push_frame(&frame);
+        // A whole frame only where one is kept; the trail needs the head centre every step.
+        self.history.push_head_center(self.history.head_body().and_then(|h| world.body_center_f32(h)));
         if (self.keep)(k) {
+            let frame = world.frame();
             self.frames.push((k, self.history.decorate(&frame)));
         }
         Ok(())

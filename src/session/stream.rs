@@ -80,10 +80,10 @@ impl StreamObserver<'_> {
 
 impl Observer for StreamObserver<'_> {
     fn state(&mut self, k: usize, world: &World) -> Result<(), ObserverError> {
-        let frame = world.frame();
-        self.history.push_frame(&frame);
+        // A whole frame only every `every` steps; the trail needs the head centre every step.
+        self.history.push_head_center(self.history.head_body().and_then(|h| world.body_center_f32(h)));
         if k % self.every == 0 {
-            let f = self.history.decorate(&frame);
+            let f = self.history.decorate(&world.frame());
             if self.tx.is_some() {
                 self.pending_frames.push(f.clone());
             }

@@ -397,6 +397,11 @@ impl World {
             .collect()
     }
 
+    /// Centre of body `i` as the frames store it (f32, vehicle frame, m).
+    pub fn body_center_f32(&self, i: usize) -> Option<[f32; 3]> {
+        self.bodies.get(i).map(|b| [b.pos.x as f32, b.pos.y as f32, b.pos.z as f32])
+    }
+
     /// Pose of each body: (name, centre m, orientation, semi-axes m, exponent).
     pub fn body_poses(&self) -> Vec<(String, DVec3, DQuat, DVec3, f64)> {
         self.bodies.iter().map(|b| (b.name.clone(), b.pos, b.rot, b.shape.semi_axes_m, b.shape.exponent)).collect()
