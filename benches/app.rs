@@ -104,6 +104,26 @@ fn benches(c: &mut Criterion) {
             h.render().expect("the window renders");
         })
     });
+    // The frame in which a recording starts (the UI only starts it; the run and the file are
+    // written on a worker), and the frames while it is written.
+    let out = std::env::temp_dir().join(format!("seatlab-bench-{}.mcap", std::process::id()));
+    g.bench_function("frame_while_recording_1500x900", |b| {
+        b.iter_custom(|iters| {
+            let mut timed = std::time::Duration::ZERO;
+            for _ in 0..iters {
+                h.state_mut().0.record_in_background(&out);
+                let start = std::time::Instant::now();
+                h.step();
+                h.render().expect("the window renders");
+                timed += start.elapsed();
+                while h.state().0.busy() {
+                    h.step();
+                }
+            }
+            timed
+        })
+    });
+    let _ = std::fs::remove_file(&out);
     g.finish();
 }
 

@@ -198,7 +198,9 @@ fn opening_a_recording_and_scrubbing_shows_the_replayed_frame() {
     type_into(&mut h, "path", &mcap.to_string_lossy());
     h.get_by_label("Open recording").click();
     h.step();
-    h.step();
+    // Opening runs in the background: the window keeps drawing until the recording is shown.
+    assert!(h.state().0.busy() || h.state().0.replaying.is_some());
+    settle(&mut h);
     assert_eq!(h.state().0.replaying.as_deref(), Some(mcap.as_path()), "{}", h.state().0.message);
     type_into(&mut h, "time [ms]", "80");
     let shown = h.state().0.current_frame().cloned().unwrap_or_else(|| panic!("a frame"));
@@ -237,4 +239,24 @@ fn comparing_with_a_reference_run_shows_both() {
     h.get_by_label("Clear reference").click();
     h.step();
     assert!(h.state().0.reference.is_none());
+}
+
+#[test]
+fn recording_runs_in_the_background_with_progress() {
+    let dir = std::env::temp_dir().join(format!("seatlab-app-rec-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let mcap = dir.join("bg.mcap");
+    let mut h = harness(false);
+    settle(&mut h);
+    type_into(&mut h, "path", &mcap.to_string_lossy());
+    h.get_by_label("Record MCAP").click();
+    h.step();
+    // The click returned at once: the recording is being written while the window draws.
+    assert!(h.state().0.task_progress().is_some(), "{}", h.state().0.message);
+    settle(&mut h);
+    assert!(h.state().0.task_progress().is_none());
+    assert!(h.state().0.message.starts_with("recorded"), "{}", h.state().0.message);
+    let rec = seatlab::record::Recording::open(&mcap).unwrap_or_else(|e| panic!("{e}"));
+    assert!(rec.duration_s() > 0.1);
+    let _ = std::fs::remove_dir_all(&dir);
 }

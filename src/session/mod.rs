@@ -197,6 +197,29 @@ pub fn simulate(scene: &Scene, path: &Path) -> RunResult {
     stream::simulate_streaming(scene, path, &Arc::new(AtomicBool::new(false)), None, None).unwrap_or_default()
 }
 
+/// A recording's frames (every [`FRAME_STEP_S`]), channels and criteria as a run to show.
+pub fn read_recording(path: &Path) -> Result<RunResult, String> {
+    let start = Instant::now();
+    let rec = Recording::open(path).map_err(|e| e.to_string())?;
+    let n = (rec.duration_s() / FRAME_STEP_S).round() as usize;
+    let times: Vec<f64> = (0..=n).map(|k| k as f64 * FRAME_STEP_S).collect();
+    let frames = rec.frames_with_history(&times).map_err(|e| e.to_string())?;
+    let table = rec.channel_table().map_err(|e| e.to_string())?;
+    let scene = rec.scene_ron().and_then(|t| Scene::from_ron_str(&t, path).ok());
+    let (series, report, occupants) = curves_and_criteria(scene.as_ref(), &table);
+    Ok(RunResult {
+        frames,
+        series,
+        report,
+        source: path.display().to_string(),
+        elapsed_s: start.elapsed().as_secs_f64(),
+        error: rec.recovery().map(|r| format!("damaged recording: {r}")),
+        occupants,
+        table: Some(table),
+        streaming: false,
+    })
+}
+
 /// How far the current run has got.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Progress {
@@ -220,6 +243,23 @@ struct Job {
     cancel: Arc<AtomicBool>,
     /// Samples received so far.
     table: Option<ChannelTable>,
+}
+
+/// What a background task (recording, opening a recording) sends.
+enum TaskMsg {
+    /// Phase and fraction done.
+    Progress(String, f64),
+    /// A recording was written: the message to show.
+    Recorded(Result<String, String>),
+    /// A recording was read into a run to show.
+    Opened(PathBuf, Result<Box<RunResult>, String>),
+}
+
+/// A background task and how far it has got.
+struct Task {
+    rx: Receiver<TaskMsg>,
+    /// What it is doing and the fraction done (None: no measure).
+    progress: (String, Option<f64>),
 }
 
 /// Decrements the live-worker count when a worker ends.
@@ -271,6 +311,8 @@ pub struct AppState {
     settled: SettledSlot,
     /// The latest "what if ±δ" of a field.
     pub what_if: Option<what_if::WhatIf>,
+    /// Recording or opening a recording in the background.
+    task: Option<Task>,
     /// Status line.
     pub message: String,
     /// Edit-to-result latency of the latest re-simulation, s.
@@ -310,6 +352,7 @@ impl AppState {
             pending: false,
             settled: SettledSlot::default(),
             what_if: None,
+            task: None,
             message: String::new(),
             last_latency_s: None,
             path_input: String::new(),
@@ -455,9 +498,79 @@ impl AppState {
         self.finished_runs
     }
 
-    /// Whether a simulation is running or waiting to run.
+    /// Whether a simulation is running or waiting to run, or a recording is written or read.
     pub fn busy(&self) -> bool {
-        self.job.is_some() || self.pending
+        self.job.is_some() || self.pending || self.task.is_some()
+    }
+
+    /// The background task's phase and fraction done, if one is running.
+    pub fn task_progress(&self) -> Option<(&str, Option<f64>)> {
+        self.task.as_ref().map(|t| (t.progress.0.as_str(), t.progress.1))
+    }
+
+    /// Records the current scene to `path` (MCAP) on a worker thread, with progress.
+    pub fn record_in_background(&mut self, path: &Path) {
+        let (tx, rx) = channel();
+        let (scene, scene_path, out) = (self.scene.clone(), self.scene_path.clone(), path.to_owned());
+        std::thread::spawn(move || {
+            let opts = crate::run::RunOptions { record: Some(&out), ..Default::default() };
+            let progress = |phase: &str, f: f64| {
+                let _ = tx.send(TaskMsg::Progress(phase.to_owned(), f));
+            };
+            let r = crate::run::run_scene(&scene, &scene_path, &opts, progress).map_err(|e| e.to_string());
+            let msg = r.map(|r| match r.recording {
+                Some((p, b)) => format!("recorded {} ({:.1} MB)", p.display(), b as f64 / 1e6),
+                None => "recorded".into(),
+            });
+            let _ = tx.send(TaskMsg::Recorded(msg));
+        });
+        self.task = Some(Task { rx, progress: ("recording".into(), Some(0.0)) });
+        self.message = format!("recording {}...", path.display());
+    }
+
+    /// Opens a recording on a worker thread; it replaces the live run when read.
+    pub fn open_recording_in_background(&mut self, path: &Path) {
+        let (tx, rx) = channel();
+        let p = path.to_owned();
+        std::thread::spawn(move || {
+            let r = read_recording(&p).map(Box::new);
+            let _ = tx.send(TaskMsg::Opened(p, r));
+        });
+        self.task = Some(Task { rx, progress: (format!("opening {}", path.display()), None) });
+        self.message = format!("opening {}...", path.display());
+    }
+
+    /// Takes what the background task sent; true when something changed.
+    fn poll_task(&mut self) -> bool {
+        let Some(task) = self.task.as_mut() else { return false };
+        let mut changed = false;
+        loop {
+            match task.rx.try_recv() {
+                Ok(TaskMsg::Progress(phase, f)) => {
+                    task.progress = (phase, Some(f));
+                    changed = true;
+                }
+                Ok(TaskMsg::Recorded(r)) => {
+                    self.message = r.unwrap_or_else(|e| format!("recording failed: {e}"));
+                    self.task = None;
+                    return true;
+                }
+                Ok(TaskMsg::Opened(path, r)) => {
+                    self.task = None;
+                    match r {
+                        Ok(result) => self.show_recording(&path, *result),
+                        Err(e) => self.message = e,
+                    }
+                    return true;
+                }
+                Err(std::sync::mpsc::TryRecvError::Empty) => return changed,
+                Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                    self.task = None;
+                    self.message = "the background task stopped".into();
+                    return true;
+                }
+            }
+        }
     }
 
     /// Shows occupant `k`'s plots and criteria (also for the reference run and later runs).
@@ -481,6 +594,7 @@ impl AppState {
     /// when what is shown changed.
     pub fn poll(&mut self) -> bool {
         let mut changed = self.what_if.as_mut().is_some_and(what_if::WhatIf::poll);
+        changed |= self.poll_task();
         while let Some(job) = self.job.as_mut() {
             let msg = match job.rx.try_recv() {
                 Ok(m) => m,
@@ -623,48 +737,24 @@ impl AppState {
 
     /// Opens a recording: its frames, channels and criteria replace the live run.
     pub fn open_recording(&mut self, path: &Path) -> Result<(), String> {
-        let start = Instant::now();
-        let rec = Recording::open(path).map_err(|e| e.to_string())?;
-        let n = (rec.duration_s() / FRAME_STEP_S).round() as usize;
-        let times: Vec<f64> = (0..=n).map(|k| k as f64 * FRAME_STEP_S).collect();
-        let frames = rec.frames_with_history(&times).map_err(|e| e.to_string())?;
-        let table = rec.channel_table().map_err(|e| e.to_string())?;
-        let scene = rec.scene_ron().and_then(|t| Scene::from_ron_str(&t, path).ok());
-        let (series, report, occupants) = curves_and_criteria(scene.as_ref(), &table);
+        let result = read_recording(path)?;
+        self.show_recording(path, result);
+        Ok(())
+    }
+
+    /// Shows a recording read by [`read_recording`] in place of the live run.
+    fn show_recording(&mut self, path: &Path, mut result: RunResult) {
         self.generation += 1;
         if let Some(job) = self.job.take() {
             job.cancel.store(true, Ordering::Relaxed);
         }
         self.pending = false;
         self.progress = Progress::Idle;
-        let mut result = RunResult {
-            frames,
-            series,
-            report,
-            source: path.display().to_string(),
-            elapsed_s: start.elapsed().as_secs_f64(),
-            error: rec.recovery().map(|r| format!("damaged recording: {r}")),
-            occupants,
-            table: Some(table),
-            streaming: false,
-        };
         result.show_occupant(self.occupant);
         self.result = Some(result);
         self.replaying = Some(path.to_owned());
         self.time_s = 0.0;
         self.message = format!("replaying {}", path.display());
-        Ok(())
-    }
-
-    /// Records the current scene to `path` (simulated again, on this thread).
-    pub fn record(&mut self, path: &Path) -> Result<(), String> {
-        let opts = crate::run::RunOptions { record: Some(path), ..Default::default() };
-        let r = crate::run::run_scene(&self.scene, &self.scene_path, &opts, |_, _| {}).map_err(|e| e.to_string())?;
-        self.message = match r.recording {
-            Some((p, b)) => format!("recorded {} ({:.1} MB)", p.display(), b as f64 / 1e6),
-            None => "recorded".into(),
-        };
-        Ok(())
     }
 
     /// Saves the scene as RON.

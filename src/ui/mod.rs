@@ -248,11 +248,13 @@ fn menu(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         if ui.add_enabled(have, egui::Button::new("Save scene")).clicked() {
             result = Some(app.save_scene(&path));
         }
-        if ui.add_enabled(have, egui::Button::new("Record MCAP")).clicked() {
-            result = Some(app.record(&path));
+        // Recording and opening run in the background with progress; the window stays live.
+        let idle = app.task_progress().is_none();
+        if ui.add_enabled(have && idle, egui::Button::new("Record MCAP")).clicked() {
+            app.record_in_background(&path);
         }
-        if ui.add_enabled(have, egui::Button::new("Open recording")).clicked() {
-            result = Some(app.open_recording(&path));
+        if ui.add_enabled(have && idle, egui::Button::new("Open recording")).clicked() {
+            app.open_recording_in_background(&path);
             st.viewport.camera = None;
             st.viewport.invalidate();
         }
@@ -294,6 +296,14 @@ fn timeline(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     });
     ui.horizontal(|ui| {
         let adapter = st.viewport.adapter();
+        if let Some((what, f)) = app.task_progress() {
+            let bar = match f {
+                Some(f) => egui::ProgressBar::new(f as f32).text(format!("{what} {:.0} %", f * 100.0)),
+                None => egui::ProgressBar::new(0.0).animate(true).text(what.to_owned()),
+            };
+            ui.add(bar.desired_width(200.0));
+            ui.separator();
+        }
         match app.progress {
             crate::session::Progress::Idle => {}
             crate::session::Progress::Settling(f) => {
