@@ -260,3 +260,27 @@ fn recording_runs_in_the_background_with_progress() {
     assert!(rec.duration_s() > 0.1);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn criteria_rows_name_their_part_and_star_unverified_limits() {
+    let mut h = harness(false);
+    settle(&mut h);
+    for name in [
+        "belt_force belt.lap",
+        "belt_force belt.shoulder",
+        "femur_compression_duration L",
+        "femur_compression_duration R",
+    ] {
+        assert!(h.query_by_label(name).is_some(), "row {name}");
+    }
+    let report = h.state().0.result.as_ref().and_then(|r| r.report.clone()).expect("criteria");
+    if report.rows.iter().any(|r| !r.limit_verified()) {
+        assert!(
+            h.query_by_label("* limit not verified in a source read (see assets/criteria/limits.csv)").is_some(),
+            "footnote of the starred limits"
+        );
+        let starred = report.rows.iter().find(|r| !r.limit_verified()).and_then(|r| r.limit_set.clone());
+        let starred = starred.expect("a starred row has a limit set");
+        assert!(h.query_all_by_label(&format!("{starred}*")).next().is_some(), "{starred}*");
+    }
+}

@@ -235,6 +235,25 @@ pub struct CriterionResult {
     pub note: String,
 }
 
+impl CriterionResult {
+    /// The criterion with the part or side it is for where it repeats (`belt_force lap`,
+    /// `femur_compression_duration L`).
+    pub fn display_name(&self) -> String {
+        if self.criterion == "belt_force" {
+            return format!("belt_force {}", self.note);
+        }
+        match self.note.split_once(" femur;") {
+            Some((side, _)) if self.criterion.starts_with("femur") => format!("{} {side}", self.criterion),
+            _ => self.criterion.clone(),
+        }
+    }
+
+    /// Whether the row's limit was read in its source (rows without a limit count as verified).
+    pub fn limit_verified(&self) -> bool {
+        self.limit.is_none() || self.limit_status.as_deref() == Some("VERIFIED")
+    }
+}
+
 /// The criteria of a run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Report {
@@ -622,7 +641,7 @@ impl Report {
                 }
                 _ => (String::new(), String::new(), "", String::new()),
             };
-            let name = if r.criterion == "belt_force" { format!("belt_force {}", r.note) } else { r.criterion.clone() };
+            let name = r.display_name();
             s.push_str(&format!(
                 "{name:<28} {:>11.4} {:<8} {t:>9} {set:<32} {lim:>9} {pass:>5} {margin:>8}\n",
                 r.value, r.unit

@@ -608,9 +608,20 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
             groups.push(g);
         }
     }
+    let mut seek_ms: Option<f64> = None;
     for g in groups {
         ui.label(RichText::new(g).strong());
-        egui_plot::Plot::new(format!("plot_{g}")).height(130.0).legend(egui_plot::Legend::default()).show(ui, |pu| {
+        // The wheel scrolls the panel, not the plot (Ctrl+wheel zooms, drag pans, double-click
+        // restores); a click seeks the run to that time.
+        let plot = egui_plot::Plot::new(format!("plot_{g}"))
+            .height(130.0)
+            .legend(egui_plot::Legend::default())
+            .x_axis_label("time [ms]")
+            .allow_scroll(false);
+        plot.show(ui, |pu| {
+            if pu.response().clicked() {
+                seek_ms = pu.pointer_coordinate().map(|p| p.x);
+            }
             if let (Some((a, b)), true) = (hic, g.starts_with("acceleration")) {
                 pu.span(egui_plot::Span::new("HIC15 window", a..=b));
             }
@@ -633,6 +644,11 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
             }
             pu.vline(egui_plot::VLine::new("now", t_ms));
         });
+    }
+    if let Some(t) = seek_ms {
+        app.time_s = (t * 1e-3).clamp(0.0, r.duration_s());
+        app.playing = false;
+        return;
     }
     ui.label(RichText::new("Injury criteria").strong());
     // A streaming run has no criteria yet: the previous finished run's stand in, marked.
@@ -665,9 +681,17 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
             }
             ui.end_row();
             for (i, row) in rep.rows.iter().enumerate() {
-                ui.label(&row.criterion);
+                ui.label(row.display_name());
                 ui.label(format!("{:.3} {}", row.value, row.unit));
-                ui.label(row.limit_set.as_deref().unwrap_or(""));
+                // Unverified limits starred, as in the CLI.
+                let star = if row.limit_verified() { "" } else { "*" };
+                ui.label(format!("{}{star}", row.limit_set.as_deref().unwrap_or(""))).on_hover_text(
+                    if star.is_empty() {
+                        ""
+                    } else {
+                        "limit not verified in a source read (assets/criteria/limits.csv)"
+                    },
+                );
                 ui.label(row.limit.map(|l| format!("{l:.3}")).unwrap_or_default());
                 match row.pass {
                     Some(true) => ui.colored_label(Color32::from_rgb(60, 170, 80), "pass"),
@@ -685,6 +709,12 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
                 ui.end_row();
             }
         });
+        if rep.rows.iter().any(|r| !r.limit_verified()) {
+            ui.label(RichText::new("* limit not verified in a source read (see assets/criteria/limits.csv)").small());
+        }
+        for (k, why) in &rep.not_evaluated {
+            ui.label(RichText::new(format!("not evaluated: {k}: {why}")).small());
+        }
     } else {
         ui.label("no criteria (no occupant, or the run ended before any sample)");
     }
