@@ -181,6 +181,8 @@ fn dragging_an_anchor_changes_its_coordinates() {
     // Side view: screen right is +x, screen up is +z; y stays.
     assert!(b.0 > a.0 + 5.0 && b.2 > a.2 + 5.0, "{a:?} -> {b:?}");
     assert!((b.1 - a.1).abs() < 1e-9, "{a:?} -> {b:?}");
+    // Snapped to whole millimetres (no -249.19999998807907).
+    assert!(b.0.fract() == 0.0 && b.2.fract() == 0.0, "{b:?}");
     assert!(h.state().0.busy() || h.state().0.last_latency_s.is_some(), "re-simulates");
 }
 
@@ -283,4 +285,41 @@ fn criteria_rows_name_their_part_and_star_unverified_limits() {
         let starred = starred.expect("a starred row has a limit set");
         assert!(h.query_all_by_label(&format!("{starred}*")).next().is_some(), "{starred}*");
     }
+}
+
+#[test]
+fn bad_text_and_refused_values_stay_in_their_field_with_the_reason() {
+    let mut h = harness(false);
+    settle(&mut h);
+    let before = h.state().0.scene.clone();
+    type_into(&mut h, "backrest angle [deg]", "abc");
+    h.step();
+    assert!(h.query_by_label("`abc` is not a finite number").is_some(), "reason beside the field");
+    assert_eq!(h.state().0.scene, before, "nothing applied");
+    type_into(&mut h, "backrest angle [deg]", "95");
+    h.step();
+    let reason = h.query_all_by_label_contains("[-10, 60]").next().is_some();
+    assert!(reason, "the range beside the field; status: {}", h.state().0.message);
+    assert_eq!(h.state().0.scene, before, "refused");
+    type_into(&mut h, "backrest angle [deg]", "27");
+    settle(&mut h);
+    assert!(h.query_all_by_label_contains("[-10, 60]").next().is_none(), "the reason goes once fixed");
+    assert!(h.state().0.unsaved());
+    assert!(h.state().0.title().contains("frontal_50m_3pt.ron *"), "{}", h.state().0.title());
+}
+
+#[test]
+fn belt_points_are_named_by_role() {
+    let mut h = harness(false);
+    settle(&mut h);
+    for label in [
+        "retractor (node 0, vehicle) [mm]",
+        "D-ring (node 1, vehicle) [mm]",
+        "buckle (node 4, vehicle) [mm]",
+        "anchor (node 7, vehicle) [mm]",
+    ] {
+        assert!(h.query_by_label(label).is_some(), "{label}");
+    }
+    assert!(!h.state().0.unsaved());
+    assert!(h.state().0.title().starts_with("SeatLab — frontal_50m_3pt.ron ("), "{}", h.state().0.title());
 }

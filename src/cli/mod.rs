@@ -355,7 +355,7 @@ fn view_cmd(a: ViewArgs) -> Outcome {
     // stops the run.
     let (frame_tx, frame_rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
-        use crate::session::stream::{RunMsg, simulate_streaming};
+        use crate::session::stream::{RunMsg, StreamEvent, simulate_streaming};
         let (tx, rx) = std::sync::mpsc::channel();
         let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
         let flag = cancel.clone();
@@ -366,7 +366,9 @@ fn view_cmd(a: ViewArgs) -> Outcome {
         });
         for msg in rx {
             let gone = match msg {
-                RunMsg::Block { frames, .. } => frames.into_iter().any(|f| frame_tx.send(Ok(f)).is_err()),
+                RunMsg::Event(StreamEvent::Block { frames, .. }) => {
+                    frames.into_iter().any(|f| frame_tx.send(Ok(f)).is_err())
+                }
                 RunMsg::Done(r) => {
                     if let Some(e) = r.error {
                         let _ = frame_tx.send(Err(e));
@@ -374,7 +376,7 @@ fn view_cmd(a: ViewArgs) -> Outcome {
                     true
                 }
                 RunMsg::Cancelled => true,
-                RunMsg::Settling(_) | RunMsg::Started { .. } => false,
+                RunMsg::Event(_) => false,
             };
             if gone {
                 cancel.store(true, std::sync::atomic::Ordering::Relaxed);

@@ -14,6 +14,7 @@ use serde::Serialize;
 pub mod driver;
 pub mod iso_mme;
 pub mod settle_cache;
+pub mod stream;
 
 use crate::channels::{Axis, Channel};
 use crate::criteria::{self, ChannelTable, Dummy};

@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
 
-use stream::{RunMsg, SettledSlot};
+use stream::{RunMsg, SettledSlot, StreamEvent};
 
 use crate::channels::{Axis, Channel, Load};
 use crate::criteria::{self, ChannelTable};
@@ -37,7 +37,7 @@ pub fn pulse_preview(scene: &Scene, points: usize) -> Option<(Vec<[f64; 2]>, f64
 }
 
 /// Frames are kept every this many seconds of crash time for playback.
-pub const FRAME_STEP_S: f64 = 1e-3;
+pub use crate::run::stream::FRAME_STEP_S;
 
 /// Plot series, 1 kHz.
 #[derive(Clone, Debug, Default)]
@@ -313,6 +313,8 @@ pub struct AppState {
     pub what_if: Option<what_if::WhatIf>,
     /// Recording or opening a recording in the background.
     task: Option<Task>,
+    /// The scene as last loaded or saved (edits since make it unsaved).
+    saved: Scene,
     /// Status line.
     pub message: String,
     /// Edit-to-result latency of the latest re-simulation, s.
@@ -331,6 +333,7 @@ impl AppState {
     /// A state for `scene` (starts its simulation).
     pub fn new(scene: Scene, scene_path: PathBuf) -> Self {
         let mut s = Self {
+            saved: scene.clone(),
             scene,
             scene_path,
             undo: Vec::new(),
@@ -369,6 +372,7 @@ impl AppState {
         let scene = Scene::load(path).map_err(|e| e.to_string())?;
         self.undo.push(self.scene.clone());
         self.redo.clear();
+        self.saved = scene.clone();
         self.scene = scene;
         self.scene_path = path.to_owned();
         self.replaying = None;
@@ -608,13 +612,13 @@ impl AppState {
             };
             changed = true;
             match msg {
-                RunMsg::Settling(f) => self.progress = Progress::Settling(f),
-                RunMsg::Started { names, dt_s, duration_s } => {
+                RunMsg::Event(StreamEvent::Settling(f)) => self.progress = Progress::Settling(f),
+                RunMsg::Event(StreamEvent::Started { names, dt_s, duration_s }) => {
                     let columns = vec![Vec::new(); names.len()];
                     job.table = Some(ChannelTable { dt_s, t0_s: 0.0, names, columns });
                     self.progress = Progress::Crash { front_s: 0.0, duration_s };
                 }
-                RunMsg::Block { frames, rows, front_s } => self.take_block(frames, rows, front_s),
+                RunMsg::Event(StreamEvent::Block { frames, rows, front_s }) => self.take_block(frames, rows, front_s),
                 RunMsg::Done(result) => {
                     self.finish(*result);
                     if self.pending {
@@ -761,6 +765,20 @@ impl AppState {
     pub fn save_scene(&mut self, path: &Path) -> Result<(), String> {
         std::fs::write(path, self.scene.to_ron_string()).map_err(|e| format!("{}: {e}", path.display()))?;
         self.message = format!("saved {}", path.display());
+        self.saved = self.scene.clone();
+        self.scene_path = path.to_owned();
         Ok(())
+    }
+
+    /// Whether the scene has edits that are not saved.
+    pub fn unsaved(&self) -> bool {
+        self.scene != self.saved
+    }
+
+    /// The window title: the file, a mark when unsaved, the scene name.
+    pub fn title(&self) -> String {
+        let file = self.scene_path.file_name().map_or_else(|| "untitled".into(), |f| f.to_string_lossy().into_owned());
+        let mark = if self.unsaved() { " *" } else { "" };
+        format!("SeatLab — {file}{mark} ({})", self.scene.name)
     }
 }

@@ -39,23 +39,47 @@ pub(crate) fn node_anchor_mut(node: &mut BeltNodeDesc) -> Option<&mut (f64, f64,
 }
 
 /// A labelled number field with its unit; the text is committed on Enter or when focus leaves.
-/// Returns the new value when a valid number was committed.
-fn number(ui: &mut Ui, buffers: &mut HashMap<String, String>, key: &str, label: &str, value: f64) -> Option<f64> {
+/// Returns the new value when a valid number was committed. Text that is not a number stays in
+/// the field with the reason beside it (as does a value the scene refused, recorded in `errors`
+/// under `key`) until it is fixed.
+fn number(
+    ui: &mut Ui,
+    buffers: &mut HashMap<String, String>,
+    errors: &mut HashMap<String, String>,
+    key: &str,
+    label: &str,
+    value: f64,
+) -> Option<f64> {
     let mut out = None;
     ui.horizontal(|ui| {
         let l = ui.label(label);
         let buf = buffers.entry(key.to_owned()).or_insert_with(|| format!("{value}"));
-        let resp = ui.add(egui::TextEdit::singleline(buf).desired_width(70.0)).labelled_by(l.id);
+        let bad = errors.contains_key(key);
+        let mut edit = egui::TextEdit::singleline(buf).desired_width(70.0);
+        if bad {
+            edit = edit.text_color(Color32::from_rgb(235, 90, 70));
+        }
+        let resp = ui.add(edit).labelled_by(l.id);
         if resp.lost_focus() {
             match buf.trim().parse::<f64>() {
-                Ok(v) if v.is_finite() => out = Some(v),
+                Ok(v) if v.is_finite() => {
+                    errors.remove(key);
+                    out = Some(v);
+                }
                 _ => {
-                    *buf = format!("{value}");
+                    errors.insert(key.to_owned(), format!("`{}` is not a finite number", buf.trim()));
                 }
             }
         }
-        if !resp.has_focus() && out.is_none() && buf.trim().parse::<f64>().ok() != Some(value) {
+        if !resp.has_focus()
+            && out.is_none()
+            && !errors.contains_key(key)
+            && buf.trim().parse::<f64>().ok() != Some(value)
+        {
             *buf = format!("{value}");
+        }
+        if let Some(e) = errors.get(key) {
+            ui.colored_label(Color32::from_rgb(235, 90, 70), RichText::new(e).small());
         }
     });
     out
@@ -68,7 +92,10 @@ pub type Setter = crate::session::what_if::FieldSetter;
 /// pointer.
 pub(crate) struct Fields<'a> {
     buffers: &'a mut HashMap<String, String>,
+    errors: &'a mut HashMap<String, String>,
     edit: Option<Edit>,
+    /// The key of the field that made `edit`.
+    edit_key: Option<String>,
     /// A field's drag handle: (started this frame, stopped this frame).
     drag: Option<(bool, bool)>,
     /// The field under the pointer: key, label, value, setter.
@@ -87,9 +114,10 @@ fn field(
 ) {
     let set: Setter = std::sync::Arc::new(set);
     ui.horizontal(|ui| {
-        if let Some(v) = number(ui, f.buffers, key, label, value) {
+        if let Some(v) = number(ui, f.buffers, f.errors, key, label, value) {
             let set = set.clone();
             f.edit = Some(Box::new(move |s| set(s, v)));
+            f.edit_key = Some(key.to_owned());
         }
         // Coordinate triplets (one-letter labels in a row) are dragged as handles in the viewport.
         if label.chars().count() <= 1 {
@@ -106,6 +134,7 @@ fn field(
             if v != value {
                 let set = set.clone();
                 f.edit = Some(Box::new(move |s| set(s, v)));
+                f.edit_key = Some(key.to_owned());
                 f.buffers.remove(key);
             }
             let (started, stopped) = f.drag.unwrap_or((false, false));
@@ -131,6 +160,10 @@ pub struct UiState {
     pub screenshot_note: std::sync::Arc<std::sync::Mutex<Option<String>>>,
     /// Run "what if ±δ" for the field under the pointer.
     pub what_if: bool,
+    /// Why a field's text was not taken (not a number, or refused by the scene), by field key.
+    field_errors: HashMap<String, String>,
+    /// The window title last sent.
+    title: String,
 }
 
 /// Writes a window screenshot as PNG.
@@ -173,6 +206,11 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     }
     if app.poll() {
         st.viewport.invalidate();
+    }
+    let title = app.title();
+    if title != st.title {
+        ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+        st.title = title;
     }
     let now = ctx.input(|i| i.time);
     if let Some(last) = st.last_time {
@@ -283,7 +321,9 @@ fn timeline(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         ui.checkbox(&mut app.looping, "loop");
         ui.add(egui::Slider::new(&mut app.speed, 0.001..=1.0).logarithmic(true).suffix("x").text("speed"));
         let mut t_ms = app.time_s * 1e3;
-        if let Some(v) = number(ui, &mut st.buffers, "time", "time [ms]", (t_ms * 10.0).round() / 10.0) {
+        if let Some(v) =
+            number(ui, &mut st.buffers, &mut st.field_errors, "time", "time [ms]", (t_ms * 10.0).round() / 10.0)
+        {
             app.time_s = (v * 1e-3).clamp(0.0, end_ms * 1e-3);
             app.playing = false;
         }
@@ -349,9 +389,18 @@ type Edit = Box<dyn FnOnce(&mut Scene)>;
 
 fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     let scene = app.scene.clone();
-    let mut f = Fields { buffers: &mut st.buffers, edit: None, drag: None, hovered: None };
+    let mut f = Fields {
+        buffers: &mut st.buffers,
+        errors: &mut st.field_errors,
+        edit: None,
+        edit_key: None,
+        drag: None,
+        hovered: None,
+    };
     let f = &mut f;
     ui.heading(&scene.name);
+    let file = app.scene_path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    ui.label(RichText::new(if app.unsaved() { format!("{file} (unsaved changes)") } else { file }).small());
     ui.checkbox(&mut st.what_if, "what if ±δ: the field under the pointer, run at ±1 % (all cores)");
     if app.replaying.is_some() {
         ui.label(RichText::new("replaying a recording: edits re-simulate the scene").italics());
@@ -365,7 +414,16 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         app.begin_drag();
     }
     if let Some(e) = f.edit.take() {
-        let _ = app.edit(e);
+        // A refused value stays in its field with the reason beside it.
+        match (app.edit(e), f.edit_key.take()) {
+            (Err(why), Some(k)) => {
+                f.errors.insert(k, why.trim_start_matches("refused: ").to_owned());
+            }
+            (Ok(()), Some(k)) => {
+                f.errors.remove(&k);
+            }
+            _ => {}
+        }
     }
     if f.drag.is_some_and(|(_, stopped)| stopped) {
         app.end_drag();
@@ -497,7 +555,7 @@ fn belts_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
                 let (AnchorPoint::Vehicle(p) | AnchorPoint::Seat(p)) = a;
                 let frame = if matches!(a, AnchorPoint::Seat(_)) { "seat" } else { "vehicle" };
                 ui.horizontal(|ui| {
-                    ui.label(format!("node {ni} ({frame}) [mm]"));
+                    ui.label(format!("{} (node {ni}, {frame}) [mm]", node_role(belt, ni)));
                     for (axis, v) in ["x", "y", "z"].into_iter().zip([p.0, p.1, p.2]) {
                         field(ui, f, &format!("a{bi}.{ni}.{axis}"), axis, v, move |s, nv| {
                             if let Some(p) = node_anchor_mut(&mut s.belts[bi].path[ni]) {
@@ -512,6 +570,22 @@ fn belts_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
                 });
             }
         }
+    }
+}
+
+/// What a fixed belt node is: the retractor, an anchor, or a slip ring — a D-ring when it sits
+/// in the upper half of the belt's fixed points, else a buckle.
+fn node_role(belt: &crate::scene::BeltDesc, ni: usize) -> &'static str {
+    let z = |n: &BeltNodeDesc| node_anchor(n).map(|(AnchorPoint::Vehicle(p) | AnchorPoint::Seat(p))| p.2);
+    let zs: Vec<f64> = belt.path.iter().filter_map(z).collect();
+    let mid =
+        0.5 * (zs.iter().copied().fold(f64::INFINITY, f64::min) + zs.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+    match belt.path.get(ni) {
+        Some(BeltNodeDesc::Retractor(_)) => "retractor",
+        Some(BeltNodeDesc::Anchor(_)) => "anchor",
+        Some(n @ BeltNodeDesc::Ring { .. }) if z(n).is_some_and(|v| v > mid) => "D-ring",
+        Some(BeltNodeDesc::Ring { .. } | BeltNodeDesc::BodyRing { .. }) => "buckle",
+        _ => "point",
     }
 }
 

@@ -157,7 +157,7 @@ fn orbit_or_pan(vp: &mut Viewport, resp: &egui::Response, size: [u32; 2]) {
 }
 
 /// Moves a dragged anchor in the view plane: solves the pixel displacement for the two world
-/// axes that move it most on screen (0.1 mm steps).
+/// axes that move it most on screen (snapped to 1 mm).
 fn drop_anchor(app: &mut AppState, (bi, ni): (usize, usize), end: egui::Pos2, project: &dyn Fn(Vec3) -> egui::Pos2) {
     let Some(a) = app.scene.belts.get(bi).and_then(|b| b.path.get(ni)).and_then(node_anchor) else { return };
     let w = anchor_world(&app.scene, bi, a);
@@ -174,15 +174,17 @@ fn drop_anchor(app: &mut AppState, (bi, ni): (usize, usize), end: egui::Pos2, pr
     let dp = end - p0;
     let s1 = (dp.x * a2.y - dp.y * a2.x) / det * 10.0;
     let s2 = (a1.x * dp.y - a1.y * dp.x) / det * 10.0;
-    let (s1, s2) = (f64::from((s1 * 10.0).round() / 10.0), f64::from((s2 * 10.0).round() / 10.0));
+    let (s1, s2) = (f64::from(s1), f64::from(s2));
+    // Snapped to whole millimetres on the two axes of the view plane; the third stays.
     let _ = app.edit(move |s| {
         if let Some(p) = node_anchor_mut(&mut s.belts[bi].path[ni]) {
             for (axis, delta) in [(i, s1), (j, s2)] {
-                match axis {
-                    0 => p.0 += delta,
-                    1 => p.1 += delta,
-                    _ => p.2 += delta,
-                }
+                let c = match axis {
+                    0 => &mut p.0,
+                    1 => &mut p.1,
+                    _ => &mut p.2,
+                };
+                *c = (*c + delta).round();
             }
         }
     });
