@@ -323,3 +323,19 @@ fn belt_points_are_named_by_role() {
     assert!(!h.state().0.unsaved());
     assert!(h.state().0.title().starts_with("SeatLab — frontal_50m_3pt.ron ("), "{}", h.state().0.title());
 }
+
+#[test]
+fn events_are_listed_on_the_timeline_and_a_click_seeks_there() {
+    let mut h = harness(false);
+    settle(&mut h);
+    let events = h.state().0.result.as_ref().map(|r| r.events.clone()).unwrap_or_default();
+    let fired = events.iter().find(|e| e.kind == "pretensioner_fired").expect("the default belt's pretensioner fires");
+    let kinds: Vec<&str> = events.iter().map(|e| e.kind.as_str()).collect();
+    assert!(kinds.contains(&"retractor"), "{kinds:?}");
+    let label = format!("{:.1} ms {}", fired.time_s * 1e3, fired.text);
+    h.get_by_label(&label).click();
+    h.step();
+    assert!((h.state().0.time_s - fired.time_s).abs() < 1e-12, "seeked to {}", h.state().0.time_s);
+    // Seat and floor contacts are not markers.
+    assert!(events.iter().all(|e| !e.subject.starts_with("cushion") && !e.subject.starts_with("floor")));
+}

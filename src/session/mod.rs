@@ -69,6 +69,36 @@ pub struct RunResult {
     pub table: Option<ChannelTable>,
     /// Whether the run is still being computed (frames and curves up to its front, no criteria).
     pub streaming: bool,
+    /// Events worth a marker: retractor states, pretensioner fired, load limiter, first contact
+    /// of each interior part (seat and floor contacts left out).
+    pub events: Vec<crate::record::events::Event>,
+}
+
+/// The events of a run's channels worth a marker on the timeline and the plots.
+pub fn marker_events(table: &ChannelTable) -> Vec<crate::record::events::Event> {
+    let names: Vec<&str> = table.names.iter().map(String::as_str).collect();
+    let mut det = crate::record::events::EventDetector::new(&names);
+    let n = table.columns.first().map_or(0, Vec::len);
+    let mut all = Vec::new();
+    let mut row = vec![0.0; table.columns.len()];
+    for k in 0..n {
+        for (r, c) in row.iter_mut().zip(&table.columns) {
+            *r = c[k];
+        }
+        det.push(table.t0_s + k as f64 * table.dt_s, &row, &mut all);
+    }
+    let mut seen = std::collections::HashSet::new();
+    all.into_iter()
+        .filter(|e| match e.kind.as_str() {
+            "retractor" | "pretensioner_fired" => true,
+            "contact_start" => {
+                let plate = e.subject.split('/').next().unwrap_or("");
+                let seat_or_floor = ["cushion", "backrest", "floor"].iter().any(|p| plate.ends_with(p));
+                !seat_or_floor && seen.insert(plate.to_owned())
+            }
+            _ => false,
+        })
+        .collect()
 }
 
 /// One occupant's plots and criteria.
@@ -215,6 +245,7 @@ pub fn read_recording(path: &Path) -> Result<RunResult, String> {
         elapsed_s: start.elapsed().as_secs_f64(),
         error: rec.recovery().map(|r| format!("damaged recording: {r}")),
         occupants,
+        events: marker_events(&table),
         table: Some(table),
         streaming: false,
     })

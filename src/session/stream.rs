@@ -53,6 +53,7 @@ pub fn simulate_streaming(
             out.frames = frames;
             out.error = error;
             (out.series, out.report, out.occupants) = curves_and_criteria(Some(scene), &table);
+            out.events = super::marker_events(&table);
             out.table = Some(table);
             out.elapsed_s = start.elapsed().as_secs_f64();
             Some(out)

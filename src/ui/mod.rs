@@ -334,6 +334,20 @@ fn timeline(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
             app.playing = false;
         }
     });
+    let events: Vec<(f64, String)> =
+        app.result.as_ref().map(|r| r.events.iter().map(|e| (e.time_s, e.text.clone())).collect()).unwrap_or_default();
+    if !events.is_empty() {
+        // Events on the timeline: a click seeks there.
+        ui.horizontal_wrapped(|ui| {
+            ui.label(RichText::new("events").small());
+            for (t, text) in events {
+                if ui.small_button(format!("{:.1} ms {text}", t * 1e3)).clicked() {
+                    app.time_s = t;
+                    app.playing = false;
+                }
+            }
+        });
+    }
     ui.horizontal(|ui| {
         let adapter = st.viewport.adapter();
         if let Some((what, f)) = app.task_progress() {
@@ -715,6 +729,10 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
                         );
                     }
                 }
+            }
+            // Events as thin unnamed lines (not in the legend); the timeline lists them.
+            for e in &r.events {
+                pu.vline(egui_plot::VLine::new("", e.time_s * 1e3).color(Color32::from_gray(140)).width(0.5));
             }
             pu.vline(egui_plot::VLine::new("now", t_ms));
         });
