@@ -237,7 +237,10 @@ fn comparing_with_a_reference_run_shows_both() {
     settle(&mut h);
     let f = h.state().0.display_frame().unwrap_or_else(|| panic!("frame"));
     assert_eq!(f.bodies.iter().filter(|b| b.name.starts_with("ref:")).count(), 20, "ghost bodies");
-    assert!(h.query_by_label(&format!("ref {hic_ref:.3}")).is_some(), "reference column shows the old HIC15");
+    let hic_now = criterion(h.state(), "hic15");
+    let d = hic_now - hic_ref;
+    let want = format!("ref {hic_ref:.3} ({d:+.3}, {:+.1} %)", 100.0 * d / hic_ref.abs());
+    assert!(h.query_by_label(&want).is_some(), "reference column shows the old HIC15 and the difference: {want}");
     h.get_by_label("Clear reference").click();
     h.step();
     assert!(h.state().0.reference.is_none());
@@ -338,4 +341,18 @@ fn events_are_listed_on_the_timeline_and_a_click_seeks_there() {
     assert!((h.state().0.time_s - fired.time_s).abs() < 1e-12, "seeked to {}", h.state().0.time_s);
     // Seat and floor contacts are not markers.
     assert!(events.iter().all(|e| !e.subject.starts_with("cushion") && !e.subject.starts_with("floor")));
+}
+
+#[test]
+fn the_limit_set_chooser_shows_one_set() {
+    let mut h = harness(false);
+    settle(&mut h);
+    assert!(h.query_all_by_label("FMVSS 208").next().is_some());
+    assert!(h.query_by_label("shown limit set").is_some(), "the chooser");
+    h.state_mut().1.limit_set = Some("UN R94".to_owned());
+    h.step();
+    h.step();
+    assert_eq!(h.state().1.limit_set.as_deref(), Some("UN R94"));
+    assert!(h.query_all_by_label("FMVSS 208").next().is_none(), "other sets hidden");
+    assert!(h.query_all_by_label("UN R94").next().is_some());
 }

@@ -164,6 +164,8 @@ pub struct UiState {
     field_errors: HashMap<String, String>,
     /// The window title last sent.
     title: String,
+    /// The limit set the criteria table shows (None: every set that applies).
+    pub limit_set: Option<String>,
 }
 
 /// Writes a window screenshot as PNG.
@@ -227,7 +229,7 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         egui::ScrollArea::vertical().show(ui, |ui| scene_panel(ui, app, st));
     });
     egui::Panel::right("results").resizable(true).default_size(420.0).show(ui, |ui| {
-        egui::ScrollArea::vertical().show(ui, |ui| results_panel(ui, app));
+        egui::ScrollArea::vertical().show(ui, |ui| results_panel(ui, app, &mut st.limit_set));
     });
     egui::CentralPanel::default().show(ui, |ui| viewport::viewport(ui, app, st));
 }
@@ -666,7 +668,7 @@ fn interior_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
     }
 }
 
-fn results_panel(ui: &mut Ui, app: &mut AppState) {
+fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String>) {
     // With several occupants: whose plots and criteria are shown.
     let names: Vec<String> =
         app.result.as_ref().map(|r| r.occupants.iter().map(|o| o.name.clone()).collect()).unwrap_or_default();
@@ -761,6 +763,26 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
     }
     if let Some(rep) = shown {
         let reference = app.reference.as_ref().and_then(|r| r.report.as_ref());
+        // The sets that apply to this dummy and impact (the report holds only those).
+        let mut sets: Vec<&str> = Vec::new();
+        for r in &rep.rows {
+            if let Some(set) = r.limit_set.as_deref() {
+                if !sets.contains(&set) {
+                    sets.push(set);
+                }
+            }
+        }
+        if chosen_set.as_deref().is_some_and(|c| !sets.contains(&c)) {
+            *chosen_set = None;
+        }
+        egui::ComboBox::from_label("shown limit set")
+            .selected_text(chosen_set.clone().unwrap_or_else(|| format!("all that apply ({})", sets.len())))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(chosen_set, None, "all that apply");
+                for set in &sets {
+                    ui.selectable_value(chosen_set, Some((*set).to_owned()), *set);
+                }
+            });
         egui::Grid::new("criteria").striped(true).show(ui, |ui| {
             for h in ["criterion", "value", "limit set", "limit", ""] {
                 ui.label(RichText::new(h).strong());
@@ -773,6 +795,9 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
             }
             ui.end_row();
             for (i, row) in rep.rows.iter().enumerate() {
+                if chosen_set.is_some() && row.limit_set.is_some() && row.limit_set != *chosen_set {
+                    continue;
+                }
                 ui.label(row.display_name());
                 ui.label(format!("{:.3} {}", row.value, row.unit));
                 // Unverified limits starred, as in the CLI.
@@ -793,7 +818,29 @@ fn results_panel(ui: &mut Ui, app: &mut AppState) {
                 if let Some(refr) = reference {
                     let same =
                         refr.rows.get(i).filter(|x| x.criterion == row.criterion && x.limit_set == row.limit_set);
-                    ui.label(same.map(|x| format!("ref {:.3}", x.value)).unwrap_or_default());
+                    // Larger is worse for every criterion: lower than the reference is better.
+                    match same {
+                        Some(x) => {
+                            let d = row.value - x.value;
+                            let pct = if x.value.abs() > 1e-12 {
+                                format!(", {:+.1} %", 100.0 * d / x.value.abs())
+                            } else {
+                                String::new()
+                            };
+                            let text = format!("ref {:.3} ({d:+.3}{pct})", x.value);
+                            let color = if d < 0.0 {
+                                Color32::from_rgb(60, 170, 80)
+                            } else if d > 0.0 {
+                                Color32::from_rgb(220, 60, 50)
+                            } else {
+                                ui.visuals().text_color()
+                            };
+                            ui.colored_label(color, text);
+                        }
+                        None => {
+                            ui.label("");
+                        }
+                    }
                 }
                 if let Some(x) = sens.get(i).filter(|x| x.criterion == row.criterion && x.limit_set == row.limit_set) {
                     ui.label(format!("{:+.4} {}", x.per_unit, x.unit));
