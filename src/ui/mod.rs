@@ -225,10 +225,12 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     shortcuts(&ctx, app);
     egui::Panel::top("menu").show(ui, |ui| menu(ui, app, st));
     egui::Panel::bottom("timeline").show(ui, |ui| timeline(ui, app, st));
-    egui::Panel::left("scene").resizable(true).default_size(300.0).show(ui, |ui| {
+    // Side panels start at their default widths again for each scene file.
+    let file = app.scene_path.display().to_string();
+    egui::Panel::left(egui::IdSalt::new(("scene", &file))).resizable(true).default_size(300.0).show(ui, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| scene_panel(ui, app, st));
     });
-    egui::Panel::right("results").resizable(true).default_size(420.0).show(ui, |ui| {
+    egui::Panel::right(egui::IdSalt::new(("results", &file))).resizable(true).default_size(420.0).show(ui, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| results_panel(ui, app, &mut st.limit_set));
     });
     egui::CentralPanel::default().show(ui, |ui| viewport::viewport(ui, app, st));

@@ -74,7 +74,12 @@ pub(super) fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     let avail = ui.available_size();
     let size = [(avail.x.max(64.0)) as u32, (avail.y.max(64.0)) as u32];
     let vp = &mut st.viewport;
-    let cam = *vp.camera.get_or_insert_with(|| Camera::fit(vp.view, &frame));
+    // Fitted with a margin: nothing touches the viewport's edge.
+    let cam = *vp.camera.get_or_insert_with(|| {
+        let mut c = Camera::fit(vp.view, &frame);
+        c.zoom = 0.9;
+        c
+    });
     let (resp, painter) = ui.allocate_painter(avail, egui::Sense::click_and_drag());
     vp.image_rect = resp.rect;
     let project = |p: Vec3| {
@@ -205,25 +210,30 @@ fn picture_key(app: &AppState, generation: u64, camera: &Camera) -> Key {
 
 /// The time label, the caption and the belt-tension legend (what off-screen renders draw into
 /// their pixels), drawn by egui over the picture.
+/// Time, caption and tension legend over the picture, sized to the viewport (text 1/50 of the
+/// smaller side, 10 to 18 px; the legend a quarter of the width, at most 200 px).
 fn labels(painter: &egui::Painter, rect: egui::Rect, frame: &Frame) {
     let ink = Color32::from_rgb(20, 20, 30);
+    let s = (rect.width().min(rect.height()) / 50.0).clamp(10.0, 18.0);
+    let pad = 0.6 * s;
     let at = |x: f32, y: f32| rect.min + egui::vec2(x, y);
     painter.text(
-        at(8.0, 8.0),
+        at(pad, pad),
         egui::Align2::LEFT_TOP,
         format!("t = {:.1} ms", frame.time_s * 1e3),
-        egui::FontId::monospace(16.0),
+        egui::FontId::proportional(1.5 * s),
         ink,
     );
     for (k, line) in frame.caption.iter().enumerate() {
-        painter.text(at(8.0, 30.0 + 14.0 * k as f32), egui::Align2::LEFT_TOP, line, egui::FontId::monospace(11.0), ink);
+        let y = pad + 1.9 * s + 1.3 * s * k as f32;
+        painter.text(at(pad, y), egui::Align2::LEFT_TOP, line, egui::FontId::proportional(s), ink);
     }
     if frame.belts.is_empty() {
         return;
     }
-    let (bw, bh) = (160.0f32, 10.0f32);
-    let x0 = rect.max.x - bw - 16.0;
-    let y0 = rect.max.y - 34.0;
+    let (bw, bh) = ((rect.width() * 0.25).clamp(60.0, 200.0), 0.8 * s);
+    let x0 = rect.max.x - bw - pad;
+    let y0 = rect.max.y - bh - 1.6 * s - pad;
     let steps = bw as usize;
     for i in 0..steps {
         let [r, g, b, _] = crate::frame::tension_color_srgb8(i as f32 / bw);
@@ -234,7 +244,7 @@ fn labels(painter: &egui::Painter, rect: egui::Rect, frame: &Frame) {
             Color32::from_rgb(r, g, b),
         );
     }
-    let small = egui::FontId::monospace(10.0);
+    let small = egui::FontId::proportional(0.9 * s);
     painter.text(egui::pos2(x0, y0 - 2.0), egui::Align2::LEFT_BOTTOM, "belt tension", small.clone(), ink);
     painter.text(egui::pos2(x0, y0 + bh + 2.0), egui::Align2::LEFT_TOP, "0", small.clone(), ink);
     let top = format!("{:.0} kN", crate::frame::TENSION_SCALE_N / 1000.0);
