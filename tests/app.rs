@@ -356,3 +356,27 @@ fn the_limit_set_chooser_shows_one_set() {
     assert!(h.query_all_by_label("FMVSS 208").next().is_none(), "other sets hidden");
     assert!(h.query_all_by_label("UN R94").next().is_some());
 }
+
+#[test]
+fn saving_over_a_commented_file_warns_first_then_saves() {
+    let dir = std::env::temp_dir().join(format!("seatlab-app-save-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let file = dir.join("scene.ron");
+    let original = std::fs::read_to_string(root().join("scenes/frontal_50m_3pt.ron")).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(&file, &original).unwrap_or_else(|e| panic!("{e}"));
+    let mut h = harness(false);
+    settle(&mut h);
+    type_into(&mut h, "path", &file.to_string_lossy());
+    h.get_by_label("Save scene").click();
+    h.step();
+    assert_eq!(std::fs::read_to_string(&file).unwrap_or_default(), original, "nothing written yet");
+    assert!(h.state().0.message.contains("comment line(s); Save again"), "{}", h.state().0.message);
+    h.get_by_label("Save scene").click();
+    h.step();
+    let saved = std::fs::read_to_string(&file).unwrap_or_default();
+    assert_ne!(saved, original, "written on the second save");
+    assert!(h.state().0.message.starts_with("saved"), "{}", h.state().0.message);
+    let reopened = Scene::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(reopened, h.state().0.scene, "the saved scene reads back equal");
+    let _ = std::fs::remove_dir_all(&dir);
+}

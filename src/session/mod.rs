@@ -346,6 +346,8 @@ pub struct AppState {
     task: Option<Task>,
     /// The scene as last loaded or saved (edits since make it unsaved).
     saved: Scene,
+    /// A file whose comments the user was warned a save drops (the next save to it goes ahead).
+    drop_comments_ok: Option<PathBuf>,
     /// Status line.
     pub message: String,
     /// Edit-to-result latency of the latest re-simulation, s.
@@ -365,6 +367,7 @@ impl AppState {
     pub fn new(scene: Scene, scene_path: PathBuf) -> Self {
         let mut s = Self {
             saved: scene.clone(),
+            drop_comments_ok: None,
             scene,
             scene_path,
             undo: Vec::new(),
@@ -794,6 +797,20 @@ impl AppState {
 
     /// Saves the scene as RON.
     pub fn save_scene(&mut self, path: &Path) -> Result<(), String> {
+        // The scene is written anew from its fields: a file's comments would be lost. Say so
+        // plainly first; a second save to the same file goes ahead.
+        let comments = std::fs::read_to_string(path)
+            .map(|t| t.lines().filter(|l| l.trim_start().starts_with("//")).count())
+            .unwrap_or(0);
+        if comments > 0 && self.drop_comments_ok.as_deref() != Some(path) {
+            self.drop_comments_ok = Some(path.to_owned());
+            self.message = format!(
+                "{}: saving rewrites the file without its {comments} comment line(s); Save again to save anyway",
+                path.display()
+            );
+            return Err(self.message.clone());
+        }
+        self.drop_comments_ok = None;
         std::fs::write(path, self.scene.to_ron_string()).map_err(|e| format!("{}: {e}", path.display()))?;
         self.message = format!("saved {}", path.display());
         self.saved = self.scene.clone();
