@@ -119,6 +119,75 @@ impl ProbeQuantity {
     }
 }
 
+/// A scalar channel of an airbag.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AirbagQuantity {
+    /// Gauge pressure (absolute less ambient), Pa.
+    Pressure,
+    /// Gas temperature, K.
+    Temperature,
+    /// Gas volume, m³.
+    Volume,
+    /// Gas mass, kg.
+    Mass,
+    /// Inflator mass flow, kg/s.
+    Inflow,
+    /// Mass flow out through the vents, kg/s.
+    VentFlow,
+    /// Mass flow out through the fabric, kg/s.
+    LeakFlow,
+    /// State code: 0 folded, 1 unfolding, 2 deployed.
+    State,
+    /// 1 once every vent has opened (pressure vents at their pressure), else 0.
+    VentOpen,
+}
+
+impl AirbagQuantity {
+    /// Every quantity, in channel order.
+    pub const ALL: [Self; 9] = [
+        Self::Pressure,
+        Self::Temperature,
+        Self::Volume,
+        Self::Mass,
+        Self::Inflow,
+        Self::VentFlow,
+        Self::LeakFlow,
+        Self::State,
+        Self::VentOpen,
+    ];
+
+    /// Its name in channel names.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Pressure => "pressure",
+            Self::Temperature => "temperature",
+            Self::Volume => "volume",
+            Self::Mass => "mass",
+            Self::Inflow => "inflow",
+            Self::VentFlow => "vent_flow",
+            Self::LeakFlow => "leak_flow",
+            Self::State => "state",
+            Self::VentOpen => "vent_open",
+        }
+    }
+
+    /// Its unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::Pressure => "Pa",
+            Self::Temperature => "K",
+            Self::Volume => "m^3",
+            Self::Mass => "kg",
+            Self::Inflow | Self::VentFlow | Self::LeakFlow => "kg/s",
+            Self::State | Self::VentOpen => "code",
+        }
+    }
+
+    fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|q| q.as_str() == s)
+    }
+}
+
 /// A suspension channel of the seat.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Suspension {
@@ -308,6 +377,27 @@ pub enum Channel<'a> {
     ChestDeflection,
     /// Load through the sternum (rib-cage spring plus damper), compression positive, N.
     SternumForce,
+    /// An airbag's gas state, flows and state codes.
+    Airbag {
+        /// Airbag name.
+        name: &'a str,
+        /// Which quantity.
+        quantity: AirbagQuantity,
+    },
+    /// Force of an airbag on its mount (the reaction of its contacts), vehicle frame, N.
+    AirbagMountForce {
+        /// Airbag name.
+        name: &'a str,
+        /// Axis.
+        axis: Axis,
+    },
+    /// Force of an airbag on a body (pressure over the contact area plus bottoming), N.
+    AirbagForce {
+        /// Airbag name.
+        name: &'a str,
+        /// Segment or rigid body.
+        body: &'a str,
+    },
     /// Kinetic energy of the world, J.
     KineticEnergy,
 }
@@ -359,6 +449,9 @@ impl fmt::Display for Channel<'_> {
             Self::PairNormal { a, b } => write!(f, "pair.{a}-{b}.normal"),
             Self::ChestDeflection => write!(f, "chest.deflection.sae.x"),
             Self::SternumForce => write!(f, "chest.sternum_force"),
+            Self::Airbag { name, quantity } => write!(f, "airbag.{name}.{}", quantity.as_str()),
+            Self::AirbagMountForce { name, axis } => write!(f, "airbag.{name}.mount_force.vehicle.{}", axis.as_str()),
+            Self::AirbagForce { name, body } => write!(f, "airbag.{name}.force.{body}"),
             Self::KineticEnergy => write!(f, "energy.kinetic"),
         }
     }
@@ -392,6 +485,9 @@ impl<'a> Channel<'a> {
             ["contact", plate, segment, "friction"] => Self::Contact { plate, segment, force: ContactForce::Friction },
             ["tether", t, "tension"] => Self::TetherTension(t),
             ["impactor", name, q] => Self::Impactor { name, quantity: ProbeQuantity::parse(q)? },
+            ["airbag", name, "mount_force", "vehicle", a] => Self::AirbagMountForce { name, axis: ax(a)? },
+            ["airbag", name, "force", body] => Self::AirbagForce { name, body },
+            ["airbag", name, q] => Self::Airbag { name, quantity: AirbagQuantity::parse(q)? },
             ["belt", belt, "payout"] => Self::BeltPayout(belt),
             ["belt", belt, "retractor_state"] => Self::BeltRetractorState(belt),
             ["belt", belt, "pretensioner_stroke"] => Self::BeltPretensionerStroke(belt),
@@ -475,6 +571,9 @@ mod tests {
             Channel::Contact { plate: "headrest", segment: "head", force: ContactForce::Normal },
             Channel::Contact { plate: "cushion", segment: "pelvis", force: ContactForce::Friction },
             Channel::PairNormal { a: "L_hand", b: "L_thigh" },
+            Channel::Airbag { name: "driver", quantity: AirbagQuantity::VentFlow },
+            Channel::AirbagMountForce { name: "driver", axis: Axis::X },
+            Channel::AirbagForce { name: "driver", body: "head" },
             Channel::KineticEnergy,
         ];
         for c in all {

@@ -35,6 +35,25 @@ pub struct PlateShape {
     pub half_width_m: f32,
     /// Thickness drawn behind the face, m.
     pub thickness_m: f32,
+    /// A round face (inner, outer radius, m), drawn as a ring in place of the rectangle.
+    pub ring_m: Option<(f32, f32)>,
+}
+
+/// An airbag at one instant: its surface now (drawn translucent) and its gauge pressure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AirbagShape {
+    /// Name.
+    pub name: String,
+    /// Centre, vehicle frame, m.
+    pub center_m: [f32; 3],
+    /// Orientation (vehicle from bag, x the unfolding axis), x, y, z, w.
+    pub rotation_xyzw: [f32; 4],
+    /// Semi-axes now, m.
+    pub semi_axes_m: [f32; 3],
+    /// Superellipsoid degree.
+    pub exponent: f32,
+    /// Gauge pressure, Pa.
+    pub gauge_pa: f32,
 }
 
 /// One webbing part: its polyline and tension.
@@ -123,6 +142,8 @@ pub struct Frame {
     pub caption: Vec<String>,
     /// Belt hardware (retractors, D-rings, buckles, anchors).
     pub hardware: Vec<Hardware>,
+    /// Airbags out of their modules.
+    pub airbags: Vec<AirbagShape>,
 }
 
 impl Frame {
@@ -150,6 +171,31 @@ pub struct FrameStatics {
     /// Belt hardware at belt nodes (absent from older recordings: none drawn).
     #[serde(default)]
     pub belt_hardware: Vec<StaticHardware>,
+    /// Airbag names and surface degrees, in the order of `Snapshot::airbags`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub airbags: Vec<StaticAirbag>,
+}
+
+/// An airbag's fixed description.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StaticAirbag {
+    /// Name.
+    pub name: String,
+    /// Superellipsoid degree.
+    pub exponent: f64,
+}
+
+/// An airbag's moving state at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AirbagPose {
+    /// Centre, vehicle frame, m.
+    pub center_m: [f64; 3],
+    /// Orientation x, y, z, w.
+    pub rotation_xyzw: [f64; 4],
+    /// Semi-axes now, m (zero while folded).
+    pub semi_axes_m: [f64; 3],
+    /// Gauge pressure, Pa.
+    pub gauge_pa: f64,
 }
 
 /// A body's fixed shape.
@@ -188,6 +234,9 @@ pub struct StaticPlate {
     /// The guided impactor whose face this is (index into `Snapshot::probe_travel_m`).
     #[serde(default)]
     pub probe: Option<usize>,
+    /// A round face: inner and outer radius, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ring_m: Option<(f64, f64)>,
 }
 
 /// The moving parts of one instant, at full precision (what a recording stores per step).
@@ -208,6 +257,8 @@ pub struct Snapshot {
     /// Travel of each guided impactor's face from its start, m (live runs; recordings leave
     /// it empty and the faces are drawn at their start).
     pub probe_travel_m: Vec<[f64; 3]>,
+    /// Each airbag's surface and pressure (in `FrameStatics::airbags` order).
+    pub airbags: Vec<AirbagPose>,
 }
 
 fn f3(v: [f64; 3]) -> [f32; 3] {
@@ -245,6 +296,21 @@ impl FrameStatics {
                 half_length_m: p.half_length_m as f32,
                 half_width_m: p.half_width_m as f32,
                 thickness_m: p.thickness_m.min(0.05) as f32,
+                ring_m: p.ring_m.map(|(a, b)| (a as f32, b as f32)),
+            })
+            .collect();
+        let airbags = self
+            .airbags
+            .iter()
+            .zip(&snap.airbags)
+            .filter(|(_, a)| a.semi_axes_m[0] > 0.0)
+            .map(|(s, a)| AirbagShape {
+                name: s.name.clone(),
+                center_m: f3(a.center_m),
+                rotation_xyzw: a.rotation_xyzw.map(|v| v as f32),
+                semi_axes_m: f3(a.semi_axes_m),
+                exponent: s.exponent as f32,
+                gauge_pa: a.gauge_pa as f32,
             })
             .collect();
         let belts = self
@@ -281,6 +347,7 @@ impl FrameStatics {
             head_trail_m: Vec::new(),
             caption: Vec::new(),
             hardware,
+            airbags,
         }
     }
 }
@@ -433,6 +500,9 @@ pub fn body_color(name: &str) -> [f32; 4] {
         _ => [0.75, 0.30, 0.05, 1.0],
     }
 }
+
+/// Colour of an airbag's fabric (drawn translucent).
+pub const AIRBAG_COLOR: [f32; 4] = [0.92, 0.92, 0.88, 0.45];
 
 /// Colour of a reference run's bodies (the ghost).
 pub const GHOST_COLOR: [f32; 4] = [0.45, 0.62, 0.88, 1.0];

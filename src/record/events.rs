@@ -3,14 +3,15 @@
 
 use serde::Serialize;
 
-use crate::channels::{Channel, ContactForce};
+use crate::channels::{AirbagQuantity, Channel, ContactForce};
 
 /// One event.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Event {
     /// Crash time, s.
     pub time_s: f64,
-    /// Kind: `settled`, `retractor`, `pretensioner_fired`, `contact_start`, `contact_end`.
+    /// Kind: `settled`, `retractor`, `pretensioner_fired`, `contact_start`, `contact_end`,
+    /// `airbag_fired`, `airbag_deployed`, `airbag_vent_open`.
     pub kind: String,
     /// What it is about (belt, or `plate/body`).
     pub subject: String,
@@ -21,6 +22,9 @@ pub struct Event {
 enum Watch {
     Retractor { belt: String },
     Contact { plate: String, body: String },
+    AirbagState { bag: String },
+    AirbagVent { bag: String },
+    AirbagContact { bag: String, body: String },
 }
 
 /// Turns samples into events by watching state codes and contact forces.
@@ -56,6 +60,19 @@ fn contact_channel(name: &str) -> Option<(&str, &str, &str)> {
     }
 }
 
+/// `airbag.BAG.force.BODY`, or `OCCUPANT.airbag.BAG.force.SEGMENT`: (prefix or "", bag, body).
+fn airbag_force_channel(name: &str) -> Option<(&str, &str, &str)> {
+    let i = name.find("airbag.")?;
+    let (who, rest) = name.split_at(i);
+    if !(who.is_empty() || (who.ends_with('.') && !who[..who.len() - 1].contains('.'))) {
+        return None;
+    }
+    match Channel::parse(rest)? {
+        Channel::AirbagForce { name, body } => Some((who, name, body)),
+        _ => None,
+    }
+}
+
 impl EventDetector {
     /// A detector for a run with these channel names.
     pub fn new(channels: &[&str]) -> Self {
@@ -63,6 +80,15 @@ impl EventDetector {
         for (i, name) in channels.iter().enumerate() {
             if let Some(Channel::BeltRetractorState(belt)) = Channel::parse(name) {
                 watches.push((i, Watch::Retractor { belt: belt.to_owned() }));
+            } else if let Some(Channel::Airbag { name: bag, quantity }) = Channel::parse(name) {
+                let bag = bag.to_owned();
+                match quantity {
+                    AirbagQuantity::State => watches.push((i, Watch::AirbagState { bag })),
+                    AirbagQuantity::VentOpen => watches.push((i, Watch::AirbagVent { bag })),
+                    _ => {}
+                }
+            } else if let Some((who, bag, body)) = airbag_force_channel(name) {
+                watches.push((i, Watch::AirbagContact { bag: bag.to_owned(), body: format!("{who}{body}") }));
             } else if let Some((who, plate, body)) = contact_channel(name) {
                 // With several occupants the body is named `occupant.segment`.
                 watches.push((i, Watch::Contact { plate: plate.to_owned(), body: format!("{who}{body}") }));
@@ -94,6 +120,45 @@ impl EventDetector {
                             kind: "pretensioner_fired".to_owned(),
                             subject: belt.clone(),
                             text: format!("belt {belt}: pretensioner fired"),
+                        });
+                    }
+                }
+                Watch::AirbagState { bag } => {
+                    let text = match (before.round() as i64, v.round() as i64) {
+                        (0, 1 | 2) => Some(("airbag_fired", format!("airbag {bag} fired"))),
+                        (1, 2) => Some(("airbag_deployed", format!("airbag {bag} fully deployed"))),
+                        _ => None,
+                    };
+                    if let Some((kind, text)) = text {
+                        out.push(Event { time_s, kind: kind.to_owned(), subject: bag.clone(), text });
+                    }
+                    if before.round() == 0.0 && v.round() == 2.0 {
+                        out.push(Event {
+                            time_s,
+                            kind: "airbag_deployed".to_owned(),
+                            subject: bag.clone(),
+                            text: format!("airbag {bag} fully deployed"),
+                        });
+                    }
+                }
+                Watch::AirbagVent { bag } => {
+                    if before == 0.0 && v != 0.0 {
+                        out.push(Event {
+                            time_s,
+                            kind: "airbag_vent_open".to_owned(),
+                            subject: bag.clone(),
+                            text: format!("airbag {bag}: vents open"),
+                        });
+                    }
+                }
+                Watch::AirbagContact { bag, body } => {
+                    let (was, is) = (before > 0.0, v > 0.0);
+                    if was != is {
+                        out.push(Event {
+                            time_s,
+                            kind: if is { "contact_start" } else { "contact_end" }.to_owned(),
+                            subject: format!("airbag.{bag}/{body}"),
+                            text: format!("{body} {} airbag {bag}", if is { "touches" } else { "leaves" }),
                         });
                     }
                 }
@@ -133,6 +198,23 @@ mod tests {
         assert_eq!(kinds, ["retractor", "pretensioner_fired", "retractor", "contact_start", "contact_end"]);
         assert_eq!(ev[3].subject, "headrest/head");
         assert_eq!(ev[4].time_s, 0.003);
+    }
+
+    #[test]
+    fn airbag_fires_deploys_vents_and_meets_the_head() {
+        let mut d = EventDetector::new(&["airbag.driver.state", "airbag.driver.vent_open", "airbag.driver.force.head"]);
+        let mut ev = Vec::new();
+        for (k, s) in
+            [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [2.0, 1.0, 0.0], [2.0, 1.0, 300.0], [2.0, 1.0, 0.0]]
+                .iter()
+                .enumerate()
+        {
+            d.push(k as f64 * 1e-3, s, &mut ev);
+        }
+        let kinds: Vec<&str> = ev.iter().map(|e| e.kind.as_str()).collect();
+        assert_eq!(kinds, ["airbag_fired", "airbag_vent_open", "airbag_deployed", "contact_start", "contact_end"]);
+        assert_eq!(ev[0].time_s, 0.001);
+        assert_eq!(ev[3].subject, "airbag.driver/head");
     }
 
     #[test]

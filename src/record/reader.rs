@@ -424,6 +424,25 @@ impl Recording {
                 let t = e.metadata.iter().find(|m| m.key == "tension_n").map(|m| num(&m.value)).transpose()?;
                 snap.belt_points.push(pts);
                 snap.belt_tensions_n.push(t.unwrap_or(0.0));
+            } else if e.id.starts_with("airbag/") {
+                let bits =
+                    e.metadata.iter().find(|m| m.key == "state_bits").ok_or_else(|| bad("airbag without state"))?;
+                let v: Vec<f64> = bits
+                    .value
+                    .split(',')
+                    .map(|h| {
+                        u64::from_str_radix(h, 16).map(f64::from_bits).map_err(|_| bad(&format!("airbag bits `{h}`")))
+                    })
+                    .collect::<Result<_, _>>()?;
+                let [cx, cy, cz, qx, qy, qz, qw, ax, ay, az, gauge] = v[..] else {
+                    return Err(bad("an airbag state needs 11 numbers"));
+                };
+                snap.airbags.push(crate::frame::AirbagPose {
+                    center_m: [cx, cy, cz],
+                    rotation_xyzw: [qx, qy, qz, qw],
+                    semi_axes_m: [ax, ay, az],
+                    gauge_pa: gauge,
+                });
             } else if e.id == "contacts" {
                 for m in &e.metadata {
                     if m.key == "time_s" {

@@ -11,7 +11,7 @@ use std::thread::JoinHandle;
 use foxglove::Encode;
 use foxglove::messages::{
     ArrowPrimitive, Color, CubePrimitive, FrameTransform, FrameTransforms, KeyValuePair, LinePrimitive, Log, Point3,
-    Pose, Quaternion, SceneEntity, SceneUpdate, Timestamp, TriangleListPrimitive, Vector3,
+    Pose, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Timestamp, TriangleListPrimitive, Vector3,
 };
 use glam::{DMat3, DQuat, DVec3};
 
@@ -470,6 +470,39 @@ impl Writer {
             // point is the arrow's position).
             let [fx, fy, fz] = f.map(f64::to_bits);
             meta.push(kv(&format!("force_n.{i}"), format!("{fx:016x},{fy:016x},{fz:016x}")));
+        }
+        for (bag, pose) in self.statics.airbags.iter().zip(&snap.airbags) {
+            let c = crate::frame::AIRBAG_COLOR;
+            let [qx, qy, qz, qw] = pose.rotation_xyzw;
+            // The exact state as the hex bits of its f64s: centre, quaternion, semi-axes, gauge pressure.
+            let bits: Vec<String> = pose
+                .center_m
+                .iter()
+                .chain(&pose.rotation_xyzw)
+                .chain(&pose.semi_axes_m)
+                .chain(std::iter::once(&pose.gauge_pa))
+                .map(|v| format!("{:016x}", v.to_bits()))
+                .collect();
+            entities.push(SceneEntity {
+                timestamp: Some(stamp),
+                frame_id: super::VEHICLE_FRAME.to_owned(),
+                id: format!("airbag/{}", bag.name),
+                metadata: vec![kv("gauge_pa", pose.gauge_pa.to_string()), kv("state_bits", bits.join(","))],
+                spheres: vec![SpherePrimitive {
+                    pose: Some(Pose {
+                        position: Some(v3(pose.center_m)),
+                        orientation: Some(Quaternion { x: qx, y: qy, z: qz, w: qw }),
+                    }),
+                    size: Some(v3(pose.semi_axes_m.map(|a| 2.0 * a))),
+                    color: Some(Color {
+                        r: f64::from(c[0]),
+                        g: f64::from(c[1]),
+                        b: f64::from(c[2]),
+                        a: f64::from(c[3]),
+                    }),
+                }],
+                ..Default::default()
+            });
         }
         entities.push(SceneEntity {
             timestamp: Some(stamp),

@@ -35,13 +35,18 @@ impl Vertex {
 pub struct Geometry {
     /// Vertices of the lit triangles.
     pub triangles: Vec<Vertex>,
-    /// Triangle list indices into `triangles`.
+    /// Triangle list indices into `triangles`: the opaque ones, then the translucent ones.
     pub indices: Vec<u32>,
+    /// How many of `indices` are opaque (the rest, airbags, are drawn after them without
+    /// depth writes and cast no shadow).
+    pub opaque_indices: u32,
     /// Line list (unlit).
     pub lines: Vec<Vertex>,
 }
 
-pub use crate::frame::{HARDWARE_COLOR, HEAD_COLOR, TENSION_SCALE_N, body_color, plate_color, tension_color};
+pub use crate::frame::{
+    AIRBAG_COLOR, HARDWARE_COLOR, HEAD_COLOR, TENSION_SCALE_N, body_color, plate_color, tension_color,
+};
 use crate::frame::{HardwareKind, PlateShape};
 
 /// Colour of the seat frame, rails and headrest posts (painted steel).
@@ -179,6 +184,25 @@ fn belt_hardware(g: &mut Geometry, frame: &Frame) {
     }
 }
 
+/// A round face (a hub disc or a rim ring) as 24 boxes around the centre.
+fn ring(g: &mut Geometry, c: Vec3, axes: [Vec3; 3], (inner, outer): (f32, f32), half_t: f32, color: [f32; 4]) {
+    const N: usize = 24;
+    let mid = 0.5 * (inner + outer);
+    let half_arc = (std::f32::consts::PI * outer / N as f32).max(1e-4);
+    for k in 0..N {
+        let a = 2.0 * std::f32::consts::PI * k as f32 / N as f32;
+        let radial = axes[0] * a.cos() + axes[1] * a.sin();
+        let tangent = axes[2].cross(radial);
+        boxed(
+            g,
+            c + radial * mid,
+            [radial, tangent, axes[2]],
+            Vec3::new(0.5 * (outer - inner), half_arc, half_t),
+            color,
+        );
+    }
+}
+
 fn quad(g: &mut Geometry, p: [Vec3; 4], normal: Vec3, color: [f32; 4]) {
     let base = g.triangles.len() as u32;
     for x in p {
@@ -244,6 +268,10 @@ pub fn build(frame: &Frame, overlays: Overlays) -> Geometry {
         let n = v3(p.normal);
         let c = v3(p.center_m) - n * (0.5 * p.thickness_m);
         let color = plate_color(&p.name);
+        if let Some((inner, outer)) = p.ring_m {
+            ring(&mut g, c, [v3(p.u), v3(p.w), n], (inner, outer), 0.5 * p.thickness_m, color);
+            continue;
+        }
         boxed(&mut g, c, [v3(p.u), v3(p.w), n], Vec3::new(p.half_length_m, p.half_width_m, 0.5 * p.thickness_m), color);
     }
     for part in &frame.belts {
@@ -256,6 +284,12 @@ pub fn build(frame: &Frame, overlays: Overlays) -> Geometry {
             let normal = dir.cross(side).normalize_or_zero();
             quad(&mut g, [a - side, b - side, b + side, a + side], normal, color);
         }
+    }
+    g.opaque_indices = g.indices.len() as u32;
+    for a in &frame.airbags {
+        let [x, y, z, w] = a.rotation_xyzw;
+        let q = Quat::from_xyzw(x, y, z, w).normalize();
+        superellipsoid(&mut g, v3(a.center_m), q, v3(a.semi_axes_m), a.exponent.max(2.0), AIRBAG_COLOR, false);
     }
     if overlays.grid {
         let c = [0.55, 0.55, 0.55, 1.0];

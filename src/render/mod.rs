@@ -292,6 +292,7 @@ pub struct Renderer {
     samples: u32,
     color_format: wgpu::TextureFormat,
     scene_pipeline: wgpu::RenderPipeline,
+    translucent_pipeline: wgpu::RenderPipeline,
     lines_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
     globals: wgpu::Buffer,
@@ -373,6 +374,7 @@ impl Renderer {
             samples,
             color_format,
             scene_pipeline: pipelines.scene,
+            translucent_pipeline: pipelines.translucent,
             lines_pipeline: pipelines.lines,
             shadow_pipeline: pipelines.shadow,
             globals,
@@ -448,6 +450,8 @@ impl Renderer {
         let idx_bytes: Vec<u8> = geometry.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
         let idx = self.buffer(&idx_bytes, wgpu::BufferUsages::INDEX);
         let n_idx = geometry.indices.len() as u32;
+        // Opaque triangles first (they alone cast shadows), then the translucent ones.
+        let n_opaque = geometry.opaque_indices.min(n_idx);
         let lines = self.buffer(&Vertex::bytes(&geometry.lines), wgpu::BufferUsages::VERTEX);
 
         let tex = |samples: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages| {
@@ -486,7 +490,7 @@ impl Renderer {
                 pass.set_bind_group(0, &self.shadow_bind_group, &[]);
                 pass.set_vertex_buffer(0, b.slice(..));
                 pass.set_index_buffer(i.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..n_idx, 0, 0..1);
+                pass.draw_indexed(0..n_opaque, 0, 0..1);
             }
         }
         {
@@ -517,7 +521,11 @@ impl Renderer {
                 pass.set_pipeline(&self.scene_pipeline);
                 pass.set_vertex_buffer(0, b.slice(..));
                 pass.set_index_buffer(i.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..n_idx, 0, 0..1);
+                pass.draw_indexed(0..n_opaque, 0, 0..1);
+                if n_opaque < n_idx {
+                    pass.set_pipeline(&self.translucent_pipeline);
+                    pass.draw_indexed(n_opaque..n_idx, 0, 0..1);
+                }
             }
             if let Some(b) = &lines {
                 pass.set_pipeline(&self.lines_pipeline);
@@ -760,17 +768,23 @@ fn shadow_map(device: &wgpu::Device) -> wgpu::TextureView {
     shadow_tex.create_view(&wgpu::TextureViewDescriptor::default())
 }
 
-/// The three pipelines: lit triangles, unlit lines, shadow depth.
+/// The pipelines: lit triangles, the same translucent (no depth writes: airbags drawn last),
+/// unlit lines, shadow depth.
 struct Pipelines {
     scene: wgpu::RenderPipeline,
+    translucent: wgpu::RenderPipeline,
     lines: wgpu::RenderPipeline,
     shadow: wgpu::RenderPipeline,
 }
 
 fn depth_state(bias: bool) -> wgpu::DepthStencilState {
+    depth_state_writing(bias, true)
+}
+
+fn depth_state_writing(bias: bool, write: bool) -> wgpu::DepthStencilState {
     wgpu::DepthStencilState {
         format: DEPTH_FORMAT,
-        depth_write_enabled: Some(true),
+        depth_write_enabled: Some(write),
         depth_compare: Some(wgpu::CompareFunction::LessEqual),
         stencil: wgpu::StencilState::default(),
         bias: if bias {
@@ -807,29 +821,30 @@ impl Pipelines {
             write_mask: wgpu::ColorWrites::ALL,
         })];
         let ms = wgpu::MultisampleState { count: samples, mask: !0, alpha_to_coverage_enabled: false };
-        let color_pipeline = |label: &str, module: &wgpu::ShaderModule, topology: wgpu::PrimitiveTopology| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&scene_pl),
-                vertex: wgpu::VertexState {
-                    module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(vertex_layout())],
-                },
-                primitive: wgpu::PrimitiveState { topology, ..Default::default() },
-                depth_stencil: Some(depth_state(false)),
-                multisample: ms,
-                fragment: Some(wgpu::FragmentState {
-                    module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &color_target,
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
+        let color_pipeline =
+            |label: &str, module: &wgpu::ShaderModule, topology: wgpu::PrimitiveTopology, write: bool| {
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(&scene_pl),
+                    vertex: wgpu::VertexState {
+                        module,
+                        entry_point: Some("vs_main"),
+                        compilation_options: Default::default(),
+                        buffers: &[Some(vertex_layout())],
+                    },
+                    primitive: wgpu::PrimitiveState { topology, ..Default::default() },
+                    depth_stencil: Some(depth_state_writing(false, write)),
+                    multisample: ms,
+                    fragment: Some(wgpu::FragmentState {
+                        module,
+                        entry_point: Some("fs_main"),
+                        compilation_options: Default::default(),
+                        targets: &color_target,
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            };
         let shadow = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("shadow"),
             layout: Some(&shadow_pl),
@@ -847,8 +862,9 @@ impl Pipelines {
             cache: None,
         });
         Self {
-            scene: color_pipeline("scene", &scene_sm, wgpu::PrimitiveTopology::TriangleList),
-            lines: color_pipeline("lines", &lines_sm, wgpu::PrimitiveTopology::LineList),
+            scene: color_pipeline("scene", &scene_sm, wgpu::PrimitiveTopology::TriangleList, true),
+            translucent: color_pipeline("translucent", &scene_sm, wgpu::PrimitiveTopology::TriangleList, false),
+            lines: color_pipeline("lines", &lines_sm, wgpu::PrimitiveTopology::LineList, true),
             shadow,
         }
     }

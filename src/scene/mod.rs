@@ -4,6 +4,7 @@
 //! frame: x forward, y left, z up, origin at the floor below the seat bight unless a scene says
 //! otherwise.
 
+mod airbag;
 mod belt;
 mod interior;
 mod validate;
@@ -12,6 +13,10 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+pub use airbag::{
+    AirbagDesc, AirbagTrigger, AmbientDesc, BottomingDesc, FabricDesc, GasDesc, InflatorDesc, SteeringWheelDesc,
+    VentDesc,
+};
 pub use belt::{
     AnchorPoint, BeltDesc, BeltNodeDesc, ConstantForceDesc, LoadLimiterStage, PretensionerDesc, PretensionerTrigger,
     RetractorDesc, WebbingLaw,
@@ -48,6 +53,12 @@ pub struct Scene {
     /// Guided impactors (certification probes): a mass on one axis with a contact face.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub impactors: Vec<ImpactorDesc>,
+    /// Airbags (uniform-pressure bags on the steering wheel or the dashboard).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub airbags: Vec<AirbagDesc>,
+    /// A steering wheel (hub and rim contact faces) for driver scenes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steering_wheel: Option<SteeringWheelDesc>,
     /// The crash pulse.
     pub pulse: PulseDesc,
     /// Time step, duration, settling.

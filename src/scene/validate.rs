@@ -14,8 +14,8 @@ const MAX_OCCUPANTS: usize = 4;
 const MIN_OCCUPANT_SPACING_MM: f64 = 300.0;
 
 /// Channel roots an occupant name must not shadow.
-const RESERVED_NAMES: [&str; 10] =
-    ["vehicle", "seat", "belt", "contact", "pair", "tether", "energy", "joint", "t1", "plate"];
+const RESERVED_NAMES: [&str; 11] =
+    ["vehicle", "seat", "belt", "contact", "pair", "tether", "energy", "joint", "t1", "plate", "airbag"];
 
 /// Largest crash-phase step, ms: the sample period CFC 1000 still accepts (5 kHz).
 pub const MAX_DT_MS: f64 = 0.2;
@@ -152,8 +152,103 @@ pub fn validate(scene: &Scene, file: &Path) -> Result<(), SceneError> {
     for (k, b) in scene.belts.iter().enumerate() {
         validate_belt(&c, k, b, scene.occupants.len(), &body_names)?;
     }
+    validate_airbags(&c, scene, &body_names)?;
     validate_pulse(&c, scene)?;
     validate_simulation(&c, &scene.simulation)
+}
+
+/// A direction: finite and non-zero.
+fn direction(c: &Checker<'_>, field: &str, d: (f64, f64, f64)) -> Result<(), SceneError> {
+    let len = (d.0 * d.0 + d.1 * d.1 + d.2 * d.2).sqrt();
+    if len.is_finite() && len > 1e-6 { Ok(()) } else { Err(c.err(field, format!("{d:?}"), "a non-zero finite vector")) }
+}
+
+/// A time table: at least one point, x from 0 strictly increasing up to `x_max`, y in [0, y_max].
+fn time_table(c: &Checker<'_>, field: &str, pts: &[(f64, f64)], x_max: f64, y_max: f64) -> Result<(), SceneError> {
+    if pts.is_empty() || pts[0].0 != 0.0 {
+        return Err(c.err(field, format!("{} points", pts.len()), "at least 1 point, the first at 0.0 ms"));
+    }
+    let mut prev = -1.0;
+    for (i, &(x, y)) in pts.iter().enumerate() {
+        c.range(&format!("{field}[{i}].0"), x, 0.0, x_max)?;
+        c.range(&format!("{field}[{i}].1"), y, 0.0, y_max)?;
+        if x <= prev {
+            return Err(c.err(&format!("{field}[{i}]"), format!("({x}, {y})"), "time strictly increasing"));
+        }
+        prev = x;
+    }
+    Ok(())
+}
+
+/// Airbags and the steering wheel.
+fn validate_airbags(c: &Checker<'_>, scene: &Scene, body_names: &[String]) -> Result<(), SceneError> {
+    for (k, a) in scene.airbags.iter().enumerate() {
+        let f = |s: &str| format!("airbags[{k}].{s}");
+        let plain = !a.name.is_empty() && a.name.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
+        if !plain || scene.airbags[..k].iter().any(|o| o.name == a.name) {
+            return Err(c.err(&f("name"), format!("{:?}", a.name), "a unique name of letters, digits and _"));
+        }
+        c.point(&f("mount_mm"), a.mount_mm)?;
+        direction(c, &f("direction"), a.direction)?;
+        c.range(&f("semi_axes_mm.0"), a.semi_axes_mm.0, 20.0, 1000.0)?;
+        c.range(&f("semi_axes_mm.1"), a.semi_axes_mm.1, 20.0, 1000.0)?;
+        c.range(&f("semi_axes_mm.2"), a.semi_axes_mm.2, 20.0, 1000.0)?;
+        c.range(&f("exponent"), a.exponent, 2.0, 10.0)?;
+        match a.trigger {
+            super::AirbagTrigger::Time(ms) => c.range(&f("trigger.Time"), ms, 0.0, 1000.0)?,
+            super::AirbagTrigger::Sensor { g, delay_ms } => {
+                c.positive(&f("trigger.g"), g, 200.0)?;
+                c.range(&f("trigger.delay_ms"), delay_ms, 0.0, 1000.0)?;
+            }
+        }
+        c.range(&f("deploy_ms"), a.deploy_ms, 0.0, 200.0)?;
+        time_table(c, &f("inflator.mass_flow_ms_kg_per_s"), &a.inflator.mass_flow_ms_kg_per_s, 1000.0, 100.0)?;
+        time_table(c, &f("inflator.temperature_ms_k"), &a.inflator.temperature_ms_k, 1000.0, 5000.0)?;
+        if let Some((i, _)) = a.inflator.temperature_ms_k.iter().enumerate().find(|(_, p)| p.1 < 100.0) {
+            return Err(c.err(
+                &f(&format!("inflator.temperature_ms_k[{i}].1")),
+                a.inflator.temperature_ms_k[i].1,
+                "allowed range [100, 5000] K",
+            ));
+        }
+        c.range(&f("inflator.scale"), a.inflator.scale, 0.0, 10.0)?;
+        c.range(&f("gas.cv_j_per_kg_k"), a.gas.cv_j_per_kg_k, 100.0, 20_000.0)?;
+        let lo = a.gas.cv_j_per_kg_k * 1.05;
+        if !(a.gas.cp_j_per_kg_k.is_finite() && a.gas.cp_j_per_kg_k >= lo && a.gas.cp_j_per_kg_k <= 30_000.0) {
+            return Err(c.err(
+                &f("gas.cp_j_per_kg_k"),
+                a.gas.cp_j_per_kg_k,
+                &format!("allowed range [{lo}, 30000] (γ = cp/cv ≥ 1.05)"),
+            ));
+        }
+        for (i, v) in a.vents.iter().enumerate() {
+            c.range(&f(&format!("vents[{i}].area_mm2")), v.area_mm2, 0.0, 100_000.0)?;
+            c.range(&f(&format!("vents[{i}].discharge_coefficient")), v.discharge_coefficient, 0.0, 1.0)?;
+            if let Some(p) = v.opens_at_kpa {
+                c.range(&f(&format!("vents[{i}].opens_at_kpa")), p, 0.0, 1000.0)?;
+            }
+        }
+        c.range(&f("fabric.leak_mm2_per_m2"), a.fabric.leak_mm2_per_m2, 0.0, 100_000.0)?;
+        c.range(&f("ambient.pressure_kpa"), a.ambient.pressure_kpa, 10.0, 1000.0)?;
+        c.range(&f("ambient.temperature_k"), a.ambient.temperature_k, 150.0, 500.0)?;
+        c.range(&f("bottoming.gap_mm"), a.bottoming.gap_mm, 0.0, 500.0)?;
+        c.range(&f("bottoming.stiffness_n_per_m"), a.bottoming.stiffness_n_per_m, 0.0, 1e8)?;
+        for (i, b) in a.bodies.iter().enumerate() {
+            if !body_names.contains(b) {
+                return Err(c.err(&f(&format!("bodies[{i}]")), format!("{b:?}"), &format!("one of {body_names:?}")));
+            }
+        }
+    }
+    if let Some(w) = &scene.steering_wheel {
+        c.point("steering_wheel.center_mm", w.center_mm)?;
+        direction(c, "steering_wheel.axis", w.axis)?;
+        c.positive("steering_wheel.rim_radius_mm", w.rim_radius_mm, 500.0)?;
+        c.positive("steering_wheel.rim_section_mm", w.rim_section_mm, 0.5 * w.rim_radius_mm)?;
+        c.positive("steering_wheel.hub_radius_mm", w.hub_radius_mm, w.rim_radius_mm - w.rim_section_mm)?;
+        c.law("steering_wheel.law", &w.law)?;
+        c.friction("steering_wheel.friction", &w.friction)?;
+    }
+    Ok(())
 }
 
 /// Occupant count, names, positions, sizes and postures.

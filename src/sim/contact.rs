@@ -111,6 +111,8 @@ pub enum PlateKind {
     Scene,
     /// The face of a guided impactor (moves with it).
     Impactor,
+    /// The steering wheel's hub or rim.
+    SteeringWheel,
 }
 
 /// A vehicle-fixed rectangular contact plate.
@@ -144,6 +146,9 @@ pub struct Plate {
     pub velocity_m_per_s: DVec3,
     /// Whether the plate belongs to the seat (moves with a seat suspension).
     pub on_seat: bool,
+    /// A round face: the contact point lies between these radii from the centre (inner, outer),
+    /// in place of the rectangle test (a steering wheel's hub and rim).
+    pub ring_m: Option<(f64, f64)>,
 }
 
 impl Plate {
@@ -196,6 +201,7 @@ impl Plate {
             bodies,
             velocity_m_per_s: DVec3::ZERO,
             on_seat: false,
+            ring_m: None,
         }
     }
 
@@ -219,8 +225,14 @@ impl Plate {
             return None;
         }
         let rel = p - self.center_m;
-        (rel.dot(self.u).abs() <= self.half_length_m && rel.dot(self.w).abs() <= self.half_width_m)
-            .then_some((depth, p))
+        let inside = match self.ring_m {
+            Some((inner, outer)) => {
+                let r = (rel - rel.dot(self.normal) * self.normal).length();
+                r >= inner && r <= outer
+            }
+            None => rel.dot(self.u).abs() <= self.half_length_m && rel.dot(self.w).abs() <= self.half_width_m,
+        };
+        inside.then_some((depth, p))
     }
 
     /// Signed penetration (negative: gap) ignoring the face extent, for positioning.

@@ -4,6 +4,7 @@
 //! The crash pulse enters as the inertial field −a_vehicle(t) added to gravity on every dynamic
 //! body; accelerometer channels report inertial acceleration (relative + vehicle).
 
+pub mod airbag;
 pub mod belt;
 pub mod chest;
 pub mod contact;

@@ -32,6 +32,9 @@ impl World {
         }
 
         build_rigid_bodies(scene, &mut physics, &mut bodies);
+        plates.extend(airbags::steering_wheel_plates(scene));
+        let airbags::AirbagSetup { airbags, bodies: airbag_bodies, contacts: airbag_contacts } =
+            airbags::build_airbags(scene, &bodies);
         let mut impactors = Vec::new();
         for d in &scene.impactors {
             impactors.push(Impactor::from_desc(d, plates.len()));
@@ -90,6 +93,9 @@ impl World {
             cancel: None,
             belt_hardware: Vec::new(),
             chest_contacts: Vec::new(),
+            airbags,
+            airbag_bodies,
+            airbag_contacts,
         };
         world.read_state();
         world.fill_sample(true);
@@ -157,6 +163,9 @@ impl World {
             cancel: self.cancel.clone(),
             belt_hardware: self.belt_hardware.clone(),
             chest_contacts: Vec::new(),
+            airbags: self.airbags.clone(),
+            airbag_bodies: self.airbag_bodies.clone(),
+            airbag_contacts: self.airbag_contacts.clone(),
         }
     }
 
@@ -174,6 +183,8 @@ impl World {
         self.belt_hardware = self.compute_belt_hardware();
         self.pulse = Pulse::from_desc(&scene.pulse)?;
         self.duration_s = scene.simulation.duration_ms * 1e-3;
+        let bags = airbags::build_airbags(scene, &self.bodies);
+        (self.airbags, self.airbag_bodies, self.airbag_contacts) = (bags.airbags, bags.bodies, bags.contacts);
         if let Some(seat) = &scene.seat {
             if let Some(h) = &seat.headrest {
                 for p in self.plates.iter_mut().filter(|p| p.kind == PlateKind::Headrest) {
@@ -200,7 +211,7 @@ impl World {
 }
 
 /// What the settled state of a scene depends on, as text: the scene without the settings that
-/// act only after t = 0 (name, pulse, belts, crash duration, headrest law and friction, and the
+/// act only after t = 0 (name, pulse, belts, airbags, crash duration, headrest law and friction, and the
 /// suspension's spring and damper when its preload is automatic: the seat is held while settling).
 /// Scenes with equal keys settle to the same bits, unless a headrest carried load while settling.
 pub fn settling_key(scene: &Scene) -> String {
@@ -208,6 +219,8 @@ pub fn settling_key(scene: &Scene) -> String {
     s.name = String::new();
     s.pulse = crate::scene::PulseDesc { direction: (1.0, 0.0, 0.0), shape: crate::scene::PulseShape::None };
     s.belts.clear();
+    // Airbags act only after firing (t ≥ 0).
+    s.airbags.clear();
     s.simulation.duration_ms = 0.0;
     if let Some(seat) = s.seat.as_mut() {
         if let Some(h) = seat.headrest.as_mut() {

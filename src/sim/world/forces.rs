@@ -15,6 +15,7 @@ impl World {
         self.plate_contacts(crash, dt);
         self.pair_contacts();
         self.chest_forces(dt);
+        self.airbag_forces(crash, dt);
         self.tether_forces();
         self.joint_resistance();
     }

@@ -1,5 +1,6 @@
 //! `World`: the simulated sled — its state, settling and stepping; building (`build.rs`), force elements (`forces.rs`), sensors (`sensors.rs`) and the seat suspension (`suspension.rs`) live beside it.
 
+mod airbags;
 mod build;
 mod forces;
 mod impactor;
@@ -303,6 +304,11 @@ pub struct World {
     belt_hardware: Vec<crate::frame::StaticHardware>,
     /// This step's contacts on the chests' fronts (workspace).
     chest_contacts: Vec<ChestContact>,
+    /// Airbags.
+    airbags: Vec<super::airbag::Airbag>,
+    /// Per airbag: the bodies it contacts, and this step's contact with each.
+    airbag_bodies: Vec<Vec<usize>>,
+    airbag_contacts: Vec<Vec<Option<super::airbag::BagContact>>>,
 }
 
 /// One occupant's place in the world.
@@ -482,6 +488,7 @@ impl World {
                     half_length_m: p.half_length_m,
                     half_width_m: p.half_width_m,
                     thickness_m: p.thickness_m,
+                    ring_m: p.ring_m,
                 })
                 .collect(),
             belt_parts: self
@@ -491,6 +498,11 @@ impl World {
                 .collect(),
             seat_moves: self.suspension.is_some(),
             belt_hardware: self.belt_hardware.clone(),
+            airbags: self
+                .airbags
+                .iter()
+                .map(|a| crate::frame::StaticAirbag { name: a.name.clone(), exponent: a.exponent() })
+                .collect(),
         }
     }
 
@@ -573,6 +585,12 @@ impl World {
         }
         for pair in self.pairs.iter().filter(|p| p.normal_n > 0.0) {
             snap.contacts.push((pair.point_m.to_array(), (pair.normal_n * pair.normal).to_array()));
+        }
+        for (bag, contacts) in self.airbags.iter().zip(&self.airbag_contacts) {
+            snap.airbags.push(bag.pose());
+            for c in contacts.iter().flatten().filter(|c| c.force_n != DVec3::ZERO) {
+                snap.contacts.push((c.point_m.to_array(), c.force_n.to_array()));
+            }
         }
         snap
     }

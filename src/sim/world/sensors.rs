@@ -22,6 +22,7 @@ impl World {
         self.body_and_belt_sensors(&mut s);
         self.seat_sensors(&mut s);
         self.contact_sensors(&mut s);
+        self.airbag_sensors(&mut s);
         s.push(|| Channel::KineticEnergy.to_string(), "J", self.kinetic_energy_j());
         if layout {
             self.channels = s.names;
