@@ -1,5 +1,6 @@
 //! Benchmark: the default scene's 150 ms crash phase at dt = 0.1 ms, against a bare rapier world
-//! with the same bodies and joints (no contacts, belts, joint resistance or sensors).
+//! with the same bodies and joints (no contacts, belts, joint resistance or sensors), and the
+//! same scene with a passenger airbag (the bag's cost per step is the difference over the steps).
 
 // criterion_group! generates undocumented public functions.
 #![allow(missing_docs)]
@@ -48,26 +49,35 @@ fn time_bare(scene: &Scene, path: &Path, steps: usize, iters: u64, force_calls: 
     total
 }
 
+/// Time of `steps` crash steps of the settled SeatLab world.
+fn time_world(scene: &Scene, path: &Path, steps: usize, iters: u64) -> Duration {
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        let mut w = settled_world(scene, path);
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            w.step().expect("no divergence");
+        }
+        total += t0.elapsed();
+        std::hint::black_box(w.sample());
+    }
+    total
+}
+
 fn crash_phase(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
     let scene = Scene::load(&path).expect("default scene loads");
+    let bag_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt_airbag.ron");
+    let bag_scene = Scene::load(&bag_path).expect("airbag scene loads");
     let steps = (scene.simulation.duration_ms / scene.simulation.dt_ms).round() as usize;
     let mut g = c.benchmark_group("crash_phase_150ms");
     g.sample_size(10);
     g.bench_function("seatlab_world", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                let mut w = settled_world(&scene, &path);
-                let t0 = Instant::now();
-                for _ in 0..steps {
-                    w.step().expect("no divergence");
-                }
-                total += t0.elapsed();
-                std::hint::black_box(w.sample());
-            }
-            total
-        });
+        b.iter_custom(|iters| time_world(&scene, &path, steps, iters));
+    });
+    // The same scene with a passenger airbag: its gas, contacts with all 20 segments, channels.
+    g.bench_function("seatlab_world_with_airbag", |b| {
+        b.iter_custom(|iters| time_world(&bag_scene, &bag_path, steps, iters));
     });
     g.bench_function("bare_rapier_same_bodies_joints", |b| {
         b.iter_custom(|iters| time_bare(&scene, &path, steps, iters, false));

@@ -22,10 +22,15 @@ fn harness(renderer: bool) -> Harness<'static, State> {
 }
 
 fn harness_for(scene_file: &str, renderer: bool) -> Harness<'static, State> {
+    harness_sized(scene_file, renderer, 900.0)
+}
+
+/// A harness `height` pixels tall (a long scene panel shows all its fields).
+fn harness_sized(scene_file: &str, renderer: bool, height: f32) -> Harness<'static, State> {
     let path = root().join("scenes").join(scene_file);
     let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut ui = UiState::default();
-    let mut b = Harness::builder().with_size(egui::vec2(1500.0, 900.0)).with_max_steps(1000);
+    let mut b = Harness::builder().with_size(egui::vec2(1500.0, height)).with_max_steps(1000);
     if renderer {
         // One backend everywhere (Mesa's GL is on every machine): the same pictures on any of
         // them. The viewport draws on the harness's own device, as it does on the window's.
@@ -128,6 +133,25 @@ fn editing_the_seat_suspension_resimulates_with_the_new_damping() {
     assert!(rise_before > 0.01 && rise_after < 0.5 * rise_before, "seat rise {rise_before} m -> {rise_after} m");
     type_into(&mut h, "suspension stroke down [mm]", "900");
     assert!(h.state().0.message.contains("seat.suspension.stroke_mm.0"), "{}", h.state().0.message);
+}
+
+#[test]
+fn editing_an_airbag_vent_and_its_fire_delay_resimulates() {
+    let mut h = harness_sized("frontal_50m_3pt_airbag.ron", false, 1400.0);
+    settle(&mut h);
+    let hic_before = criterion(h.state(), "hic15");
+    type_into(&mut h, "vent 1 area [mm²]", "300");
+    assert_eq!(h.state().0.scene.airbags[0].vents[0].area_mm2, 300.0);
+    assert!(h.state().0.busy(), "the edit re-simulates");
+    settle(&mut h);
+    let hic_small_vent = criterion(h.state(), "hic15");
+    assert!((hic_small_vent - hic_before).abs() > 1e-3, "HIC15 {hic_before} -> {hic_small_vent}");
+    type_into(&mut h, "fire delay after threshold [ms]", "2000");
+    assert!(h.state().0.message.contains("airbags[0].trigger.delay_ms"), "{}", h.state().0.message);
+    type_into(&mut h, "inflator scale", "1.5");
+    assert_eq!(h.state().0.scene.airbags[0].inflator.scale, 1.5);
+    settle(&mut h);
+    assert!((criterion(h.state(), "hic15") - hic_small_vent).abs() > 1e-3, "a stronger inflator changes HIC15");
 }
 
 #[test]

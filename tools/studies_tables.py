@@ -107,13 +107,16 @@ for name, col, label, scale in [
 ]:
     r = rows(name)
     keys = [k for k in r[0] if k.startswith("belt_force")]
-    out.append(f"| {label} | HIC15 | HIC36 | Nij | chest 3 ms [g] | chest deflection [mm] | VC [m/s] | belt on chest L / R [kN] | " + " | ".join(k.replace("belt_force [N] ", "belt ") + " [kN]" for k in keys) + " |")
-    out.append("|---" * (8 + len(keys)) + "|")
+    out.append(f"| {label} | HIC15 | HIC36 | Nij | Nij 1st / 2nd peak | chest 3 ms [g] | chest deflection [mm] | VC [m/s] | belt on chest L / R [kN] | airbag peak [kPa] | airbag on head / chest [kN] | " + " | ".join(k.replace("belt_force [N] ", "belt ") + " [kN]" for k in keys) + " |")
+    out.append("|---" * (11 + len(keys)) + "|")
     for x in r:
         out.append(
-            f"| {float(x[col]) * scale:g} | {f(x['hic15 [-]'], 0)} | {f(x['hic36 [-]'], 0)} | {f(x['nij [-]'], 2)} | {f(x['chest_3ms [g]'])} | "
+            f"| {float(x[col]) * scale:g} | {f(x['hic15 [-]'], 0)} | {f(x['hic36 [-]'], 0)} | {f(x['nij [-]'], 2)} | "
+            f"{f(x['nij_first_peak [-]'], 2)} / {f(x['nij_second_peak [-]'], 2)} | {f(x['chest_3ms [g]'])} | "
             f"{f(x['chest_deflection [mm]'])} | {f(x['viscous_criterion [m/s]'], 2)} | "
             f"{f(float(x['max belt.left.force.thorax [N]']) / 1e3, 1)} / {f(float(x['max belt.right.force.thorax [N]']) / 1e3, 1)} | "
+            f"{f(float(x['max airbag.driver.pressure [Pa]']) / 1e3, 0)} | "
+            f"{f(float(x['max airbag.driver.force.head [N]']) / 1e3, 2)} / {f(float(x['max airbag.driver.force.thorax [N]']) / 1e3, 2)} | "
             + " | ".join(f(float(x[k]) / 1e3, 2) for k in keys)
             + " |"
         )

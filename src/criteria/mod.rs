@@ -411,6 +411,12 @@ fn head_and_chest(e: &mut Eval<'_>) {
     }
 }
 
+/// Distinct Nij peaks are at least this far apart.
+const NIJ_PEAK_SEPARATION_S: f64 = 0.010;
+
+/// And the Nij history dips below this fraction of the lower peak between them.
+const NIJ_PEAK_DIP: f64 = 0.75;
+
 /// Upper-neck Nij, Nkm, forces and moments, and the duration checks.
 fn neck(e: &mut Eval<'_>) {
     let (table, dummy, impact, limits, dt, t0) = (e.table, e.dummy, e.impact, e.limits, e.dt, e.t0);
@@ -432,6 +438,20 @@ fn neck(e: &mut Eval<'_>) {
                 n.mode, n.nte, n.ntf, n.nce, n.ncf
             ),
         ));
+        // Seed 001 reads two Nij peaks (pretensioner, then the head into the airbag).
+        let series = neck::nij_series(&fz, &fx, &my, &dummy.nij_intercepts());
+        let peaks = neck::distinct_peaks(&series, dt, t0, NIJ_PEAK_SEPARATION_S, NIJ_PEAK_DIP);
+        for ((key, ordinal), (t, v)) in [("nij_first_peak", "first"), ("nij_second_peak", "second")].iter().zip(&peaks)
+        {
+            e.values.push(val(
+                key,
+                *v,
+                "-",
+                Some(*t),
+                Some(Cfc::C600),
+                &format!("{ordinal} of the two largest distinct Nij peaks (≥ 10 ms apart, a dip below 75 % between)"),
+            ));
+        }
         let (v, t, mode) = neck::nkm(&fx, &my, 845.0, 88.1, 47.5, dt, t0);
         e.values.push(val("nkm", v, "-", Some(t), Some(Cfc::C600), &format!("mode {mode}; intercepts [GK]")));
         let ext: Vec<f64> = my.iter().map(|v| -v).collect();

@@ -61,6 +61,52 @@ pub fn nij(fz_n: &[f64], fx_n: &[f64], my_nm: &[f64], c: &NijIntercepts, dt_s: f
     out
 }
 
+/// Nij at each sample (the mode of its own sign quadrant), as [`nij`] scores it.
+pub fn nij_series(fz_n: &[f64], fx_n: &[f64], my_nm: &[f64], c: &NijIntercepts) -> Vec<f64> {
+    fz_n.iter()
+        .zip(fx_n)
+        .zip(my_nm)
+        .map(|((&fz, &fx), &my)| {
+            let moc = my - c.condyle_offset_m * fx;
+            let fzc = if fz >= 0.0 { c.fz_tension_n } else { c.fz_compression_n };
+            let myc = if moc >= 0.0 { c.my_flexion_nm } else { c.my_extension_nm };
+            fz.abs() / fzc + moc.abs() / myc
+        })
+        .collect()
+}
+
+/// The two largest distinct peaks of a history, in time order: the highest local maximum, and
+/// the highest other local maximum at least `min_separation_s` from it with a dip between them
+/// below `dip_ratio` × the lower of the two (one entry when there is no such second peak).
+/// Returns (time, value) pairs.
+pub fn distinct_peaks(series: &[f64], dt_s: f64, t0_s: f64, min_separation_s: f64, dip_ratio: f64) -> Vec<(f64, f64)> {
+    let n = series.len();
+    let mut maxima: Vec<usize> = (0..n)
+        .filter(|&k| {
+            let left = k == 0 || series[k] >= series[k - 1];
+            let right = k + 1 == n || series[k] > series[k + 1];
+            left && right
+        })
+        .collect();
+    maxima.sort_by(|&a, &b| series[b].total_cmp(&series[a]).then(a.cmp(&b)));
+    let Some(&first) = maxima.first() else { return Vec::new() };
+    let time = |k: usize| t0_s + k as f64 * dt_s;
+    let mut out = vec![first];
+    for &k in &maxima[1..] {
+        if (k.abs_diff(first) as f64) * dt_s < min_separation_s {
+            continue;
+        }
+        let (lo, hi) = (k.min(first), k.max(first));
+        let dip = series[lo..=hi].iter().copied().fold(f64::INFINITY, f64::min);
+        if dip < dip_ratio * series[k].min(series[first]) {
+            out.push(k);
+            break;
+        }
+    }
+    out.sort_unstable();
+    out.into_iter().map(|k| (time(k), series[k])).collect()
+}
+
 /// Nkm (Schmitt et al. 2001): Fx/Fint + My/Mint in four shear/moment modes; returns (max, time, mode).
 ///
 /// Fx positive is anterior shear, My positive flexion; intercepts 845 N shear, 88.1 N·m flexion,
@@ -129,6 +175,28 @@ mod tests {
         my_extension_nm: 67.0,
         condyle_offset_m: 0.01778,
     };
+
+    #[test]
+    fn two_distinct_peaks_in_time_order() {
+        // Peaks 0.5 at 10 ms and 0.8 at 40 ms, a dip to 0.1 between, a ripple beside the first.
+        let s: Vec<f64> = (0..60)
+            .map(|k| {
+                let t = k as f64;
+                0.5 * (-(t - 10.0).powi(2) / 8.0).exp() + 0.8 * (-(t - 40.0).powi(2) / 8.0).exp() + 0.1
+            })
+            .collect();
+        let p = distinct_peaks(&s, 1e-3, 0.0, 0.01, 0.75);
+        // The series scores each sample as `nij` does.
+        let (fz, fx, my) = ([3403.0, -1000.0, 500.0], [0.0, 200.0, -100.0], [155.0, -30.0, 20.0]);
+        let max = nij_series(&fz, &fx, &my, &H50).into_iter().fold(0.0, f64::max);
+        assert_eq!(max, nij(&fz, &fx, &my, &H50, 1e-4, 0.0).max);
+        assert_eq!(p.len(), 2);
+        assert!((p[0].0 - 0.010).abs() < 1e-12 && (p[1].0 - 0.040).abs() < 1e-12, "{p:?}");
+        assert!(p[1].1 > p[0].1);
+        // One hump only: one peak.
+        let one: Vec<f64> = (0..60).map(|k| (-(k as f64 - 30.0).powi(2) / 50.0).exp()).collect();
+        assert_eq!(distinct_peaks(&one, 1e-3, 0.0, 0.01, 0.75).len(), 1);
+    }
 
     #[test]
     fn nij_vectors() {

@@ -305,10 +305,12 @@ impl Airbag {
                 continue;
             };
             let mut f = gauge * area * n;
-            // Bottoming: the body's pole inside the bag and nearer the mount plane than the
-            // gap (the penetration counted to at most twice the gap).
+            // Bottoming: a body pressing the bag towards its mount (the contact normal within
+            // 60° of the axis) with its pole inside the bag and nearer the mount plane than the
+            // gap (the penetration counted to at most twice the gap). A body entering from the
+            // side near the mount (a knee under the wheel) meets the mount's own faces instead.
             let h = axis.dot(point - self.mount_m);
-            if h < self.bottom_gap_m && bag.implicit(rot.transpose() * (point - centre)) <= 1.0 {
+            if h < self.bottom_gap_m && n.dot(axis) > 0.5 && bag.implicit(rot.transpose() * (point - centre)) <= 1.0 {
                 f += self.bottom_stiffness_n_per_m * (self.bottom_gap_m - h.max(-self.bottom_gap_m)) * axis;
             }
             self.mount_force_n -= f;

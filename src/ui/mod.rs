@@ -428,6 +428,9 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     egui::CollapsingHeader::new("Belts").default_open(true).show(ui, |ui| belts_section(ui, &scene, f));
     egui::CollapsingHeader::new("Pulse").default_open(true).show(ui, |ui| pulse_section(ui, &scene, f));
     egui::CollapsingHeader::new("Interior").default_open(false).show(ui, |ui| interior_section(ui, &scene, f));
+    if !scene.airbags.is_empty() {
+        egui::CollapsingHeader::new("Airbags").default_open(true).show(ui, |ui| airbag_section(ui, &scene, f));
+    }
     if f.drag.is_some_and(|(started, _)| started) {
         app.begin_drag();
     }
@@ -641,6 +644,46 @@ fn pulse_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
     field(ui, f, "dur", "simulated duration [ms]", scene.simulation.duration_ms, move |s, v| {
         s.simulation.duration_ms = v
     });
+}
+
+/// The "Airbags" section of the scene panel: fire time (or the sensor's delay), each vent's
+/// area, the inflator's scale; a change becomes `edit`.
+fn airbag_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
+    use crate::scene::AirbagTrigger;
+    for (k, a) in scene.airbags.iter().enumerate() {
+        ui.label(RichText::new(format!("airbag {}", a.name)).strong());
+        match a.trigger {
+            AirbagTrigger::Time(ms) => field(ui, f, &format!("aft{k}"), "fire time [ms]", ms, move |s, v| {
+                if let Some(a) = s.airbags.get_mut(k) {
+                    a.trigger = AirbagTrigger::Time(v);
+                }
+            }),
+            AirbagTrigger::Sensor { g, delay_ms } => {
+                field(ui, f, &format!("asg{k}"), "sensor threshold [g]", g, move |s, v| {
+                    if let Some(a) = s.airbags.get_mut(k) {
+                        a.trigger = AirbagTrigger::Sensor { g: v, delay_ms };
+                    }
+                });
+                field(ui, f, &format!("asd{k}"), "fire delay after threshold [ms]", delay_ms, move |s, v| {
+                    if let Some(a) = s.airbags.get_mut(k) {
+                        a.trigger = AirbagTrigger::Sensor { g, delay_ms: v };
+                    }
+                });
+            }
+        }
+        for (j, vent) in a.vents.iter().enumerate() {
+            field(ui, f, &format!("av{k}_{j}"), &format!("vent {} area [mm²]", j + 1), vent.area_mm2, move |s, v| {
+                if let Some(vent) = s.airbags.get_mut(k).and_then(|a| a.vents.get_mut(j)) {
+                    vent.area_mm2 = v;
+                }
+            });
+        }
+        field(ui, f, &format!("ais{k}"), "inflator scale", a.inflator.scale, move |s, v| {
+            if let Some(a) = s.airbags.get_mut(k) {
+                a.inflator.scale = v;
+            }
+        });
+    }
 }
 
 /// The "Interior" section of the scene panel; a change becomes `edit`.
