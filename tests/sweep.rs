@@ -163,3 +163,49 @@ fn channel_peaks_become_columns_equal_to_the_run_report() {
     assert_eq!(r.status.code(), Some(2), "{err}");
     assert!(err.contains("out.sweep.ron") && err.contains("outputs[0].channel") && err.contains("belt.nope"), "{err}");
 }
+
+#[test]
+fn airbag_fields_sweep_by_path() {
+    let dir = tmp("airbag");
+    let text =
+        std::fs::read_to_string(root().join("scenes/frontal_50m_3pt_airbag.ron")).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(dir.join("base.ron"), text).unwrap_or_else(|e| panic!("{e}"));
+    let p = dir.join("bag.sweep.ron");
+    std::fs::write(
+        &p,
+        r#"(name: "bag", base: "base.ron",
+            blocks: [(design: Factorial, parameters: [
+                (path: "airbags[0].vents[0].area_mm2", values: List([400.0, 3000.0])),
+                (path: "airbags[0].trigger.Sensor.delay_ms", values: List([5.0, 25.0])),
+            ])],
+            outputs: [(channel: "airbag.passenger.pressure", stat: Max), (channel: "airbag.passenger.force.head", stat: Max)])"#,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let o = dir.join("o").to_string_lossy().into_owned();
+    let r = seatlab(&["sweep", &p.to_string_lossy(), "--quiet", "--out", &o]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let csv = read(&dir.join("o/results.csv"));
+    let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4);
+    let col = |row: &[&str], name: &str| {
+        let i = header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}: {header:?}"));
+        row[i].parse::<f64>().unwrap_or_else(|e| panic!("{name}: {e}"))
+    };
+    // Each run took its vent and delay: a smaller vent holds more pressure at the same delay.
+    let pressure = |vent: f64, delay: f64| {
+        let row = rows
+            .iter()
+            .find(|r| {
+                col(r, "airbags[0].vents[0].area_mm2") == vent && col(r, "airbags[0].trigger.Sensor.delay_ms") == delay
+            })
+            .unwrap_or_else(|| panic!("run {vent} {delay}"));
+        col(row, "max airbag.passenger.pressure [Pa]")
+    };
+    for delay in [5.0, 25.0] {
+        assert!(pressure(400.0, delay) > pressure(3000.0, delay), "delay {delay}");
+    }
+    // A late bag is still filling when the head arrives: the runs differ.
+    assert!(pressure(400.0, 5.0) != pressure(400.0, 25.0));
+}

@@ -656,6 +656,28 @@ mod tests {
     }
 
     #[test]
+    fn airbag_errors_name_the_field() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt_airbag.ron");
+        let base = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let mut s = base.clone();
+        s.airbags[0].vents[1].discharge_coefficient = 1.5;
+        let e = validate(&s, Path::new("x.ron")).expect_err("cd > 1").to_string();
+        assert!(e.contains("airbags[0].vents[1].discharge_coefficient") && e.contains("[0, 1]"), "{e}");
+        let mut s = base.clone();
+        s.airbags[0].inflator.mass_flow_ms_kg_per_s[3].0 = 1.0;
+        let e = validate(&s, Path::new("x.ron")).expect_err("time not increasing").to_string();
+        assert!(e.contains("airbags[0].inflator.mass_flow_ms_kg_per_s[3]") && e.contains("increasing"), "{e}");
+        let mut s = base.clone();
+        s.airbags[0].gas.cp_j_per_kg_k = 700.0;
+        let e = validate(&s, Path::new("x.ron")).expect_err("cp < cv").to_string();
+        assert!(e.contains("airbags[0].gas.cp_j_per_kg_k") && e.contains("γ"), "{e}");
+        let mut s = base;
+        s.airbags[0].direction = (0.0, 0.0, 0.0);
+        let e = validate(&s, Path::new("x.ron")).expect_err("zero direction").to_string();
+        assert!(e.contains("airbags[0].direction"), "{e}");
+    }
+
+    #[test]
     fn garbage_never_panics() {
         for text in ["", "(", "(name: 3)", "((((((", "(name: \"x\", pulse: (shape: Table([(1.0, 2.0)])))"] {
             assert!(Scene::from_ron_str(text, Path::new("g.ron")).is_err(), "{text}");
