@@ -18,7 +18,12 @@ fn crash_samples(w: &mut World, steps: usize) -> Vec<Vec<u64>> {
 
 #[test]
 fn a_duplicated_settled_world_steps_to_the_same_bits() {
-    for name in ["frontal_50m_3pt.ron", "seed002_suspension_belt_on_seat.ron", "rear_bench_2x50m.ron"] {
+    for name in [
+        "frontal_50m_3pt.ron",
+        "seed002_suspension_belt_on_seat.ron",
+        "rear_bench_2x50m.ron",
+        "frontal_50m_3pt_airbag.ron",
+    ] {
         let path = root().join("scenes").join(name);
         let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let mut a = World::new(&scene, &path).unwrap_or_else(|e| panic!("{e}"));
@@ -57,11 +62,25 @@ fn sweep_equals_separate_runs(backset_mm: f64) -> bool {
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(table.rows.len(), 8);
     let mut loaded = false;
-    for (run, row) in plan.runs.iter().zip(&table.rows) {
+    for run in &plan.runs {
         let scene = plan.scene_for(run).unwrap_or_else(|e| panic!("{e}"));
         let mut w = World::new(&scene, &plan.base_path).unwrap_or_else(|e| panic!("{e}"));
         w.settle(|_| {}).unwrap_or_else(|e| panic!("{e}"));
         loaded |= w.headrest_loaded_while_settling();
+    }
+    rows_equal_separate_runs(&plan, &table);
+    loaded
+}
+
+/// Asserts that each row of a sweep has, to the bit, the criteria of its run made on its own;
+/// returns those criteria.
+fn rows_equal_separate_runs(
+    plan: &seatlab::sweep::Plan,
+    table: &seatlab::sweep::results::ResultsTable,
+) -> Vec<std::collections::BTreeMap<String, f64>> {
+    let mut out = Vec::new();
+    for (run, row) in plan.runs.iter().zip(&table.rows) {
+        let scene = plan.scene_for(run).unwrap_or_else(|e| panic!("{e}"));
         let report = seatlab::run::run_scene(&scene, &plan.base_path, &Default::default(), |_, _| {})
             .unwrap_or_else(|e| panic!("{e}"));
         let (alone, _) = seatlab::sweep::results::criterion_columns(report.criteria.as_ref().expect("criteria"));
@@ -70,8 +89,9 @@ fn sweep_equals_separate_runs(backset_mm: f64) -> bool {
         for (k, v) in &alone {
             assert_eq!(row.criteria.get(k).map(|x| x.to_bits()), Some(v.to_bits()), "run {}: {k}", run.index);
         }
+        out.push(alone);
     }
-    loaded
+    out
 }
 
 #[test]
@@ -81,4 +101,39 @@ fn sweeps_that_share_a_settling_give_the_bits_of_separate_runs() {
     // Head against the headrest while settling: its stiffness shapes the settled state, so runs
     // of different stiffness settle on their own; still the bits of separate runs.
     assert!(sweep_equals_separate_runs(0.0), "the head should load the headrest while settling");
+}
+
+#[test]
+fn airbag_variants_share_a_settling_and_give_the_bits_of_separate_runs() {
+    use seatlab::sweep::{SweepOptions, run_sweep};
+    let dir = std::env::temp_dir().join(format!("seatlab-settle-cache-bag-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let text =
+        std::fs::read_to_string(root().join("scenes/frontal_50m_3pt_airbag.ron")).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(dir.join("base.ron"), text.replacen("duration_ms: 150.0", "duration_ms: 90.0", 1))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let sweep = dir.join("s.sweep.ron");
+    std::fs::write(
+        &sweep,
+        r#"(name: "bag", base: "base.ron", blocks: [(design: Factorial, parameters: [
+            (path: "airbags[0].vents[0].area_mm2", values: List([500.0, 2500.0])),
+            (path: "airbags[0].inflator.scale", values: List([0.8, 1.2])),
+        ])])"#,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let plan = seatlab::sweep::Plan::load(&sweep).unwrap_or_else(|e| panic!("{e}"));
+    let table = run_sweep(&plan, &SweepOptions { threads: 2, ..SweepOptions::default() }, |_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(table.rows.len(), 4);
+    let keys: Vec<String> = plan
+        .runs
+        .iter()
+        .map(|r| seatlab::sim::settling_key(&plan.scene_for(r).unwrap_or_else(|e| panic!("{e}"))))
+        .collect();
+    assert!(keys.iter().all(|k| *k == keys[0]), "airbag settings do not change the settled state");
+    let hic: Vec<f64> = rows_equal_separate_runs(&plan, &table)
+        .iter()
+        .map(|c| c.iter().find(|(k, _)| k.starts_with("hic15")).map_or(0.0, |(_, v)| *v))
+        .collect();
+    assert!(hic.windows(2).any(|w| w[0] != w[1]), "the variants differ: {hic:?}");
 }

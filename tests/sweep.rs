@@ -45,6 +45,21 @@ fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
+/// `results.csv` in `dir`: its header and rows (comment lines dropped).
+fn results(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let csv = read(&dir.join("results.csv"));
+    let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
+    let split = |l: &str| l.split(',').map(str::to_owned).collect::<Vec<_>>();
+    let header = split(lines.next().unwrap_or_default());
+    (header, lines.map(split).collect())
+}
+
+/// The number in column `name` of `row`.
+fn cell(header: &[String], row: &[String], name: &str) -> f64 {
+    let i = header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}: {header:?}"));
+    row[i].parse::<f64>().unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
 #[test]
 fn threads_and_shards_give_the_same_results() {
     let dir = tmp("same");
@@ -137,14 +152,8 @@ fn channel_peaks_become_columns_equal_to_the_run_report() {
     let o = dir.join("o").to_string_lossy().into_owned();
     let r = seatlab(&["sweep", &p.to_string_lossy(), "--quiet", "--out", &o]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let csv = read(&dir.join("o/results.csv"));
-    let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let row: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |name: &str| {
-        let i = header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}: {header:?}"));
-        row[i].parse::<f64>().unwrap_or_else(|e| panic!("{name}: {e}"))
-    };
+    let (header, rows) = results(&dir.join("o"));
+    let col = |name: &str| cell(&header, &rows[0], name);
     // The same run by hand: the peak of the channel in its report.
     let base = dir.join("base.ron");
     let mut scene = seatlab::scene::Scene::load(&base).unwrap_or_else(|e| panic!("{e}"));
@@ -184,15 +193,9 @@ fn airbag_fields_sweep_by_path() {
     let o = dir.join("o").to_string_lossy().into_owned();
     let r = seatlab(&["sweep", &p.to_string_lossy(), "--quiet", "--out", &o]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let csv = read(&dir.join("o/results.csv"));
-    let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let (header, rows) = results(&dir.join("o"));
     assert_eq!(rows.len(), 4);
-    let col = |row: &[&str], name: &str| {
-        let i = header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}: {header:?}"));
-        row[i].parse::<f64>().unwrap_or_else(|e| panic!("{name}: {e}"))
-    };
+    let col = |row: &[String], name: &str| cell(&header, row, name);
     // Each run took its vent and delay: a smaller vent holds more pressure at the same delay.
     let pressure = |vent: f64, delay: f64| {
         let row = rows

@@ -20,11 +20,21 @@ pub struct Event {
 }
 
 enum Watch {
-    Retractor { belt: String },
-    Contact { plate: String, body: String },
-    AirbagState { bag: String },
-    AirbagVent { bag: String },
-    AirbagContact { bag: String, body: String },
+    Retractor {
+        belt: String,
+    },
+    /// A body against a plate or an airbag: the event's subject, the body, what it touches.
+    Contact {
+        subject: String,
+        body: String,
+        against: String,
+    },
+    AirbagState {
+        bag: String,
+    },
+    AirbagVent {
+        bag: String,
+    },
 }
 
 /// Turns samples into events by watching state codes and contact forces.
@@ -88,10 +98,14 @@ impl EventDetector {
                     _ => {}
                 }
             } else if let Some((who, bag, body)) = airbag_force_channel(name) {
-                watches.push((i, Watch::AirbagContact { bag: bag.to_owned(), body: format!("{who}{body}") }));
+                let body = format!("{who}{body}");
+                let (subject, against) = (format!("airbag.{bag}/{body}"), format!("airbag {bag}"));
+                watches.push((i, Watch::Contact { subject, body, against }));
             } else if let Some((who, plate, body)) = contact_channel(name) {
                 // With several occupants the body is named `occupant.segment`.
-                watches.push((i, Watch::Contact { plate: plate.to_owned(), body: format!("{who}{body}") }));
+                let body = format!("{who}{body}");
+                watches
+                    .push((i, Watch::Contact { subject: format!("{plate}/{body}"), body, against: plate.to_owned() }));
             }
         }
         let n = watches.len();
@@ -151,26 +165,14 @@ impl EventDetector {
                         });
                     }
                 }
-                Watch::AirbagContact { bag, body } => {
+                Watch::Contact { subject, body, against } => {
                     let (was, is) = (before > 0.0, v > 0.0);
                     if was != is {
                         out.push(Event {
                             time_s,
                             kind: if is { "contact_start" } else { "contact_end" }.to_owned(),
-                            subject: format!("airbag.{bag}/{body}"),
-                            text: format!("{body} {} airbag {bag}", if is { "touches" } else { "leaves" }),
-                        });
-                    }
-                }
-                Watch::Contact { plate, body } => {
-                    let (was, is) = (before > 0.0, v > 0.0);
-                    if was != is {
-                        let start = is;
-                        out.push(Event {
-                            time_s,
-                            kind: if start { "contact_start" } else { "contact_end" }.to_owned(),
-                            subject: format!("{plate}/{body}"),
-                            text: format!("{body} {} {plate}", if start { "touches" } else { "leaves" }),
+                            subject: subject.clone(),
+                            text: format!("{body} {} {against}", if is { "touches" } else { "leaves" }),
                         });
                     }
                 }
