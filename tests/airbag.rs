@@ -216,3 +216,23 @@ fn recording_replays_the_bag_and_its_events() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_driver_bag_presses_the_sternum() {
+    let path = root().join("scenes/frontal_50m_4pt_airbag.ron");
+    let with = seatlab::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    // The same bag that does not touch the thorax.
+    let mut without = with.clone();
+    without.airbags[0].bodies =
+        seatlab::anthropometry::SEGMENT_NAMES.iter().filter(|s| **s != "thorax").map(|s| (*s).to_owned()).collect();
+    let (names, times, rows) = run(&with);
+    let (names2, _, rows2) = run(&without);
+    let on_chest = column(&names, &rows, "airbag.driver.force.thorax");
+    let k = (0..on_chest.len()).max_by(|&a, &b| on_chest[a].total_cmp(&on_chest[b])).unwrap_or(0);
+    assert!(on_chest[k] > 500.0, "bag on the chest {} N at {} s", on_chest[k], times[k]);
+    assert!(!names2.iter().any(|n| n == "airbag.driver.force.thorax"), "the thorax is off the bag's list");
+    // J211: compression is negative; the bag's push on the chest's front deflects it further.
+    let (d, d2) =
+        (column(&names, &rows, "chest.deflection.sae.x")[k], column(&names2, &rows2, "chest.deflection.sae.x")[k]);
+    assert!(d < d2 - 1e-3, "deflection {:.1} mm with the bag on the chest, {:.1} mm without", -d * 1e3, -d2 * 1e3);
+}

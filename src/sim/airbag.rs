@@ -8,7 +8,7 @@
 
 use glam::{DMat3, DVec3};
 
-use super::contact::{cap_geometry, pair_penetration};
+use super::contact::{CapGeometry, cap_geometry, pair_penetration};
 use super::superellipsoid::Superellipsoid;
 use crate::scene::{AirbagDesc, AirbagTrigger};
 
@@ -63,10 +63,18 @@ pub fn orifice_mass_flow_kg_per_s(cd_area_m2: f64, p_pa: f64, t_k: f64, p_out_pa
 /// A body pressed into the bag this step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BagContact {
-    /// Force of the bag on the body, vehicle frame, N.
+    /// Force of the bag on the body (pressure and bottoming), vehicle frame, N.
     pub force_n: DVec3,
+    /// Its bottoming part, N.
+    pub bottoming_n: DVec3,
     /// Where it acts.
     pub point_m: DVec3,
+    /// Unit normal from the bag into the body (the pressure force's direction).
+    pub normal: DVec3,
+    /// Depth of the body in the bag's undeformed surface, m.
+    pub depth_m: f64,
+    /// The body's cap at the contact (its area at a depth: the pressure's area).
+    pub cap: CapGeometry,
     /// Volume of the body's cap inside the bag, m³.
     pub intrusion_m3: f64,
 }
@@ -291,30 +299,40 @@ impl Airbag {
             // The pressure on the body's cap acts along the cap's axis, through its pole (the
             // body's point deepest in the bag): no moment on a round body.
             let point = b.pos + *b.rot * b.shape.support_point(b.rot.transpose() * -n);
-            let (area, vol) = cap_geometry(b.shape, b.rot, n).area_and_volume(depth);
+            let cap = cap_geometry(b.shape, b.rot, n);
+            let (area, vol) = cap.area_and_volume(depth);
             intrusion += vol;
-            geo.push(Some((n, point, area, vol)));
+            geo.push(Some((n, point, area, vol, depth, cap)));
         }
         let shape_volume = bag.volume_m3();
         let v_geom = (shape_volume - intrusion).max(0.1 * shape_volume);
         self.change_volume(v_geom);
         let gauge = self.gauge_pa().max(0.0);
         for g in geo {
-            let Some((n, point, area, vol)) = g else {
+            let Some((n, point, area, vol, depth, cap)) = g else {
                 out.push(None);
                 continue;
             };
-            let mut f = gauge * area * n;
+            let mut bottoming = DVec3::ZERO;
             // Bottoming: a body pressing the bag towards its mount (the contact normal within
             // 60° of the axis) with its pole inside the bag and nearer the mount plane than the
             // gap (the penetration counted to at most twice the gap). A body entering from the
             // side near the mount (a knee under the wheel) meets the mount's own faces instead.
             let h = axis.dot(point - self.mount_m);
             if h < self.bottom_gap_m && n.dot(axis) > 0.5 && bag.implicit(rot.transpose() * (point - centre)) <= 1.0 {
-                f += self.bottom_stiffness_n_per_m * (self.bottom_gap_m - h.max(-self.bottom_gap_m)) * axis;
+                bottoming = self.bottom_stiffness_n_per_m * (self.bottom_gap_m - h.max(-self.bottom_gap_m)) * axis;
             }
+            let f = gauge * area * n + bottoming;
             self.mount_force_n -= f;
-            out.push(Some(BagContact { force_n: f, point_m: point, intrusion_m3: vol }));
+            out.push(Some(BagContact {
+                force_n: f,
+                bottoming_n: bottoming,
+                point_m: point,
+                normal: n,
+                depth_m: depth,
+                cap,
+                intrusion_m3: vol,
+            }));
         }
     }
 

@@ -57,9 +57,10 @@ pub(super) fn steering_wheel_plates(scene: &Scene) -> Vec<Plate> {
 }
 
 impl World {
-    /// Each airbag's step: fire on its trigger, the forces on the bodies pressed into it at the
-    /// gas pressure after the volume change, then the gas flows over the step.
-    pub(super) fn airbag_forces(&mut self, crash: bool, dt: f64) {
+    /// Each airbag's contacts: fire on its trigger, the gas at the new volume, the forces on
+    /// the bodies pressed into it; a pressure on the front of a chest is held back for the
+    /// sternum's solve (its bottoming acts at once).
+    pub(super) fn airbag_contacts(&mut self, crash: bool) {
         if !crash {
             return;
         }
@@ -77,11 +78,45 @@ impl World {
                 .collect();
             let contacts = &mut self.airbag_contacts[k];
             bag.contacts(&poses, contacts);
-            bag.flow(t, dt);
-            for (&i, c) in self.airbag_bodies[k].iter().zip(contacts.iter()) {
-                if let Some(c) = c {
+            let gauge = bag.gauge_pa().max(0.0);
+            for (j, (&i, c)) in self.airbag_bodies[k].iter().zip(contacts.iter()).enumerate() {
+                let Some(c) = c else { continue };
+                let b = &self.bodies[i];
+                let chest = self.occupants.iter().position(|o| o.thorax() == i).and_then(|oi| {
+                    let front = b.rot_m * DVec3::X;
+                    let local = b.rot_m.transpose() * (c.point_m - b.pos);
+                    let cos = (-c.normal.dot(front)).max(0.0) * self.occupants[oi].chest.share(local);
+                    (cos > 0.0).then_some((oi, cos))
+                });
+                if let Some((oi, cos)) = chest {
+                    self.chest_contacts.push(ChestContact {
+                        pair: None,
+                        bag: Some((k, j, gauge)),
+                        plate: 0,
+                        body: i,
+                        occupant: oi,
+                        depth_m: c.depth_m,
+                        rate_m_per_s: 0.0,
+                        cos,
+                        at: c.point_m,
+                        normal: c.normal,
+                        v_m_per_s: DVec3::ZERO,
+                        geom: c.cap,
+                    });
+                    self.bodies[i].apply(c.bottoming_n, c.point_m);
+                } else {
                     self.bodies[i].apply(c.force_n, c.point_m);
                 }
+            }
+        }
+    }
+
+    /// Each airbag's gas flows over the step (inflator, vents, fabric).
+    pub(super) fn airbag_flow(&mut self, crash: bool, dt: f64) {
+        if crash {
+            let t = self.time_s;
+            for bag in &mut self.airbags {
+                bag.flow(t, dt);
             }
         }
     }

@@ -1,4 +1,4 @@
-//! The force elements of one step: contacts, friction, belts, passive joints, tethers, the inertial field; joint loads by free-body balance.
+//! The force elements of one step: contacts, friction, belts, the chest, airbags, passive joints, tethers, the inertial field; joint loads by free-body balance.
 
 use super::*;
 
@@ -14,8 +14,9 @@ impl World {
         self.belt_forces(crash);
         self.plate_contacts(crash, dt);
         self.pair_contacts();
+        self.airbag_contacts(crash);
         self.chest_forces(dt);
-        self.airbag_forces(crash, dt);
+        self.airbag_flow(crash, dt);
         self.tether_forces();
         self.joint_resistance();
     }
@@ -67,6 +68,7 @@ impl World {
                 {
                     let c = ChestContact {
                         pair: None,
+                        bag: None,
                         plate: pi,
                         body: bi,
                         occupant: oi,
@@ -109,6 +111,9 @@ impl World {
                         if depth <= 0.0 {
                             return 0.0;
                         }
+                        if let Some((_, _, gauge)) = c.bag {
+                            return c.cos * gauge * c.geom.area_and_volume(depth).0;
+                        }
                         let (law, mut trial) = match c.pair {
                             Some(k) => (&pairs[k].law, pairs[k].state),
                             None => (&plates[c.plate].law, state[c.plate][c.body]),
@@ -126,6 +131,17 @@ impl World {
             let depth = c.depth_m - chest.deflection_m * c.cos;
             let rate = c.rate_m_per_s - chest.rate_m_per_s * c.cos;
             let v_t = c.v_m_per_s - c.v_m_per_s.dot(c.normal) * c.normal;
+            if let Some((k, j, gauge)) = c.bag {
+                // The bag's pressure over the thorax's cap at its depth less the sternum's travel.
+                let f = gauge * c.geom.area_and_volume(depth.max(0.0)).0 * c.normal;
+                self.bodies[c.body].apply(f, c.at);
+                if let Some(Some(bc)) = self.airbag_contacts[k].get_mut(j) {
+                    let held = bc.force_n - bc.bottoming_n;
+                    bc.force_n = f + bc.bottoming_n;
+                    self.airbags[k].mount_force_n += held - f;
+                }
+                continue;
+            }
             if let Some(k) = c.pair {
                 let pair = &mut self.pairs[k];
                 let fn_ = if depth > 0.0 {
@@ -192,6 +208,7 @@ impl World {
             if let Some((oi, cos)) = chest {
                 self.chest_contacts.push(ChestContact {
                     pair: Some(k),
+                    bag: None,
                     plate: 0,
                     body: 0,
                     occupant: oi,

@@ -339,10 +339,12 @@ impl OccupantSlot {
 }
 
 /// A contact on the front of a chest, held back until the sternum is solved with it: a plate's
-/// (`plate`, `body`) or a segment pair's (`pair`).
+/// (`plate`, `body`), a segment pair's (`pair`) or an airbag's (`bag`).
 #[derive(Clone, Copy)]
 struct ChestContact {
     pair: Option<usize>,
+    /// An airbag's pressure on the chest: (airbag, index in its body list, gauge pressure Pa).
+    bag: Option<(usize, usize, f64)>,
     plate: usize,
     body: usize,
     occupant: usize,
