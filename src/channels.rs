@@ -462,6 +462,22 @@ impl<'a> Channel<'a> {
     pub fn parse(name: &'a str) -> Option<Self> {
         let p: Vec<&'a str> = name.split('.').collect();
         let ax = |s: &str| Axis::parse(s);
+        // A belt's force on a bench occupant's segment names the body with its prefix
+        // (`belt.B.force.rear_left.thorax`).
+        if let ["belt", belt, "force", _, _, ..] = p[..] {
+            let segment = &name["belt.".len() + belt.len() + ".force.".len()..];
+            return Some(Self::BeltForce { belt, segment });
+        }
+        // Segment pairs of a bench name their bodies with prefixes (`pair.rear_left.pelvis-…`).
+        if let Some(ab) = name.strip_prefix("pair.").and_then(|r| r.strip_suffix(".normal")) {
+            let (a, b) = ab.split_once('-')?;
+            return Some(Self::PairNormal { a, b });
+        }
+        // And a bench occupant's own headrest is the plate `rear_left.headrest`.
+        if let ["contact", _, _, .., "total", "vehicle", a] = p[..] {
+            let plate = &name["contact.".len()..name.len() - ".total.vehicle.".len() - a.len()];
+            return Some(Self::PlateTotal { plate, axis: ax(a)? });
+        }
         Some(match p[..] {
             ["vehicle", "decel"] => Self::VehicleDecel,
             ["energy", "kinetic"] => Self::KineticEnergy,
@@ -509,6 +525,57 @@ impl<'a> Channel<'a> {
             _ => return None,
         })
     }
+}
+
+impl Channel<'_> {
+    /// The channel's unit, as the sensors write it.
+    pub fn unit(&self) -> &'static str {
+        match *self {
+            Self::VehicleDecel => "g",
+            Self::Acc { .. } | Self::AccRes { .. } | Self::SeatAcc(_) => "m/s^2",
+            Self::AngVel { .. } => "rad/s",
+            Self::HeadRotRelThorax(_) => "rad",
+            Self::Disp { .. }
+            | Self::Pos { .. }
+            | Self::BeltLength { .. }
+            | Self::BeltPayout(_)
+            | Self::BeltPretensionerStroke(_)
+            | Self::ChestDeflection => "m",
+            Self::Vel { .. } => "m/s",
+            Self::JointMoment { .. } | Self::LoadCell { load: Load::Moment, .. } => "N*m",
+            Self::JointForce { .. }
+            | Self::LoadCell { load: Load::Force, .. }
+            | Self::BeltTension { .. }
+            | Self::BeltForce { .. }
+            | Self::SeatLoad(_)
+            | Self::PlateTotal { .. }
+            | Self::SeatGuideForce(_)
+            | Self::SeatGuideForceRes
+            | Self::TetherTension(_)
+            | Self::Contact { .. }
+            | Self::PairNormal { .. }
+            | Self::SternumForce
+            | Self::AirbagMountForce { .. }
+            | Self::AirbagForce { .. } => "N",
+            Self::BeltRetractorState(_) => "code",
+            Self::SeatSuspension(q) => match q {
+                Suspension::Disp => "m",
+                Suspension::Vel => "m/s",
+                Suspension::Force => "N",
+            },
+            Self::Impactor { quantity, .. } => quantity.unit(),
+            Self::Airbag { quantity, .. } => quantity.unit(),
+            Self::KineticEnergy => "J",
+        }
+    }
+}
+
+/// The unit of a channel by its name (with or without an occupant's `name.` prefix); "" for a
+/// name that is not one of SeatLab's.
+pub fn unit_of(name: &str) -> &'static str {
+    Channel::parse(name)
+        .or_else(|| name.split_once('.').and_then(|(_, rest)| Channel::parse(rest)))
+        .map_or("", |c| c.unit())
 }
 
 /// An occupant's channel name: `prefix` is `""` for a lone occupant, `"name."` on a bench.
@@ -560,8 +627,10 @@ mod tests {
             Channel::BeltRetractorState("belt"),
             Channel::BeltPretensionerStroke("belt"),
             Channel::BeltForce { belt: "belt", segment: "thorax" },
+            Channel::BeltForce { belt: "belt_left", segment: "rear_left.thorax" },
             Channel::SeatLoad(Axis::Z),
             Channel::PlateTotal { plate: "cushion", axis: Axis::X },
+            Channel::PlateTotal { plate: "rear_left.headrest", axis: Axis::Z },
             Channel::SeatSuspension(Suspension::Force),
             Channel::SeatAcc(Axis::Z),
             Channel::SeatGuideForce(Axis::Y),
@@ -571,6 +640,7 @@ mod tests {
             Channel::Contact { plate: "headrest", segment: "head", force: ContactForce::Normal },
             Channel::Contact { plate: "cushion", segment: "pelvis", force: ContactForce::Friction },
             Channel::PairNormal { a: "L_hand", b: "L_thigh" },
+            Channel::PairNormal { a: "rear_left.head", b: "rear_right.head" },
             Channel::Airbag { name: "driver", quantity: AirbagQuantity::VentFlow },
             Channel::AirbagMountForce { name: "driver", axis: Axis::X },
             Channel::AirbagForce { name: "driver", body: "head" },

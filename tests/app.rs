@@ -155,6 +155,49 @@ fn editing_an_airbag_vent_and_its_fire_delay_resimulates() {
 }
 
 #[test]
+fn the_channel_browser_finds_ticks_plots_and_exports_any_channel() {
+    // A copy of the airbag scene, so the export lands in a scratch folder.
+    let dir = std::env::temp_dir().join(format!("seatlab-app-browser-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let text =
+        std::fs::read_to_string(root().join("scenes/frontal_50m_3pt_airbag.ron")).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(dir.join("bag.ron"), text).unwrap_or_else(|e| panic!("{e}"));
+    let path = dir.join("bag.ron");
+    let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let state = (AppState::new(scene, path), UiState::default());
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1500.0, 1400.0))
+        .with_max_steps(1000)
+        .build_ui_state(|ui, s: &mut State| draw(ui, &mut s.0, &mut s.1), state);
+    settle(&mut h);
+    // The airbag's events are markers on the timeline.
+    let kinds: Vec<String> =
+        h.state().0.result.as_ref().map(|r| r.events.iter().map(|e| e.kind.clone()).collect()).unwrap_or_default();
+    assert!(kinds.iter().any(|k| k == "airbag_fired") && kinds.iter().any(|k| k == "airbag_deployed"), "{kinds:?}");
+    h.get_by_label("Channels").click();
+    h.step();
+    type_into(&mut h, "channel search", "passenger pressure");
+    let total = h.state().0.result.as_ref().and_then(|r| r.table.as_ref()).map_or(0, |t| t.names.len());
+    assert!(total > 400, "{total} channels");
+    assert!(h.query_by_label(&format!("1 of {total} channels")).is_some(), "one channel matches");
+    h.get_by_label("airbag.passenger.pressure [Pa]").click();
+    h.step();
+    assert_eq!(h.state().1.plotted, ["airbag.passenger.pressure"]);
+    // ISO codes are searchable too: the head's resultant acceleration.
+    type_into(&mut h, "channel search", "HEAD0000H3ACR");
+    h.get_by_label_contains("head.acc.vehicle.res [m/s^2]").click();
+    h.step();
+    assert_eq!(h.state().1.plotted, ["airbag.passenger.pressure", "head.acc.vehicle.res"]);
+    h.get_by_label("Export plotted CSV").click();
+    h.step();
+    let csv = std::fs::read_to_string(dir.join("bag_channels.csv")).unwrap_or_else(|e| panic!("{e}"));
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("time [s],airbag.passenger.pressure [Pa],head.acc.vehicle.res [m/s^2]"));
+    assert_eq!(lines.count(), 1500, "one row per step");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_bench_shows_the_chosen_occupants_criteria_and_belts() {
     let mut h = harness_for("rear_bench_2x50m.ron", false);
     settle(&mut h);

@@ -47,3 +47,15 @@ fn default_scene_shows_lock_pretension_and_load_limiter_plateau() {
         assert!(rel(tension[k], 4000.0) < 0.02, "plateau at t = {}: {} N", times[k], tension[k]);
     }
 }
+
+#[test]
+fn every_channel_names_its_unit_as_the_sensors_write_it() {
+    for name in ["frontal_50m_3pt_airbag.ron", "seed002_suspension_belt_on_seat.ron", "rear_bench_2x50m.ron"] {
+        let path = common::root().join("scenes").join(name);
+        let scene = seatlab::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let w = seatlab::sim::World::new(&scene, &path).unwrap_or_else(|e| panic!("{e}"));
+        for c in w.channels() {
+            assert_eq!(seatlab::channels::unit_of(&c.name), c.unit, "{name}: {}", c.name);
+        }
+    }
+}

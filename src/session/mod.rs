@@ -69,9 +69,31 @@ pub struct RunResult {
     pub table: Option<ChannelTable>,
     /// Whether the run is still being computed (frames and curves up to its front, no criteria).
     pub streaming: bool,
-    /// Events worth a marker: retractor states, pretensioner fired, load limiter, first contact
-    /// of each interior part (seat and floor contacts left out).
+    /// Events worth a marker: retractor states, pretensioner fired, load limiter, airbags fired,
+    /// deployed and venting, first contact of each interior part and airbag (seat and floor
+    /// contacts left out).
     pub events: Vec<crate::record::events::Event>,
+}
+
+/// Writes the channels `names` of `table` as CSV (time in s, then one column each, headed
+/// `name [unit]`); a name not in the table is an error naming it.
+pub fn write_channels_csv(table: &ChannelTable, names: &[String], path: &std::path::Path) -> Result<(), String> {
+    use std::fmt::Write as _;
+    let cols: Vec<&[f64]> =
+        names.iter().map(|n| table.get(n).ok_or_else(|| format!("no channel `{n}`"))).collect::<Result<_, _>>()?;
+    let mut out = String::from("time [s]");
+    for n in names {
+        let _ = write!(out, ",{n} [{}]", crate::channels::unit_of(n));
+    }
+    out.push('\n');
+    for k in 0..cols.first().map_or(0, |c| c.len()) {
+        let _ = write!(out, "{}", table.t0_s + k as f64 * table.dt_s);
+        for c in &cols {
+            let _ = write!(out, ",{}", c[k]);
+        }
+        out.push('\n');
+    }
+    std::fs::write(path, out).map_err(|e| e.to_string())
 }
 
 /// The events of a run's channels worth a marker on the timeline and the plots.
@@ -90,7 +112,7 @@ pub fn marker_events(table: &ChannelTable) -> Vec<crate::record::events::Event> 
     let mut seen = std::collections::HashSet::new();
     all.into_iter()
         .filter(|e| match e.kind.as_str() {
-            "retractor" | "pretensioner_fired" => true,
+            "retractor" | "pretensioner_fired" | "airbag_fired" | "airbag_deployed" | "airbag_vent_open" => true,
             "contact_start" => {
                 let plate = e.subject.split('/').next().unwrap_or("");
                 let seat_or_floor = ["cushion", "backrest", "floor"].iter().any(|p| plate.ends_with(p));

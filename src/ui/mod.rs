@@ -166,6 +166,10 @@ pub struct UiState {
     title: String,
     /// The limit set the criteria table shows (None: every set that applies).
     pub limit_set: Option<String>,
+    /// The channel browser's search text.
+    pub channel_filter: String,
+    /// Channels ticked into the browser's plot, in the order ticked.
+    pub plotted: Vec<String>,
 }
 
 /// Writes a window screenshot as PNG.
@@ -231,7 +235,12 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         egui::ScrollArea::vertical().show(ui, |ui| scene_panel(ui, app, st));
     });
     egui::Panel::right(egui::IdSalt::new(("results", &file))).resizable(true).default_size(420.0).show(ui, |ui| {
-        egui::ScrollArea::vertical().show(ui, |ui| results_panel(ui, app, &mut st.limit_set));
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            egui::CollapsingHeader::new("Channels")
+                .default_open(false)
+                .show(ui, |ui| channel_browser(ui, app, &mut st.channel_filter, &mut st.plotted));
+            results_panel(ui, app, &mut st.limit_set);
+        });
     });
     egui::CentralPanel::default().show(ui, |ui| viewport::viewport(ui, app, st));
 }
@@ -710,6 +719,101 @@ fn interior_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
                 }
             });
         }
+    }
+}
+
+/// The channel browser: every channel of the run, found by words of its name, ISO code or unit,
+/// ticked into one plot with the reference run's same channels dashed; a click on the plot seeks
+/// there; the ticked channels export as CSV beside the scene.
+fn channel_browser(ui: &mut Ui, app: &mut AppState, filter: &mut String, plotted: &mut Vec<String>) {
+    let Some(table) = app.result.as_ref().and_then(|r| r.table.as_ref()) else {
+        ui.label("no channel table for this run (an opened recording: `seatlab replay` exports its channels)");
+        return;
+    };
+    let dummy = crate::run::dummy_of(&app.scene);
+    let iso =
+        |name: &str| dummy.and_then(|d| crate::run::iso_mme::iso_channel(name, d)).map(|c| c.code).unwrap_or_default();
+    ui.horizontal(|ui| {
+        let l = ui.label("channel search");
+        ui.add(egui::TextEdit::singleline(filter).hint_text("head acc, airbag, N*m, HEAD0000").desired_width(180.0))
+            .labelled_by(l.id);
+    });
+    let words: Vec<String> = filter.split_whitespace().map(str::to_lowercase).collect();
+    let matches: Vec<usize> = (0..table.names.len())
+        .filter(|&i| {
+            let n = &table.names[i];
+            let hay = format!("{} {} {}", n, iso(n), crate::channels::unit_of(n)).to_lowercase();
+            words.iter().all(|w| hay.contains(w.as_str()))
+        })
+        .collect();
+    ui.label(format!("{} of {} channels", matches.len(), table.names.len()));
+    egui::ScrollArea::vertical().id_salt("channel_list").max_height(170.0).show(ui, |ui| {
+        for &i in matches.iter().take(400) {
+            let name = &table.names[i];
+            let mut on = plotted.contains(name);
+            let code = iso(name);
+            let label = format!(
+                "{name} [{}]{}",
+                crate::channels::unit_of(name),
+                if code.is_empty() { String::new() } else { format!("  {code}") }
+            );
+            if ui.checkbox(&mut on, label).changed() {
+                if on {
+                    plotted.push(name.clone());
+                } else {
+                    plotted.retain(|p| p != name);
+                }
+            }
+        }
+    });
+    if plotted.is_empty() {
+        return;
+    }
+    let step = (1e-3 / table.dt_s).round().max(1.0) as usize;
+    let curve = |t: &crate::criteria::ChannelTable, name: &str| -> Option<Vec<[f64; 2]>> {
+        let col = t.get(name)?;
+        Some(col.iter().enumerate().step_by(step).map(|(k, v)| [(t.t0_s + k as f64 * t.dt_s) * 1e3, *v]).collect())
+    };
+    let reference = app.reference.as_ref().and_then(|r| r.table.as_ref());
+    let mut seek_ms = None;
+    egui_plot::Plot::new("channel_browser_plot")
+        .height(170.0)
+        .legend(egui_plot::Legend::default().position(egui_plot::Corner::LeftTop))
+        .x_axis_label("time [ms]")
+        .allow_scroll(false)
+        .show(ui, |pu| {
+            if pu.response().clicked() {
+                seek_ms = pu.pointer_coordinate().map(|p| p.x);
+            }
+            for name in plotted.iter() {
+                let unit = crate::channels::unit_of(name);
+                if let Some(pts) = curve(table, name) {
+                    pu.line(egui_plot::Line::new(format!("{name} [{unit}]"), pts));
+                }
+                if let Some(pts) = reference.and_then(|t| curve(t, name)) {
+                    pu.line(
+                        egui_plot::Line::new(format!("{name} (ref)"), pts).style(egui_plot::LineStyle::dashed_loose()),
+                    );
+                }
+            }
+            pu.vline(egui_plot::VLine::new("", app.time_s * 1e3));
+        });
+    ui.horizontal(|ui| {
+        if ui.button("Clear plot").clicked() {
+            plotted.clear();
+        }
+        if ui.button("Export plotted CSV").clicked() {
+            let stem = app.scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let path = app.scene_path.with_file_name(format!("{stem}_channels.csv"));
+            app.message = match crate::session::write_channels_csv(table, plotted, &path) {
+                Ok(()) => format!("wrote {}", path.display()),
+                Err(e) => format!("{}: {e}", path.display()),
+            };
+        }
+    });
+    if let Some(t) = seek_ms {
+        app.time_s = (t * 1e-3).clamp(0.0, table.dt_s * table.columns.first().map_or(0, Vec::len) as f64);
+        app.playing = false;
     }
 }
 
