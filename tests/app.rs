@@ -194,6 +194,23 @@ fn the_channel_browser_finds_ticks_plots_and_exports_any_channel() {
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("time [s],airbag.passenger.pressure [Pa],head.acc.vehicle.res [m/s^2]"));
     assert_eq!(lines.count(), 1500, "one row per step");
+    // Each standard plot saves its curves too: the belt tensions, in kN, one row per ms.
+    let k = h.state().0.result.as_ref().map_or(0, |r| {
+        let mut groups: Vec<&str> = Vec::new();
+        for (g, _, _) in &r.series.curves {
+            if !groups.contains(&g.as_str()) {
+                groups.push(g);
+            }
+        }
+        groups.iter().position(|g| g.starts_with("belt tension")).unwrap_or(usize::MAX)
+    });
+    h.query_all_by_label("CSV").nth(k).expect("a CSV button per plot").click();
+    h.step();
+    let csv = std::fs::read_to_string(dir.join("bag_belt_tension_kn.csv")).unwrap_or_else(|e| panic!("{e}"));
+    let header = csv.lines().next().unwrap_or_default();
+    assert!(header.starts_with("time [ms] (belt tension [kN]),") && header.contains("shoulder"), "{header}");
+    let series = h.state().0.result.as_ref().map(|r| r.series.t_ms.len()).unwrap_or(0);
+    assert_eq!(csv.lines().count(), series + 1);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -96,6 +96,29 @@ pub fn write_channels_csv(table: &ChannelTable, names: &[String], path: &std::pa
     std::fs::write(path, out).map_err(|e| e.to_string())
 }
 
+/// Writes the curves of one plot group as CSV: time in ms, then one column per curve, headed by
+/// its name (the group's unit is in its title, e.g. `belt tension [kN]`).
+pub fn write_series_csv(series: &Series, group: &str, path: &std::path::Path) -> Result<(), String> {
+    use std::fmt::Write as _;
+    let curves: Vec<&(String, String, Vec<f64>)> = series.curves.iter().filter(|(g, _, _)| g == group).collect();
+    if curves.is_empty() {
+        return Err(format!("no plot `{group}`"));
+    }
+    let mut out = format!("time [ms] ({group})");
+    for (_, name, _) in &curves {
+        let _ = write!(out, ",{name}");
+    }
+    out.push('\n');
+    for (k, t) in series.t_ms.iter().enumerate() {
+        let _ = write!(out, "{t}");
+        for (_, _, ys) in &curves {
+            let _ = write!(out, ",{}", ys.get(k).copied().unwrap_or(f64::NAN));
+        }
+        out.push('\n');
+    }
+    std::fs::write(path, out).map_err(|e| e.to_string())
+}
+
 /// The events of a run's channels worth a marker on the timeline and the plots.
 pub fn marker_events(table: &ChannelTable) -> Vec<crate::record::events::Event> {
     let names: Vec<&str> = table.names.iter().map(String::as_str).collect();

@@ -849,7 +849,20 @@ fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String
     }
     let mut seek_ms: Option<f64> = None;
     for g in groups {
-        ui.label(RichText::new(g).strong());
+        ui.horizontal(|ui| {
+            ui.label(RichText::new(g).strong());
+            if ui.small_button("CSV").on_hover_text("save this plot's curves beside the scene").clicked() {
+                let stem = app.scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                let slug: String =
+                    g.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
+                let slug = slug.split('_').filter(|w| !w.is_empty()).collect::<Vec<_>>().join("_");
+                let path = app.scene_path.with_file_name(format!("{stem}_{slug}.csv"));
+                app.message = match crate::session::write_series_csv(&r.series, g, &path) {
+                    Ok(()) => format!("wrote {}", path.display()),
+                    Err(e) => format!("{}: {e}", path.display()),
+                };
+            }
+        });
         // The wheel scrolls the panel, not the plot (Ctrl+wheel zooms, drag pans, double-click
         // restores); a click seeks the run to that time.
         let plot = egui_plot::Plot::new(format!("plot_{g}"))
