@@ -268,6 +268,14 @@ pub enum Channel<'a> {
         /// Axis.
         axis: Axis,
     },
+    /// Rotation of a joint from its seated (positioned) posture: the rotation vector of the child
+    /// relative to the parent, parent frame, rad; the angles the joint's resistance and stops act on.
+    JointAngle {
+        /// Joint.
+        joint: &'a str,
+        /// Axis.
+        axis: Axis,
+    },
     /// Moment about the joint centre the parent exerts on the child, child frame, N·m.
     JointMoment {
         /// Joint.
@@ -413,6 +421,7 @@ impl fmt::Display for Channel<'_> {
             Self::HeadRotRelThorax(axis) => write!(f, "head.rot_rel_thorax.{}", axis.as_str()),
             Self::JointForce { joint, axis } => write!(f, "joint.{joint}.force.local.{}", axis.as_str()),
             Self::JointMoment { joint, axis } => write!(f, "joint.{joint}.moment.local.{}", axis.as_str()),
+            Self::JointAngle { joint, axis } => write!(f, "joint.{joint}.angle.local.{}", axis.as_str()),
             Self::LoadCell { cell, load, axis } => write!(f, "loadcell.{cell}.{}.{}", load.as_str(), axis.as_str()),
             Self::Pos { body, axis } => write!(f, "{body}.pos.vehicle.{}", axis.as_str()),
             Self::Vel { body, axis } => write!(f, "{body}.vel.vehicle.{}", axis.as_str()),
@@ -496,6 +505,7 @@ impl<'a> Channel<'a> {
             ["head", "rot_rel_thorax", a] => Self::HeadRotRelThorax(ax(a)?),
             ["joint", joint, "force", "local", a] => Self::JointForce { joint, axis: ax(a)? },
             ["joint", joint, "moment", "local", a] => Self::JointMoment { joint, axis: ax(a)? },
+            ["joint", joint, "angle", "local", a] => Self::JointAngle { joint, axis: ax(a)? },
             ["contact", plate, "total", "vehicle", a] => Self::PlateTotal { plate, axis: ax(a)? },
             ["contact", plate, segment, "normal"] => Self::Contact { plate, segment, force: ContactForce::Normal },
             ["contact", plate, segment, "friction"] => Self::Contact { plate, segment, force: ContactForce::Friction },
@@ -534,7 +544,7 @@ impl Channel<'_> {
             Self::VehicleDecel => "g",
             Self::Acc { .. } | Self::AccRes { .. } | Self::SeatAcc(_) => "m/s^2",
             Self::AngVel { .. } => "rad/s",
-            Self::HeadRotRelThorax(_) => "rad",
+            Self::HeadRotRelThorax(_) | Self::JointAngle { .. } => "rad",
             Self::Disp { .. }
             | Self::Pos { .. }
             | Self::BeltLength { .. }

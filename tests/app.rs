@@ -124,12 +124,13 @@ fn editing_the_seat_suspension_resimulates_with_the_new_damping() {
     };
     assert_eq!(damping(&h), Some(450.0));
     let rise_before = rise_m(&h);
-    type_into(&mut h, "suspension damping [N*s/m]", "1800");
-    assert_eq!(damping(&h), Some(1800.0));
+    type_into(&mut h, "suspension damping [N*s/m]", "3600");
+    assert_eq!(damping(&h), Some(3600.0));
     assert!(h.state().0.busy(), "the edit re-simulates");
     settle(&mut h);
     let rise_after = rise_m(&h);
-    // The occupant's rebound lifts the seat; four times the damping takes most of that lift away.
+    // The occupant's rebound lifts the seat; eight times the damping takes most of that lift away
+    // (four times took 47 % of it once the arms had the Hybrid III's joint damping).
     assert!(rise_before > 0.01 && rise_after < 0.5 * rise_before, "seat rise {rise_before} m -> {rise_after} m");
     type_into(&mut h, "suspension stroke down [mm]", "900");
     assert!(h.state().0.message.contains("seat.suspension.stroke_mm.0"), "{}", h.state().0.message);

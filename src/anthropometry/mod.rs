@@ -104,6 +104,9 @@ pub struct AxisResistance {
     /// Fraction of the stop torque lost while the joint moves back out of the stop (a rubber
     /// bumper's hysteresis), 0–1.
     pub stop_energy_loss: f64,
+    /// How far past the free range the end stop lets the joint go before the segment is beyond
+    /// the joint's range of motion, rad (the bumper's travel; a kinematic check, not a force).
+    pub stop_travel_rad: f64,
 }
 
 /// Rotation rate below which the stop hysteresis fades in, rad/s.
@@ -309,6 +312,7 @@ fn parse_joints(segs: &[SegmentDesc]) -> Result<Vec<JointResistance>, AssetError
                 damping_nms_per_rad: 0.0,
                 stop_progression_rad: 0.0,
                 stop_energy_loss: 0.0,
+                stop_travel_rad: 0.0,
             }; 3],
             source: String::new(),
         })
@@ -335,6 +339,10 @@ fn parse_joints(segs: &[SegmentDesc]) -> Result<Vec<JointResistance>, AssetError
         if !(0.0..=1.0).contains(&loss) {
             return Err(e(format!("stop_energy_loss {loss}: allowed 0 to 1")));
         }
+        let travel = n(10)?;
+        if !(0.0..=180.0).contains(&travel) {
+            return Err(e(format!("stop_travel_deg {travel}: allowed 0 to 180")));
+        }
         joints[idx].axes[axis] = AxisResistance {
             free_min_rad: lo,
             free_max_rad: hi,
@@ -344,8 +352,9 @@ fn parse_joints(segs: &[SegmentDesc]) -> Result<Vec<JointResistance>, AssetError
             damping_nms_per_rad: n(7)?,
             stop_progression_rad: n(8)?.to_radians(),
             stop_energy_loss: loss,
+            stop_travel_rad: travel.to_radians(),
         };
-        joints[idx].source = f.get(10).cloned().unwrap_or_default();
+        joints[idx].source = f.get(11).cloned().unwrap_or_default();
         seen[idx][axis] = true;
     }
     for (i, s) in segs.iter().enumerate().skip(1) {
@@ -447,6 +456,7 @@ mod tests {
             damping_nms_per_rad: 0.0,
             stop_progression_rad: 0.0,
             stop_energy_loss: 0.0,
+            stop_travel_rad: 0.2,
         };
         assert!((a.torque_nm(0.2, 0.0) + 2.0).abs() < 1e-12);
         assert!((a.torque_nm(-0.2, 0.0) - 4.0).abs() < 1e-12);

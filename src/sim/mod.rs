@@ -13,4 +13,4 @@ pub mod pulse;
 pub mod superellipsoid;
 mod world;
 
-pub use world::{ChannelDesc, ContactPair, Phase, SettleReport, SimError, World, settling_key};
+pub use world::{ChannelDesc, ContactPair, JointAngleReading, Phase, SettleReport, SimError, World, settling_key};

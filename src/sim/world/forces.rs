@@ -312,12 +312,7 @@ impl World {
         // Joint resistance (internal torques, explicit).
         for j in &mut self.joints {
             let qp = self.bodies[j.parent].rot;
-            let qc = self.bodies[j.child].rot;
-            let dev = (qp.inverse() * qc) * j.neutral.inverse();
-            let mut theta = dev.to_scaled_axis();
-            if theta.length() > std::f64::consts::PI {
-                theta = (-dev).to_scaled_axis();
-            }
+            let theta = j.angle_rad(&self.bodies);
             // Rate of the relative rotation, parent frame (the small-deviation rate of `theta`).
             let rate = qp.inverse() * (self.bodies[j.child].angvel - self.bodies[j.parent].angvel);
             let tau_parent = DVec3::new(

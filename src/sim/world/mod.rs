@@ -177,6 +177,51 @@ struct JointElem {
     torque_world: DVec3,
 }
 
+impl JointElem {
+    /// The joint's rotation from its positioned posture: the child's rotation vector relative to
+    /// the parent, parent frame, rad (the shorter way round).
+    fn angle_rad(&self, bodies: &[Body]) -> DVec3 {
+        let qp = bodies[self.parent].rot;
+        let qc = bodies[self.child].rot;
+        let dev = (qp.inverse() * qc) * self.neutral.inverse();
+        let theta = dev.to_scaled_axis();
+        if theta.length() > std::f64::consts::PI { (-dev).to_scaled_axis() } else { theta }
+    }
+}
+
+/// One joint's rotation from its positioned posture and the free range its resistance allows.
+#[derive(Clone, Debug)]
+pub struct JointAngleReading {
+    /// Body name of the child segment (occupant prefix on a bench).
+    pub child: String,
+    /// Joint name.
+    pub joint: String,
+    /// Rotation vector relative to the parent, parent frame (x roll, y pitch, z twist), rad.
+    pub angle_rad: DVec3,
+    /// Free range per axis (min, max), rad.
+    pub free_range_rad: [(f64, f64); 3],
+    /// How far past the free range each axis's end stop lets it go, rad: the free range widened
+    /// by it is the joint's range of motion.
+    pub stop_travel_rad: [f64; 3],
+}
+
+impl JointAngleReading {
+    /// How far, rad, the joint is beyond its range of motion (the free range and its stop's
+    /// travel) on its worst axis (negative: that far inside it), and the axis (0 x, 1 y, 2 z).
+    pub fn beyond_range_of_motion_rad(&self) -> (f64, usize) {
+        let mut worst = (f64::NEG_INFINITY, 0);
+        for k in 0..3 {
+            let (lo, hi) = self.free_range_rad[k];
+            let v = self.angle_rad[k];
+            let e = (lo - v).max(v - hi) - self.stop_travel_rad[k];
+            if e > worst.0 {
+                worst = (e, k);
+            }
+        }
+        worst
+    }
+}
+
 #[derive(Clone)]
 struct Tether {
     name: String,
@@ -443,6 +488,20 @@ impl World {
                 b: self.bodies[p.b].name.clone(),
                 allowance_m: p.allowance_m,
                 b_part: p.b_part.map(|(s, c)| (s.semi_axes_m, s.exponent, c)),
+            })
+            .collect()
+    }
+
+    /// Every joint's rotation from its positioned posture, with its free range.
+    pub fn joint_angles(&self) -> Vec<JointAngleReading> {
+        self.joints
+            .iter()
+            .map(|j| JointAngleReading {
+                child: self.bodies[j.child].name.clone(),
+                joint: j.resistance.joint.clone(),
+                angle_rad: j.angle_rad(&self.bodies),
+                free_range_rad: j.resistance.axes.map(|a| (a.free_min_rad, a.free_max_rad)),
+                stop_travel_rad: j.resistance.axes.map(|a| a.stop_travel_rad),
             })
             .collect()
     }

@@ -93,6 +93,13 @@ impl World {
                 }
             }
         }
+        let n = SEGMENT_JOINTS.len();
+        for j in self.joints.iter().filter(|j| (first..first + n).contains(&j.child)) {
+            let joint = SEGMENT_JOINTS[j.child - first];
+            for (axis, v) in Axis::ALL.into_iter().zip(j.angle_rad(&self.bodies).to_array()) {
+                s.push(|| prefixed(p, Channel::JointAngle { joint, axis }), "rad", v);
+            }
+        }
         for (bone, thigh, distal) in [
             ("L_femur", "L_thigh", "L_shank"),
             ("R_femur", "R_thigh", "R_shank"),
