@@ -468,3 +468,43 @@ fn saving_over_a_commented_file_warns_first_then_saves() {
     assert_eq!(reopened, h.state().0.scene, "the saved scene reads back equal");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn export_video_writes_the_run_as_an_animated_png_in_the_background() {
+    // A copy of the default scene, so the video lands in a scratch folder.
+    let dir = std::env::temp_dir().join(format!("seatlab-app-video-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let text = std::fs::read_to_string(root().join("scenes/frontal_50m_3pt.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let path = dir.join("run.ron");
+    std::fs::write(&path, text).unwrap_or_else(|e| panic!("{e}"));
+    let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let state = (AppState::new(scene, path), UiState::default());
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1500.0, 900.0))
+        .with_max_steps(1000)
+        .build_ui_state(|ui, s: &mut State| draw(ui, &mut s.0, &mut s.1), state);
+    settle(&mut h);
+    h.get_by_label("Export video").click();
+    h.step();
+    let (_, total) = h.state().1.video_progress().expect("the export runs in the background");
+    assert_eq!(total, 76, "one frame every 2 ms of the 150 ms run");
+    assert!(h.state().0.message.contains("run_video.png"), "{}", h.state().0.message);
+    // The window goes on drawing while the worker renders; the button shows the progress.
+    let start = Instant::now();
+    let mut seen_progress = false;
+    while h.state().1.video_progress().is_some() {
+        h.step();
+        seen_progress |= h.query_by_label_contains("Video ").is_some();
+        assert!(start.elapsed() < Duration::from_secs(120), "the video did not finish");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    h.step();
+    assert!(seen_progress, "progress on the button");
+    assert!(h.state().0.message.starts_with("wrote video"), "{}", h.state().0.message);
+    let file = std::fs::File::open(dir.join("run_video.png")).unwrap_or_else(|e| panic!("{e}"));
+    let reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap_or_else(|e| panic!("{e}"));
+    let info = reader.info();
+    assert_eq!((info.width, info.height), (640, 360));
+    assert_eq!(info.animation_control().map(|a| a.num_frames), Some(76), "an animated PNG of every frame");
+    let _ = std::fs::remove_dir_all(&dir);
+}

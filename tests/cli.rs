@@ -179,3 +179,111 @@ fn render_figure_writes_the_picture_and_its_plots_and_refuses_bad_options_with_e
     assert_eq!(missing.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("no_such_scene.ron"));
 }
+
+/// Frames of an animated PNG: (frame count in its animation control, delay of the first frame
+/// as (numerator, denominator), the decoded RGBA frames).
+#[cfg(feature = "gui")]
+fn apng_frames(path: &std::path::Path) -> (u32, (u16, u16), Vec<Vec<u8>>) {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).expect("video file")));
+    let mut reader = dec.read_info().expect("a PNG");
+    let actl = reader.info().animation_control().expect("an animated PNG (acTL chunk)").num_frames;
+    let mut frames = Vec::new();
+    let mut delay = (0, 0);
+    let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
+    while let Ok(info) = reader.next_frame(&mut buf) {
+        if let Some(fc) = reader.info().frame_control() {
+            if frames.is_empty() {
+                delay = (fc.delay_num, fc.delay_den);
+            }
+        }
+        frames.push(buf[..info.buffer_size()].to_vec());
+    }
+    (actl, delay, frames)
+}
+
+#[cfg(feature = "gui")]
+#[test]
+fn render_video_writes_an_animated_png_or_a_png_sequence_and_refuses_bad_options_with_exit_2() {
+    let dir = tmp("video");
+    let apng = dir.join("run.png");
+    let out = bin()
+        .env("WGPU_BACKEND", "gl")
+        .arg("render")
+        .arg(scene_path("frontal_50m_3pt.ron"))
+        .args(["--video", "0:120:30ms", "--fps", "10", "--size", "160x90", "-o"])
+        .arg(&apng)
+        .output()
+        .expect("runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("5 frame(s) at 10 fps"));
+    let (count, delay, frames) = apng_frames(&apng);
+    assert_eq!((count, frames.len(), delay), (5, 5, (1, 10)), "5 frames, 1/10 s each");
+    assert!(frames.iter().all(|f| f.len() == 160 * 90 * 4));
+    // The occupant moves: each frame differs from the one before (one camera: no jump at t = 0).
+    for pair in frames.windows(2) {
+        let changed = pair[0].chunks(4).zip(pair[1].chunks(4)).filter(|(a, b)| a != b).count();
+        assert!(changed > 100, "consecutive frames differ in {changed} pixels");
+    }
+    // The same frames as a folder of PNGs, and the first equals the animation's first frame.
+    let seq = dir.join("frames");
+    let out = bin()
+        .env("WGPU_BACKEND", "gl")
+        .arg("render")
+        .arg(scene_path("frontal_50m_3pt.ron"))
+        .args(["--video", "0:120:30ms", "--size", "160x90", "-o"])
+        .arg(&seq)
+        .output()
+        .expect("runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let mut names: Vec<String> = std::fs::read_dir(&seq)
+        .expect("frame folder")
+        .filter_map(Result::ok)
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["frame_0000.png", "frame_0001.png", "frame_0002.png", "frame_0003.png", "frame_0004.png"]);
+    let first = seatlab::render::image::Image::read_png(&seq.join("frame_0000.png")).expect("PNG");
+    assert_eq!(first.rgba, frames[0], "the sequence and the animation hold the same pictures");
+    // MP4 where ffmpeg is installed (not on CI's machine: there the refusal is checked).
+    let mp4 = dir.join("run.mp4");
+    let out = bin()
+        .env("WGPU_BACKEND", "gl")
+        .arg("render")
+        .arg(scene_path("frontal_50m_3pt.ron"))
+        .args(["--video", "0:120:30ms", "--size", "161x91", "-o"])
+        .arg(&mp4)
+        .output()
+        .expect("runs");
+    if seatlab::render::video::ffmpeg_available() {
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let probe = Command::new("ffprobe")
+            .args(["-v", "error", "-show_entries", "stream=width,height,nb_frames", "-of", "csv=p=0"])
+            .arg(&mp4)
+            .output()
+            .expect("ffprobe beside ffmpeg");
+        assert_eq!(String::from_utf8_lossy(&probe.stdout).trim(), "162,92,5", "padded to even, 5 frames");
+    } else {
+        assert_eq!(out.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&out.stderr).contains("needs the ffmpeg program"));
+        assert!(!mp4.exists());
+    }
+    for (args, out_name, says) in [
+        (vec!["--video", "0:100:10ms", "--sheet", "0:100:50ms"], "bad.png", "--sheet and --video"),
+        (vec!["--video", "0:150:0.01ms"], "bad.png", "at most 3000"),
+        (vec!["--video", "0:100:10ms", "--fps", "0"], "bad.png", "--fps 0: allowed 1 to 120"),
+        (vec!["--video", "0:100:10ms"], "bad.avi", "not .avi"),
+        (vec!["--video", "0:100:10ms", "--figure"], "bad.png", "not with --video"),
+    ] {
+        let out = bin()
+            .arg("render")
+            .arg(scene_path("frontal_50m_3pt.ron"))
+            .args(&args)
+            .arg("-o")
+            .arg(dir.join(out_name))
+            .output()
+            .expect("runs");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains(says), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(!dir.join(out_name).exists());
+    }
+}

@@ -50,6 +50,13 @@ pub struct FrameArgs {
     /// the run's plots are written beside it as NAME_plots.svg.
     #[arg(long)]
     pub figure: bool,
+    /// A moving picture of the run, e.g. 0:150:1ms, written by -o's extension: .png an animated
+    /// PNG, .mp4 through ffmpeg, a folder (no extension) one PNG per frame.
+    #[arg(long)]
+    pub video: Option<String>,
+    /// Playback rate of --video, frames per second.
+    #[arg(long, default_value_t = 25)]
+    pub fps: u16,
 }
 
 /// `FrameArgs` checked: times (s) and how to draw them.
@@ -57,14 +64,37 @@ pub struct FrameArgs {
 struct FrameSpec {
     times: Vec<f64>,
     picture: crate::cli::render::PictureSpec,
+    /// A video's format and playback rate.
+    video: Option<crate::render::video::VideoSpec>,
 }
 
 #[cfg(feature = "gui")]
 impl FrameArgs {
     fn parse(&self) -> Result<FrameSpec, String> {
-        let times = match &self.sheet {
-            Some(spec) => crate::cli::render::parse_sheet(spec)?,
-            None => vec![crate::cli::render::parse_time_s(&self.at)?],
+        let times = match (&self.sheet, &self.video) {
+            (Some(_), Some(_)) => return Err("--sheet and --video: give one".to_owned()),
+            (Some(spec), None) => crate::cli::render::parse_sheet(spec)?,
+            (None, Some(spec)) => {
+                crate::cli::render::parse_times(spec, crate::render::video::MAX_VIDEO_FRAMES, "--video")?
+            }
+            (None, None) => vec![crate::cli::render::parse_time_s(&self.at)?],
+        };
+        let video = match &self.video {
+            Some(_) if self.figure => return Err("--figure draws one frame: not with --video".to_owned()),
+            Some(_) if self.fps == 0 || self.fps > 120 => {
+                return Err(format!("--fps {}: allowed 1 to 120", self.fps));
+            }
+            Some(_) => {
+                let format = crate::render::video::VideoFormat::of(&self.output)?;
+                if format == crate::render::video::VideoFormat::Mp4 && !crate::render::video::ffmpeg_available() {
+                    return Err(format!(
+                        "{}: MP4 needs the ffmpeg program, which is not installed; write .png (animated) or a folder of PNGs",
+                        self.output.display()
+                    ));
+                }
+                Some(crate::render::video::VideoSpec { format, fps: self.fps })
+            }
+            None => None,
         };
         let view = self.view.parse()?;
         let default_size = if self.figure { "2400x1600" } else { "1280x720" };
@@ -79,7 +109,11 @@ impl FrameArgs {
             return Err("--figure draws one frame: give --at, not --sheet".to_owned());
         }
         let figure = self.figure.then(crate::render::FigureText::default);
-        Ok(FrameSpec { times, picture: crate::cli::render::PictureSpec { view, size, msaa, supersample, figure } })
+        Ok(FrameSpec {
+            times,
+            picture: crate::cli::render::PictureSpec { view, size, msaa, supersample, figure },
+            video,
+        })
     }
 }
 
@@ -404,7 +438,24 @@ fn render_cmd(a: RenderArgs) -> Outcome {
     let RenderArgs { scene, reference, frames } = a;
     let s = load_scene(&scene)?;
     let r = reference.as_deref().map(load_scene).transpose()?;
-    let FrameSpec { times, mut picture } = frames.parse().map_err(Fail::input)?;
+    let FrameSpec { times, mut picture, video } = frames.parse().map_err(Fail::input)?;
+    if let Some(video) = video {
+        let output = &frames.output;
+        if video.format != crate::render::video::VideoFormat::PngSequence {
+            check_output(output, "video (-o)")?;
+        }
+        let ref_pair = r.as_ref().zip(reference.as_deref());
+        let (written, adapter) =
+            crate::cli::render::render_video(&s, &scene, &times, ref_pair, &picture, &video, output)
+                .map_err(Fail::work)?;
+        let fps = video.fps;
+        say(&format!(
+            "rendered {} frame(s) at {fps} fps on {adapter} to {}",
+            times.len(),
+            video_written(&written, output)
+        ));
+        return Ok(());
+    }
     if let Some(fig) = &mut picture.figure {
         fig.title = s.name.clone();
         fig.ghost = reference.as_ref().map(|p| p.display().to_string());
@@ -422,6 +473,15 @@ fn render_cmd(a: RenderArgs) -> Outcome {
         say(&format!("plots: {}", crate::cli::render::plots_path(output).display()));
     }
     Ok(())
+}
+
+/// What a video wrote: its file, or how many PNGs in which folder.
+#[cfg(feature = "gui")]
+fn video_written(written: &[PathBuf], output: &std::path::Path) -> String {
+    match written {
+        [one] => one.display().to_string(),
+        many => format!("{} PNGs in {}", many.len(), output.display()),
+    }
 }
 
 fn check_cmd(a: CheckArgs) -> Outcome {
@@ -508,9 +568,11 @@ fn recover_cmd(a: RecoverArgs) -> Outcome {
 #[cfg(feature = "gui")]
 fn replay_cmd(a: ReplayArgs) -> Outcome {
     let ReplayArgs { recording, frames: args } = a;
-    let FrameSpec { times, mut picture } = args.parse().map_err(Fail::input)?;
+    let FrameSpec { times, mut picture, video } = args.parse().map_err(Fail::input)?;
     let output = &args.output;
-    check_output(output, "image (-o)")?;
+    if video.as_ref().is_none_or(|v| v.format != crate::render::video::VideoFormat::PngSequence) {
+        check_output(output, if video.is_some() { "video (-o)" } else { "image (-o)" })?;
+    }
     let rec = crate::record::Recording::open(&recording).map_err(Fail::input)?;
     if let Some(r) = rec.recovery() {
         eprintln!("note: {}: {r}", recording.display());
@@ -524,6 +586,17 @@ fn replay_cmd(a: ReplayArgs) -> Outcome {
         )));
     }
     let frames = rec.frames_with_history(&times).map_err(Fail::input)?;
+    if let Some(video) = video {
+        let (written, adapter) =
+            crate::cli::render::frames_to_video(&frames, &picture, &video, output).map_err(Fail::work)?;
+        let fps = video.fps;
+        say(&format!(
+            "rendered {} frame(s) from the recording at {fps} fps on {adapter} to {}",
+            times.len(),
+            video_written(&written, output)
+        ));
+        return Ok(());
+    }
     if let Some(fig) = &mut picture.figure {
         fig.title = rec
             .scene_ron()

@@ -28,20 +28,26 @@ pub fn parse_time_s(s: &str) -> Result<f64, String> {
 
 /// Parses a sheet spec `start:end:step` (each a time) into its times.
 pub fn parse_sheet(s: &str) -> Result<Vec<f64>, String> {
+    parse_times(s, 64, "sheet")
+}
+
+/// Parses `start:end:step` (each a time; a bare number takes the step's unit) into at most `max`
+/// times; `what` names the option in errors.
+pub fn parse_times(s: &str, max: usize, what: &str) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = s.split(':').collect();
     if parts.len() != 3 {
-        return Err(format!("sheet `{s}`: expected start:end:step, e.g. 0:200:40ms"));
+        return Err(format!("{what} `{s}`: expected start:end:step, e.g. 0:200:40ms"));
     }
     let unit = if parts[2].ends_with('s') && !parts[2].ends_with("ms") { "s" } else { "ms" };
     let with_unit = |p: &str| if p.ends_with('s') { p.to_owned() } else { format!("{p}{unit}") };
     let (a, b, st) =
         (parse_time_s(&with_unit(parts[0]))?, parse_time_s(&with_unit(parts[1]))?, parse_time_s(parts[2])?);
     if st <= 0.0 || b < a {
-        return Err(format!("sheet `{s}`: need start ≤ end and a positive step"));
+        return Err(format!("{what} `{s}`: need start ≤ end and a positive step"));
     }
     let n = ((b - a) / st + 1e-9).floor() as usize + 1;
-    if n > 64 {
-        return Err(format!("sheet `{s}`: {n} frames, at most 64"));
+    if n > max {
+        return Err(format!("{what} `{s}`: {n} frames, at most {max}"));
     }
     Ok((0..n).map(|k| a + k as f64 * st).collect())
 }
@@ -98,6 +104,46 @@ pub fn render_to_png(
         write_plots(&table, fig, times_s.first().copied(), out)?;
     }
     Ok(adapter)
+}
+
+/// Renders `scene` at `times_s` (with `reference` as a ghost) as a video to `out`; returns the
+/// files written and the adapter.
+pub fn render_video(
+    scene: &Scene,
+    path: &Path,
+    times_s: &[f64],
+    reference: Option<(&Scene, &Path)>,
+    spec: &PictureSpec,
+    video: &crate::render::video::VideoSpec,
+    out: &Path,
+) -> anyhow::Result<(Vec<std::path::PathBuf>, String)> {
+    let mut frames = frames_at(scene, path, times_s)?;
+    if let Some((ref_scene, ref_path)) = reference {
+        let ghosts = frames_at(ref_scene, ref_path, times_s)?;
+        let source =
+            ref_path.file_name().map_or_else(|| ref_path.display().to_string(), |n| n.to_string_lossy().into());
+        frames = frames.into_iter().zip(&ghosts).map(|(f, g)| f.with_ghost(g, &source)).collect();
+    }
+    frames_to_video(&frames, spec, video, out)
+}
+
+/// Writes `frames` as a video to `out` (one camera for all); returns the files and the adapter.
+pub fn frames_to_video(
+    frames: &[Frame],
+    spec: &PictureSpec,
+    video: &crate::render::video::VideoSpec,
+    out: &Path,
+) -> anyhow::Result<(Vec<std::path::PathBuf>, String)> {
+    let renderer = Renderer::new_headless(spec.msaa)?;
+    let opts = RenderOptions {
+        width: spec.size.0,
+        height: spec.size.1,
+        supersample: spec.supersample,
+        ..RenderOptions::default()
+    };
+    let written = crate::render::video::write_video(&renderer, frames, spec.view, &opts, video, out, |_, _| {})?;
+    let ss = spec.supersample.factor(renderer.samples());
+    Ok((written, format!("{} (MSAA x{}, supersampling x{ss})", renderer.adapter(), renderer.samples())))
 }
 
 /// The plots of a figure: `out` with `_plots.svg` in place of its extension.

@@ -11,6 +11,7 @@ pub mod image;
 pub mod mesh;
 pub mod plot_png;
 pub mod text;
+pub mod video;
 pub mod window;
 
 use glam::{Mat4, Vec3, Vec4};

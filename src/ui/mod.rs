@@ -170,6 +170,99 @@ pub struct UiState {
     pub channel_filter: String,
     /// Channels ticked into the browser's plot, in the order ticked.
     pub plotted: Vec<String>,
+    /// The video being written in the background, if one is.
+    video: Option<VideoJob>,
+}
+
+/// A run's video written on a worker thread (its own headless renderer), with progress.
+struct VideoJob {
+    rx: std::sync::mpsc::Receiver<VideoMsg>,
+    /// Frames written, frames.
+    progress: (usize, usize),
+}
+
+enum VideoMsg {
+    Progress(usize, usize),
+    Done(Result<std::path::PathBuf, String>),
+}
+
+/// Size of an exported video's frames, px.
+const VIDEO_SIZE: (u32, u32) = (640, 360);
+/// Playback rate of an exported video, frames per second (25 frames of 2 ms: 1/20 real time).
+const VIDEO_FPS: u16 = 25;
+/// Time between an exported video's frames, s.
+const VIDEO_STEP_S: f64 = 2e-3;
+
+impl UiState {
+    /// Writes the shown run as an animated PNG, `SCENE_video.png` beside the scene, in the
+    /// background: one frame every 2 ms of the run, the viewport's view, one camera for all.
+    pub fn export_video(&mut self, app: &AppState) -> Result<std::path::PathBuf, String> {
+        if self.video.is_some() {
+            return Err("a video is being written".into());
+        }
+        let Some(r) = app.result.as_ref().filter(|r| !r.frames.is_empty()) else {
+            return Err("no run to export".into());
+        };
+        let dt = r.duration_s() / (r.frames.len().max(2) - 1) as f64;
+        let stride = ((VIDEO_STEP_S / dt.max(1e-9)).round() as usize).max(1);
+        let frames: Vec<crate::frame::Frame> = r.frames.iter().step_by(stride).cloned().collect();
+        let stem = app.scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let path = app.scene_path.with_file_name(format!("{stem}_video.png"));
+        crate::outputs::check_file(&path).map_err(|e| format!("{}: cannot be written there: {e}", path.display()))?;
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (view, out) = (self.viewport.view, path.clone());
+        std::thread::spawn(move || {
+            let write = || -> anyhow::Result<()> {
+                let renderer = crate::render::Renderer::new_headless(crate::render::Msaa::Auto)?;
+                let opts = crate::render::RenderOptions {
+                    width: VIDEO_SIZE.0,
+                    height: VIDEO_SIZE.1,
+                    ..crate::render::RenderOptions::default()
+                };
+                let video = crate::render::video::VideoSpec {
+                    format: crate::render::video::VideoFormat::AnimatedPng,
+                    fps: VIDEO_FPS,
+                };
+                crate::render::video::write_video(&renderer, &frames, view, &opts, &video, &out, |d, n| {
+                    let _ = tx.send(VideoMsg::Progress(d, n));
+                })?;
+                Ok(())
+            };
+            let r = write().map(|()| out.clone()).map_err(|e| format!("{}: {e}", out.display()));
+            let _ = tx.send(VideoMsg::Done(r));
+        });
+        self.video = Some(VideoJob { rx, progress: (0, r.frames.len().div_ceil(stride)) });
+        Ok(path)
+    }
+
+    /// The video export's progress (frames written, frames), while one runs.
+    pub fn video_progress(&self) -> Option<(usize, usize)> {
+        self.video.as_ref().map(|v| v.progress)
+    }
+
+    /// Takes what the video worker sent; its outcome goes to the status line when it ends.
+    fn poll_video(&mut self, app: &mut AppState) {
+        let Some(job) = self.video.as_mut() else { return };
+        loop {
+            match job.rx.try_recv() {
+                Ok(VideoMsg::Progress(d, n)) => job.progress = (d, n),
+                Ok(VideoMsg::Done(r)) => {
+                    app.message = match r {
+                        Ok(p) => format!("wrote video {}", p.display()),
+                        Err(e) => format!("video failed: {e}"),
+                    };
+                    self.video = None;
+                    return;
+                }
+                Err(std::sync::mpsc::TryRecvError::Empty) => return,
+                Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                    app.message = "the video worker stopped".into();
+                    self.video = None;
+                    return;
+                }
+            }
+        }
+    }
 }
 
 /// Writes a window screenshot as PNG.
@@ -223,7 +316,8 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         app.advance((now - last).clamp(0.0, 0.1));
     }
     st.last_time = Some(now);
-    if app.playing || app.busy() || app.what_if.as_ref().is_some_and(|w| !w.done()) {
+    st.poll_video(app);
+    if app.playing || app.busy() || st.video.is_some() || app.what_if.as_ref().is_some_and(|w| !w.done()) {
         ctx.request_repaint();
     }
     shortcuts(&ctx, app);
@@ -311,6 +405,19 @@ fn menu(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         }
         if ui.add_enabled(have, egui::Button::new("Screenshot")).clicked() {
             request_screenshot(ui.ctx(), path.clone(), st.screenshot_note.clone(), false);
+        }
+        let video = match st.video_progress() {
+            Some((d, n)) => format!("Video {d}/{n}"),
+            None => "Export video".to_owned(),
+        };
+        let export = ui
+            .add_enabled(app.result.is_some() && st.video_progress().is_none(), egui::Button::new(video))
+            .on_hover_text("the run as an animated PNG beside the scene (SCENE_video.png), written in the background");
+        if export.clicked() {
+            app.message = match st.export_video(app) {
+                Ok(p) => format!("writing video {}...", p.display()),
+                Err(e) => e,
+            };
         }
         if let Some(Err(e)) = result {
             app.message = e;
