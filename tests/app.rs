@@ -212,6 +212,19 @@ fn the_channel_browser_finds_ticks_plots_and_exports_any_channel() {
     assert!(header.starts_with("time [ms] (belt tension [kN]),") && header.contains("shoulder"), "{header}");
     let series = h.state().0.result.as_ref().map(|r| r.series.t_ms.len()).unwrap_or(0);
     assert_eq!(csv.lines().count(), series + 1);
+    // … and as a picture; the browser's plot too.
+    h.query_all_by_label("PNG").nth(k).expect("a PNG button per plot").click();
+    h.step();
+    let drawn = |name: &str| {
+        let img = seatlab::render::image::Image::read_png(&dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!((img.width, img.height), (1200, 700), "{name}");
+        // Coloured curve pixels, not only the black and grey of axes and text.
+        img.rgba.chunks(4).filter(|p| p[0].abs_diff(p[1]) > 60 || p[1].abs_diff(p[2]) > 60).count()
+    };
+    assert!(drawn("bag_belt_tension_kn.png") > 500, "the belt tension curves are drawn");
+    h.get_by_label("Export plotted PNG").click();
+    h.step();
+    assert!(drawn("bag_channels.png") > 500, "the ticked channels are drawn");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

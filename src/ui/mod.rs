@@ -265,6 +265,60 @@ impl UiState {
     }
 }
 
+/// A plot's name as a file name part: lower-case letters and digits joined by `_`.
+fn file_slug(name: &str) -> String {
+    let slug: String =
+        name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
+    slug.split('_').filter(|w| !w.is_empty()).collect::<Vec<_>>().join("_")
+}
+
+/// Size of a plot saved as a picture, px.
+const PLOT_PNG_SIZE: (u32, u32) = (1200, 700);
+
+/// Draws `plot` (the certification pictures' layout: axes, ticks, legend) into a PNG at `path`;
+/// the status line's message.
+fn write_plot_png(plot: &crate::certify::Curve, path: &std::path::Path) -> String {
+    if plot.series.is_empty() {
+        return "nothing plotted to save".into();
+    }
+    let (w, h) = PLOT_PNG_SIZE;
+    let prims = crate::certify::plot::layout(plot, f64::from(w), f64::from(h));
+    match crate::render::plot_png::rasterize(&prims, w, h).write_png(path) {
+        Ok(()) => format!("wrote {}", path.display()),
+        Err(e) => format!("{}: cannot write: {e}", path.display()),
+    }
+}
+
+/// What a plot says under the pointer: the nearest curve's name, its time and value; elsewhere
+/// the time.
+pub fn hover_readout(pos: &egui_plot::HoverPosition<'_>) -> Option<String> {
+    match pos {
+        egui_plot::HoverPosition::NearDataPoint { plot_name, position, .. } if !plot_name.is_empty() => {
+            Some(format!("{plot_name}\nt = {:.1} ms: {}", position.x, value_text(position.y)))
+        }
+        egui_plot::HoverPosition::NearDataPoint { position, .. } | egui_plot::HoverPosition::Elsewhere { position } => {
+            Some(format!("t = {:.1} ms", position.x))
+        }
+    }
+}
+
+/// A value read off a plot, to about four significant digits.
+fn value_text(v: f64) -> String {
+    let a = v.abs();
+    let decimals = if a >= 1000.0 {
+        0
+    } else if a >= 100.0 {
+        1
+    } else if a >= 10.0 {
+        2
+    } else if a >= 1.0 || a == 0.0 {
+        3
+    } else {
+        (3.0 - a.log10().floor()).min(12.0) as usize
+    };
+    format!("{v:.decimals$}")
+}
+
 /// Writes a window screenshot as PNG.
 pub fn save_screenshot(image: &egui::ColorImage, path: &std::path::Path) -> Result<(), String> {
     let mut img = crate::render::image::Image::new(image.size[0] as u32, image.size[1] as u32, [0, 0, 0, 255]);
@@ -888,6 +942,7 @@ fn channel_browser(ui: &mut Ui, app: &mut AppState, filter: &mut String, plotted
         .legend(egui_plot::Legend::default().position(egui_plot::Corner::LeftTop))
         .x_axis_label("time [ms]")
         .allow_scroll(false)
+        .label_formatter(hover_readout)
         .show(ui, |pu| {
             if pu.response().clicked() {
                 seek_ms = pu.pointer_coordinate().map(|p| p.x);
@@ -916,6 +971,28 @@ fn channel_browser(ui: &mut Ui, app: &mut AppState, filter: &mut String, plotted
                 Ok(()) => format!("wrote {}", path.display()),
                 Err(e) => format!("{}: {e}", path.display()),
             };
+        }
+        if ui.button("Export plotted PNG").clicked() {
+            let stem = app.scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let path = app.scene_path.with_file_name(format!("{stem}_channels.png"));
+            let mut series = Vec::new();
+            for name in plotted.iter() {
+                for (t, label) in [(Some(table), name.clone()), (reference, format!("{name} (ref)"))] {
+                    if let Some(pts) = t.and_then(|t| curve(t, name)) {
+                        let unit = crate::channels::unit_of(name);
+                        let label = if label.ends_with("(ref)") { label } else { format!("{label} [{unit}]") };
+                        series.push((label, pts.iter().map(|p| p[0]).collect(), pts.iter().map(|p| p[1]).collect()));
+                    }
+                }
+            }
+            let plot = crate::certify::Curve {
+                title: format!("{stem}: channels"),
+                x_label: "time [ms]".into(),
+                y_label: "value (unit per curve)".into(),
+                series,
+                boxes: Vec::new(),
+            };
+            app.message = write_plot_png(&plot, &path);
         }
     });
     if let Some(t) = seek_ms {
@@ -960,14 +1037,30 @@ fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String
             ui.label(RichText::new(g).strong());
             if ui.small_button("CSV").on_hover_text("save this plot's curves beside the scene").clicked() {
                 let stem = app.scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-                let slug: String =
-                    g.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
-                let slug = slug.split('_').filter(|w| !w.is_empty()).collect::<Vec<_>>().join("_");
-                let path = app.scene_path.with_file_name(format!("{stem}_{slug}.csv"));
+                let path = app.scene_path.with_file_name(format!("{stem}_{}.csv", file_slug(g)));
                 app.message = match crate::session::write_series_csv(&r.series, g, &path) {
                     Ok(()) => format!("wrote {}", path.display()),
                     Err(e) => format!("{}: {e}", path.display()),
                 };
+            }
+            if ui.small_button("PNG").on_hover_text("save this plot as a picture beside the scene").clicked() {
+                let stem = app.scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                let path = app.scene_path.with_file_name(format!("{stem}_{}.png", file_slug(g)));
+                let series = r
+                    .series
+                    .curves
+                    .iter()
+                    .filter(|(cg, _, _)| cg == g)
+                    .map(|(_, name, ys)| (name.clone(), r.series.t_ms.clone(), ys.clone()))
+                    .collect();
+                let plot = crate::certify::Curve {
+                    title: format!("{stem}: {g}"),
+                    x_label: "time [ms]".into(),
+                    y_label: g.to_owned(),
+                    series,
+                    boxes: Vec::new(),
+                };
+                app.message = write_plot_png(&plot, &path);
             }
         });
         // The wheel scrolls the panel, not the plot (Ctrl+wheel zooms, drag pans, double-click
@@ -976,7 +1069,8 @@ fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String
             .height(130.0)
             .legend(egui_plot::Legend::default())
             .x_axis_label("time [ms]")
-            .allow_scroll(false);
+            .allow_scroll(false)
+            .label_formatter(hover_readout);
         plot.show(ui, |pu| {
             if pu.response().clicked() {
                 seek_ms = pu.pointer_coordinate().map(|p| p.x);
@@ -1125,5 +1219,32 @@ fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String
         }
     } else {
         ui.label("no criteria (no occupant, or the run ended before any sample)");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_value_read_off_a_plot_has_about_four_significant_digits() {
+        assert_eq!(value_text(8721.126), "8721");
+        assert_eq!(value_text(-123.456), "-123.5");
+        assert_eq!(value_text(42.345), "42.34");
+        assert_eq!(value_text(1.23456), "1.235");
+        assert_eq!(value_text(0.0354321), "0.03543");
+        assert_eq!(value_text(0.0), "0.000");
+    }
+
+    #[test]
+    fn the_hover_readout_names_the_curve_its_time_and_value() {
+        let near = egui_plot::HoverPosition::NearDataPoint {
+            plot_name: "belt.lap [kN]",
+            position: egui_plot::PlotPoint::new(43.25, 8.7211),
+            index: 432,
+        };
+        assert_eq!(hover_readout(&near).as_deref(), Some("belt.lap [kN]\nt = 43.2 ms: 8.721"));
+        let off = egui_plot::HoverPosition::Elsewhere { position: egui_plot::PlotPoint::new(80.0, 1.0) };
+        assert_eq!(hover_readout(&off).as_deref(), Some("t = 80.0 ms"));
     }
 }
