@@ -27,10 +27,15 @@ fn harness_for(scene_file: &str, renderer: bool) -> Harness<'static, State> {
 
 /// A harness `height` pixels tall (a long scene panel shows all its fields).
 fn harness_sized(scene_file: &str, renderer: bool, height: f32) -> Harness<'static, State> {
+    harness_wh(scene_file, renderer, 1500.0, height)
+}
+
+/// A harness `width` × `height` pixels.
+fn harness_wh(scene_file: &str, renderer: bool, width: f32, height: f32) -> Harness<'static, State> {
     let path = root().join("scenes").join(scene_file);
     let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut ui = UiState::default();
-    let mut b = Harness::builder().with_size(egui::vec2(1500.0, height)).with_max_steps(1000);
+    let mut b = Harness::builder().with_size(egui::vec2(width, height)).with_max_steps(1000);
     if renderer {
         // One backend everywhere (Mesa's GL is on every machine): the same pictures on any of
         // them. The viewport draws on the harness's own device, as it does on the window's.
@@ -322,6 +327,32 @@ fn screenshot_of_the_whole_window() {
     h.step();
     h.step();
     h.snapshot("app_window");
+}
+
+#[test]
+fn at_1280_by_720_the_viewport_keeps_half_the_window_and_the_side_panels_fold_away() {
+    let mut h = harness_wh("frontal_50m_3pt.ron", true, 1280.0, 720.0);
+    settle(&mut h);
+    h.state_mut().0.message = "ready".into();
+    h.state_mut().0.last_latency_s = None;
+    h.step();
+    h.step();
+    h.snapshot("app_window_1280x720");
+    let w = h.state().1.viewport.image_rect.width();
+    println!("viewport at 1280x720: {w:.0} px wide");
+    assert!(w >= 600.0, "the viewport is {w} px of the 1280 px window");
+    h.get_by_label("Scene panel").click();
+    h.step();
+    h.get_by_label("Results panel").click();
+    h.step();
+    h.step();
+    assert!(h.state().1.hide_scene_panel && h.state().1.hide_results_panel);
+    let w = h.state().1.viewport.image_rect.width();
+    println!("with both side panels folded: {w:.0} px wide");
+    assert!(w >= 1200.0, "with both panels folded the viewport is {w} px wide");
+    h.get_by_label("Scene panel").click();
+    h.step();
+    assert!(h.query_by_label("backrest angle [deg]").is_some(), "the scene panel comes back");
 }
 
 #[test]

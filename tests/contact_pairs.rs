@@ -89,13 +89,7 @@ fn pair_surfaces(now: &std::collections::HashMap<String, Surface>, p: &ContactPa
 fn no_segment_pair_penetrates_more_than_10_mm_in_any_shipped_scene() {
     let dirs = directions(250);
     let mut failures = Vec::new();
-    let mut scenes: Vec<_> = std::fs::read_dir(root().join("scenes"))
-        .expect("scenes/")
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-        .collect();
-    scenes.sort();
+    let scenes = common::shipped_scenes();
     assert!(scenes.len() >= 10, "the shipped scenes: {scenes:?}");
     for path in scenes {
         let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));

@@ -4,21 +4,9 @@
 
 mod common;
 
-use common::root;
+use common::shipped_scenes;
 use seatlab::scene::Scene;
 use seatlab::sim::World;
-
-/// The shipped scenes, sorted.
-fn shipped_scenes() -> Vec<std::path::PathBuf> {
-    let mut scenes: Vec<_> = std::fs::read_dir(root().join("scenes"))
-        .expect("scenes/")
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-        .collect();
-    scenes.sort();
-    scenes
-}
 
 /// The worst excursion of every joint over a run, beyond its range of motion (its free range and
 /// its end stop's travel, `assets/occupants/joints_50M.csv`; negative: that far short of it):

@@ -172,6 +172,10 @@ pub struct UiState {
     pub plotted: Vec<String>,
     /// The video being written in the background, if one is.
     video: Option<VideoJob>,
+    /// The scene panel (left) is folded away, giving its width to the viewport.
+    pub hide_scene_panel: bool,
+    /// The results panel (right) is folded away.
+    pub hide_results_panel: bool,
 }
 
 /// A run's video written on a worker thread (its own headless renderer), with progress.
@@ -377,19 +381,31 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     shortcuts(&ctx, app);
     egui::Panel::top("menu").show(ui, |ui| menu(ui, app, st));
     egui::Panel::bottom("timeline").show(ui, |ui| timeline(ui, app, st));
-    // Side panels start at their default widths again for each scene file.
+    // Side panels start at their default widths again for each scene file; on a narrow window
+    // they start narrower (at most 20 % and 28 % of it), so the viewport keeps about half, and
+    // either folds away from the menu.
     let file = app.scene_path.display().to_string();
-    egui::Panel::left(egui::IdSalt::new(("scene", &file))).resizable(true).default_size(300.0).show(ui, |ui| {
-        egui::ScrollArea::vertical().show(ui, |ui| scene_panel(ui, app, st));
-    });
-    egui::Panel::right(egui::IdSalt::new(("results", &file))).resizable(true).default_size(420.0).show(ui, |ui| {
-        egui::ScrollArea::vertical().show(ui, |ui| {
-            egui::CollapsingHeader::new("Channels")
-                .default_open(false)
-                .show(ui, |ui| channel_browser(ui, app, &mut st.channel_filter, &mut st.plotted));
-            results_panel(ui, app, &mut st.limit_set);
+    let width = ctx.content_rect().width();
+    let (scene_w, results_w) = side_panel_widths(width);
+    if !st.hide_scene_panel {
+        egui::Panel::left(egui::IdSalt::new(("scene", &file))).resizable(true).default_size(scene_w).show(ui, |ui| {
+            // Both ways: wide content scrolls instead of widening the panel.
+            egui::ScrollArea::both().auto_shrink([false, false]).show(ui, |ui| scene_panel(ui, app, st));
         });
-    });
+    }
+    if !st.hide_results_panel {
+        egui::Panel::right(egui::IdSalt::new(("results", &file))).resizable(true).default_size(results_w).show(
+            ui,
+            |ui| {
+                egui::ScrollArea::both().auto_shrink([false, false]).show(ui, |ui| {
+                    egui::CollapsingHeader::new("Channels")
+                        .default_open(false)
+                        .show(ui, |ui| channel_browser(ui, app, &mut st.channel_filter, &mut st.plotted));
+                    results_panel(ui, app, &mut st.limit_set);
+                });
+            },
+        );
+    }
     egui::CentralPanel::default().show(ui, |ui| viewport::viewport(ui, app, st));
 }
 
@@ -417,9 +433,23 @@ fn shortcuts(ctx: &egui::Context, app: &mut AppState) {
     });
 }
 
+/// Default widths of the scene and results panels in a window `width` px wide.
+fn side_panel_widths(width: f32) -> (f32, f32) {
+    ((0.20 * width).min(300.0), (0.28 * width).min(420.0))
+}
+
 fn menu(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     ui.horizontal_wrapped(|ui| {
         ui.label(RichText::new("SeatLab").strong());
+        let mut shown = !st.hide_scene_panel;
+        if ui.checkbox(&mut shown, "Scene panel").changed() {
+            st.hide_scene_panel = !shown;
+        }
+        let mut shown = !st.hide_results_panel;
+        if ui.checkbox(&mut shown, "Results panel").changed() {
+            st.hide_results_panel = !shown;
+        }
+        ui.separator();
         let (u, r) = app.can_undo_redo();
         if ui.add_enabled(u, egui::Button::new("Undo")).clicked() {
             app.undo();
@@ -589,7 +619,8 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     ui.heading(&scene.name);
     let file = app.scene_path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     ui.label(RichText::new(if app.unsaved() { format!("{file} (unsaved changes)") } else { file }).small());
-    ui.checkbox(&mut st.what_if, "what if ±δ: the field under the pointer, run at ±1 % (all cores)");
+    ui.checkbox(&mut st.what_if, "what if ±δ")
+        .on_hover_text("the field under the pointer, run at ±1 % of its value (all cores)");
     if app.replaying.is_some() {
         ui.label(RichText::new("replaying a recording: edits re-simulate the scene").italics());
     }
@@ -745,8 +776,9 @@ fn belts_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
             if let Some(a) = node_anchor(node) {
                 let (AnchorPoint::Vehicle(p) | AnchorPoint::Seat(p)) = a;
                 let frame = if matches!(a, AnchorPoint::Seat(_)) { "seat" } else { "vehicle" };
+                // The point's name above its three fields: the panel stays narrow.
+                ui.label(format!("{} (node {ni}, {frame}) [mm]", node_role(belt, ni)));
                 ui.horizontal(|ui| {
-                    ui.label(format!("{} (node {ni}, {frame}) [mm]", node_role(belt, ni)));
                     for (axis, v) in ["x", "y", "z"].into_iter().zip([p.0, p.1, p.2]) {
                         field(ui, f, &format!("a{bi}.{ni}.{axis}"), axis, v, move |s, nv| {
                             if let Some(p) = node_anchor_mut(&mut s.belts[bi].path[ni]) {

@@ -72,3 +72,15 @@ pub fn python_with(module: &str, packages: &[&str]) -> Option<PathBuf> {
     assert!(ok(Some(&deps)), "{module} not importable after install");
     Some(deps)
 }
+
+/// The shipped scenes (`scenes/*.ron`), sorted.
+pub fn shipped_scenes() -> Vec<PathBuf> {
+    let mut scenes: Vec<_> = std::fs::read_dir(root().join("scenes"))
+        .expect("scenes/")
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    scenes.sort();
+    scenes
+}
