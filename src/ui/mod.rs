@@ -210,8 +210,7 @@ impl UiState {
         let dt = r.duration_s() / (r.frames.len().max(2) - 1) as f64;
         let stride = ((VIDEO_STEP_S / dt.max(1e-9)).round() as usize).max(1);
         let frames: Vec<crate::frame::Frame> = r.frames.iter().step_by(stride).cloned().collect();
-        let stem = app.scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        let path = app.scene_path.with_file_name(format!("{stem}_video.png"));
+        let path = beside_scene(&app.scene_path, "video.png");
         crate::outputs::check_file(&path).map_err(|e| format!("{}: cannot be written there: {e}", path.display()))?;
         let (tx, rx) = std::sync::mpsc::channel();
         let (view, out) = (self.viewport.view, path.clone());
@@ -267,6 +266,16 @@ impl UiState {
             }
         }
     }
+}
+
+/// The scene file's name without its extension.
+fn scene_stem(scene_path: &std::path::Path) -> String {
+    scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+}
+
+/// An export's path beside the scene file: `SCENE_suffix`.
+fn beside_scene(scene_path: &std::path::Path, suffix: &str) -> std::path::PathBuf {
+    scene_path.with_file_name(format!("{}_{suffix}", scene_stem(scene_path)))
 }
 
 /// A plot's name as a file name part: lower-case letters and digits joined by `_`.
@@ -997,28 +1006,25 @@ fn channel_browser(ui: &mut Ui, app: &mut AppState, filter: &mut String, plotted
             plotted.clear();
         }
         if ui.button("Export plotted CSV").clicked() {
-            let stem = app.scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-            let path = app.scene_path.with_file_name(format!("{stem}_channels.csv"));
+            let path = beside_scene(&app.scene_path, "channels.csv");
             app.message = match crate::session::write_channels_csv(table, plotted, &path) {
                 Ok(()) => format!("wrote {}", path.display()),
                 Err(e) => format!("{}: {e}", path.display()),
             };
         }
         if ui.button("Export plotted PNG").clicked() {
-            let stem = app.scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-            let path = app.scene_path.with_file_name(format!("{stem}_channels.png"));
+            let path = beside_scene(&app.scene_path, "channels.png");
             let mut series = Vec::new();
             for name in plotted.iter() {
-                for (t, label) in [(Some(table), name.clone()), (reference, format!("{name} (ref)"))] {
+                let unit = crate::channels::unit_of(name);
+                for (t, label) in [(Some(table), format!("{name} [{unit}]")), (reference, format!("{name} (ref)"))] {
                     if let Some(pts) = t.and_then(|t| curve(t, name)) {
-                        let unit = crate::channels::unit_of(name);
-                        let label = if label.ends_with("(ref)") { label } else { format!("{label} [{unit}]") };
                         series.push((label, pts.iter().map(|p| p[0]).collect(), pts.iter().map(|p| p[1]).collect()));
                     }
                 }
             }
             let plot = crate::certify::Curve {
-                title: format!("{stem}: channels"),
+                title: format!("{}: channels", scene_stem(&app.scene_path)),
                 x_label: "time [ms]".into(),
                 y_label: "value (unit per curve)".into(),
                 series,
@@ -1068,16 +1074,14 @@ fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String
         ui.horizontal(|ui| {
             ui.label(RichText::new(g).strong());
             if ui.small_button("CSV").on_hover_text("save this plot's curves beside the scene").clicked() {
-                let stem = app.scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-                let path = app.scene_path.with_file_name(format!("{stem}_{}.csv", file_slug(g)));
+                let path = beside_scene(&app.scene_path, &format!("{}.csv", file_slug(g)));
                 app.message = match crate::session::write_series_csv(&r.series, g, &path) {
                     Ok(()) => format!("wrote {}", path.display()),
                     Err(e) => format!("{}: {e}", path.display()),
                 };
             }
             if ui.small_button("PNG").on_hover_text("save this plot as a picture beside the scene").clicked() {
-                let stem = app.scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-                let path = app.scene_path.with_file_name(format!("{stem}_{}.png", file_slug(g)));
+                let path = beside_scene(&app.scene_path, &format!("{}.png", file_slug(g)));
                 let series = r
                     .series
                     .curves
@@ -1086,7 +1090,7 @@ fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String
                     .map(|(_, name, ys)| (name.clone(), r.series.t_ms.clone(), ys.clone()))
                     .collect();
                 let plot = crate::certify::Curve {
-                    title: format!("{stem}: {g}"),
+                    title: format!("{}: {g}", scene_stem(&app.scene_path)),
                     x_label: "time [ms]".into(),
                     y_label: g.to_owned(),
                     series,
