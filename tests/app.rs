@@ -552,3 +552,62 @@ fn export_video_writes_the_run_as_an_animated_png_in_the_background() {
     assert_eq!(info.animation_control().map(|a| a.num_frames), Some(76), "an animated PNG of every frame");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_sweep_viewer_shows_the_runs_and_their_correlations_and_a_click_loads_a_run() {
+    let dir = std::env::temp_dir().join(format!("seatlab-app-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let text = std::fs::read_to_string(root().join("scenes/frontal_50m_3pt.ron")).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(dir.join("base.ron"), text.replacen("duration_ms: 150.0", "duration_ms: 60.0", 1))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let sweep = dir.join("three.sweep.ron");
+    std::fs::write(
+        &sweep,
+        r#"(name: "three", base: "base.ron", blocks: [(design: List, parameters: [
+            (path: "belts[0].stiffness_scale", values: List([0.7, 1.0, 1.3])),
+        ])])"#,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let out = dir.join("out");
+    let plan = seatlab::sweep::Plan::load(&sweep).unwrap_or_else(|e| panic!("{e}"));
+    let opts = seatlab::sweep::SweepOptions { out_dir: Some(&out), ..Default::default() };
+    let table = seatlab::sweep::run_sweep(&plan, &opts, |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    let mut h = harness(false);
+    settle(&mut h);
+    type_into(&mut h, "path", &out.to_string_lossy());
+    h.get_by_label("Open sweep").click();
+    let start = Instant::now();
+    while h.state().0.sweep.as_ref().is_none_or(seatlab::session::sweep_view::SweepView::loading) {
+        h.step();
+        assert!(start.elapsed() < Duration::from_secs(60), "{}", h.state().0.message);
+    }
+    h.step();
+    let view = h.state().0.sweep.as_ref().unwrap_or_else(|| panic!("{}", h.state().0.message));
+    assert_eq!(view.plan_error(), None);
+    assert_eq!(view.table, table, "the viewer reads the results the sweep wrote");
+    // The scatter opens on the strongest correlation; its r is the one in correlation.csv.
+    let (p, c) = (&table.parameters[view.x_parameter], &view.criteria[view.y_criterion]);
+    let r = table
+        .correlations()
+        .into_iter()
+        .find(|x| x.group == "all" && &x.parameter == p && &x.criterion == c)
+        .and_then(|x| x.r)
+        .unwrap_or_else(|| panic!("no r for {p} × {c}"));
+    assert!(r.abs() > 0.5, "{p} × {c}: {r}");
+    h.get_by_label(&format!("Pearson r = {r:+.3} over the runs that succeeded"));
+    // Every run is a row; a click on run 2 loads its scene and simulates it.
+    for i in 0..3 {
+        h.get_by_label(&format!("run {i}"));
+    }
+    h.get_by_label("run 2").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().0.scene.belts[0].stiffness_scale, 1.3, "{}", h.state().0.message);
+    assert!(h.state().0.scene.name.ends_with("#2"), "{}", h.state().0.scene.name);
+    assert!(h.state().0.unsaved(), "run 2 differs from the base scene's file");
+    settle(&mut h);
+    let hic = criterion(h.state(), "hic15");
+    assert_eq!(Some(hic), table.rows[2].criteria.get("hic15 [-]").copied(), "the app's run is the sweep's run");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -94,6 +94,18 @@ fn threads_and_shards_give_the_same_results() {
     let hic: Vec<f64> = table.rows.iter().filter_map(|r| r.criteria.get("hic15 [-]").copied()).collect();
     assert_eq!(hic.len(), 4);
     assert!(hic.iter().any(|h| (h - hic[0]).abs() > 1e-6), "{hic:?}");
+    // The sweep file beside the results (the app's viewer rebuilds runs from it), in the merged
+    // folder too: it gives the same runs with the same scenes as the sweep file itself.
+    let original = seatlab::sweep::Plan::load(&sweep).unwrap_or_else(|e| panic!("{e}"));
+    for folder in ["t1", "merged"] {
+        let again =
+            seatlab::sweep::Plan::load_from_results(&dir.join(folder)).unwrap_or_else(|e| panic!("{folder}: {e}"));
+        assert_eq!(again.runs, original.runs, "{folder}");
+        for run in &original.runs {
+            let (a, b) = (original.scene_for(run), again.scene_for(run));
+            assert_eq!(a.ok(), b.ok(), "{folder}: run {}", run.index);
+        }
+    }
     let corr = read(&dir.join("t1/correlation.csv"));
     assert!(corr.contains("seat.backrest_angle_deg=22;") || corr.contains("seat.backrest_angle_deg=22,"), "{corr}");
     // Merging one shard twice is refused.

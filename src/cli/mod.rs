@@ -533,7 +533,9 @@ fn merge_cmd(a: MergeArgs) -> Outcome {
     let MergeArgs { dirs, out } = a;
     let t = crate::sweep::merge_dirs(&dirs).map_err(Fail::input)?;
     check_output_dir(&out)?;
-    t.write(&out).map_err(Fail::work)?;
+    // The sweep file the shards wrote beside their results, kept for the app's sweep viewer.
+    let source = dirs.iter().find_map(|d| std::fs::read_to_string(d.join(crate::sweep::SOURCE_FILE)).ok());
+    t.write(&out, source.as_deref()).map_err(Fail::work)?;
     say(&format!(
         "merged {} of {} runs from {} folders into {}/results.csv",
         t.rows.len(),

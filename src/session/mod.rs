@@ -4,6 +4,7 @@
 //! through the UI.
 
 pub mod stream;
+pub mod sweep_view;
 pub mod what_if;
 
 use std::path::{Path, PathBuf};
@@ -405,6 +406,8 @@ pub struct AppState {
     pub reference: Option<RunResult>,
     /// Which occupant the plots and criteria show (with several).
     pub occupant: usize,
+    /// A sweep's results folder opened in the viewer.
+    pub sweep: Option<sweep_view::SweepView>,
 }
 
 impl AppState {
@@ -441,6 +444,7 @@ impl AppState {
             replaying: None,
             occupant: 0,
             reference: None,
+            sweep: None,
         };
         s.resimulate();
         s
@@ -456,6 +460,36 @@ impl AppState {
         self.scene_path = path.to_owned();
         self.replaying = None;
         self.resimulate();
+        Ok(())
+    }
+
+    /// Opens a sweep's results folder in the viewer (`results.csv`; the sweep file beside it is
+    /// read on a worker so that a row can load its run).
+    pub fn open_sweep(&mut self, dir: &Path) -> Result<(), String> {
+        let v = sweep_view::SweepView::open(dir)?;
+        self.message = format!("sweep {}: {} runs", v.table.name, v.table.rows.len());
+        self.sweep = Some(v);
+        Ok(())
+    }
+
+    /// Shows run `index` of the opened sweep: its recording when the sweep recorded it, else
+    /// its scene rebuilt from the sweep file and simulated (undoable, unsaved: it differs from
+    /// the base scene's file).
+    pub fn open_sweep_run(&mut self, index: usize) -> Result<(), String> {
+        let Some(view) = self.sweep.as_mut() else { return Err("no sweep is open".into()) };
+        view.selected = Some(index);
+        if let Some(rec) = view.recording(index) {
+            self.open_recording_in_background(&rec);
+            return Ok(());
+        }
+        let (scene, base_path, what) = view.scene_for(index).inspect_err(|e| self.message = e.clone())?;
+        self.saved = Scene::load(&base_path).unwrap_or_else(|_| scene.clone());
+        self.undo.push(std::mem::replace(&mut self.scene, scene));
+        self.redo.clear();
+        self.scene_path = base_path;
+        self.replaying = None;
+        self.resimulate();
+        self.message = format!("sweep run {index}: {what}");
         Ok(())
     }
 
@@ -676,6 +710,9 @@ impl AppState {
     /// Takes what the running simulation has sent (progress, blocks, the finished run); true
     /// when what is shown changed.
     pub fn poll(&mut self) -> bool {
+        if let Some(v) = self.sweep.as_mut() {
+            v.poll();
+        }
         let mut changed = self.what_if.as_mut().is_some_and(what_if::WhatIf::poll);
         changed |= self.poll_task();
         while let Some(job) = self.job.as_mut() {

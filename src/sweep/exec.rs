@@ -13,7 +13,7 @@ use crate::run::settle_cache::SettleCache;
 /// How to run a sweep.
 #[derive(Clone, Debug, Default)]
 pub struct SweepOptions<'a> {
-    /// Folder for `results.csv`, `correlation.csv` and `runs/` (recordings).
+    /// Folder for `results.csv`, `correlation.csv`, `sweep.ron` and `runs/` (recordings).
     pub out_dir: Option<&'a Path>,
     /// Worker threads (0: all cores).
     pub threads: usize,
@@ -139,6 +139,11 @@ pub fn run_sweep(
     };
     if let Some(mut st) = stage {
         table.write_into(&mut st)?;
+        let src = st
+            .file(super::SOURCE_FILE)
+            .map_err(|e| SweepError::Io { path: st.dest().to_owned(), message: e.to_string() })?;
+        std::fs::write(&src, plan.source_ron())
+            .map_err(|e| SweepError::Io { path: st.dest().join(super::SOURCE_FILE), message: e.to_string() })?;
         let d = st.dest().to_owned();
         st.commit().map_err(|e| SweepError::Io { path: d, message: e.to_string() })?;
     }

@@ -16,6 +16,10 @@ pub use design::{Design, Values};
 pub use exec::{SweepOptions, run_sweep};
 pub use results::{Correlation, ResultsTable, merge_dirs};
 
+/// The sweep file as written beside its results (`DIR/sweep.ron`, its base scene by absolute
+/// path): what the app's sweep viewer rebuilds a run's scene from.
+pub const SOURCE_FILE: &str = "sweep.ron";
+
 /// Most runs a sweep may have (all blocks together).
 pub const MAX_RUNS: u64 = 100_000;
 
@@ -337,6 +341,21 @@ impl Plan {
         let label = PathBuf::from(format!("{} (run {}: {})", self.base_path.display(), run.index, self.describe(run)));
         crate::scene::validate(&scene, &label)?;
         Ok(scene)
+    }
+
+    /// The sweep's text for [`SOURCE_FILE`]: its description with the base scene by absolute path,
+    /// so it can be loaded from the results folder.
+    pub fn source_ron(&self) -> String {
+        let mut desc = self.desc.clone();
+        desc.base = std::path::absolute(&self.base_path).unwrap_or_else(|_| self.base_path.clone());
+        let text = ron::ser::to_string_pretty(&desc, ron::ser::PrettyConfig::default())
+            .unwrap_or_else(|e| format!("// serialisation failed: {e}"));
+        format!("// written by seatlab sweep beside results.csv: the sweep `{}`\n{text}\n", self.file.display())
+    }
+
+    /// The plan of the sweep whose results are in `dir` (from its [`SOURCE_FILE`]).
+    pub fn load_from_results(dir: &Path) -> Result<Self, SweepError> {
+        Self::load(&dir.join(SOURCE_FILE))
     }
 
     /// `path=value` pairs of a run.

@@ -252,10 +252,14 @@ impl ResultsTable {
     /// Writes `results.csv` and `correlation.csv` into `dir` (staged: a failure leaves the
     /// previous results whole; files of an earlier sweep there that this one does not write,
     /// such as its extra run recordings, are removed).
-    pub fn write(&self, dir: &Path) -> Result<(), SweepError> {
+    /// `source`: the sweep's [`super::SOURCE_FILE`] text, written beside them when given.
+    pub fn write(&self, dir: &Path, source: Option<&str>) -> Result<(), SweepError> {
         let io = |e: std::io::Error| SweepError::Io { path: dir.to_owned(), message: e.to_string() };
         let mut stage = crate::outputs::Staging::new(dir).map_err(io)?;
         self.write_into(&mut stage)?;
+        if let Some(text) = source {
+            std::fs::write(stage.file(super::SOURCE_FILE).map_err(io)?, text).map_err(io)?;
+        }
         stage.commit().map_err(io)
     }
 
@@ -356,7 +360,7 @@ mod tests {
             }],
         };
         let dir = std::env::temp_dir().join(format!("seatlab-results-{}", std::process::id()));
-        t.write(&dir).unwrap_or_else(|e| panic!("{e}"));
+        t.write(&dir, None).unwrap_or_else(|e| panic!("{e}"));
         let back = ResultsTable::from_csv(&dir.join("results.csv")).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(back, t);
         let _ = std::fs::remove_dir_all(&dir);

@@ -10,6 +10,7 @@ use glam::Vec3;
 pub use crate::session::{AppState, RunResult};
 pub use viewport::{Viewport, install_viewport};
 
+mod sweep;
 mod viewport;
 mod viewport_gpu;
 
@@ -384,7 +385,13 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     }
     st.last_time = Some(now);
     st.poll_video(app);
-    if app.playing || app.busy() || st.video.is_some() || app.what_if.as_ref().is_some_and(|w| !w.done()) {
+    let sweep_loading = app.sweep.as_ref().is_some_and(crate::session::sweep_view::SweepView::loading);
+    if app.playing
+        || app.busy()
+        || st.video.is_some()
+        || sweep_loading
+        || app.what_if.as_ref().is_some_and(|w| !w.done())
+    {
         ctx.request_repaint();
     }
     shortcuts(&ctx, app);
@@ -416,6 +423,7 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         );
     }
     egui::CentralPanel::default().show(ui, |ui| viewport::viewport(ui, app, st));
+    sweep::sweep_window(&ctx, app);
 }
 
 fn shortcuts(ctx: &egui::Context, app: &mut AppState) {
@@ -511,6 +519,13 @@ fn menu(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
                 Ok(p) => format!("writing video {}...", p.display()),
                 Err(e) => e,
             };
+        }
+        if ui
+            .add_enabled(have, egui::Button::new("Open sweep"))
+            .on_hover_text("a sweep's results folder (seatlab sweep --out DIR): table, scatter, correlation heat-map")
+            .clicked()
+        {
+            result = Some(app.open_sweep(&path));
         }
         if let Some(Err(e)) = result {
             app.message = e;
