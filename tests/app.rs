@@ -611,3 +611,77 @@ fn the_sweep_viewer_shows_the_runs_and_their_correlations_and_a_click_loads_a_ru
     assert_eq!(Some(hic), table.rows[2].criteria.get("hic15 [-]").copied(), "the app's run is the sweep's run");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Chooses `item` in the combo box `combo` (the list opens a frame after the click).
+fn pick(h: &mut Harness<'_, State>, combo: &str, item: &str) {
+    h.get_by_label(combo).click();
+    h.step();
+    h.step();
+    h.get_by_label(item).click();
+    h.step();
+    h.step();
+}
+
+#[test]
+fn any_pulse_shape_is_editable_and_interior_plates_are_added_and_removed() {
+    use seatlab::scene::PulseShape;
+    let mut h = harness_sized("frontal_50m_3pt.ron", false, 2400.0);
+    settle(&mut h);
+    let dv = |h: &Harness<'_, State>| seatlab::session::pulse_preview(&h.state().0.scene, 2000).map_or(0.0, |p| p.1);
+    let dv0 = dv(&h);
+    // Another shape keeps the velocity change; its own numbers are then fields.
+    pick(&mut h, "pulse shape", "trapezoid");
+    assert!(
+        matches!(h.state().0.scene.pulse.shape, PulseShape::Trapezoid { .. }),
+        "{:?}",
+        h.state().0.scene.pulse.shape
+    );
+    assert!((dv(&h) - dv0).abs() < 0.01 * dv0, "{} vs {dv0} km/h", dv(&h));
+    type_into(&mut h, "plateau [g]", "20");
+    assert!(matches!(h.state().0.scene.pulse.shape, PulseShape::Trapezoid { plateau_g, .. } if plateau_g == 20.0));
+    // A table pulse: its rows are fields, a row is removed and one added.
+    pick(&mut h, "pulse shape", "table");
+    let rows = |h: &Harness<'_, State>| match &h.state().0.scene.pulse.shape {
+        PulseShape::Table(p) => p.clone(),
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(rows(&h).len(), 21);
+    type_into(&mut h, "g5", "12.5");
+    assert_eq!(rows(&h)[5].1, 12.5);
+    h.get_by_label("+ row").click();
+    h.step();
+    assert_eq!(rows(&h).len(), 22);
+    let last = rows(&h)[21];
+    assert_eq!(last.1, 0.0);
+    assert!(last.0 > rows(&h)[20].0);
+    h.query_all_by_label("−").next().unwrap_or_else(|| panic!("a remove button")).click();
+    h.step();
+    assert_eq!(rows(&h).len(), 21, "{}", h.state().0.message);
+    // A time out of order stays in its field with the scene's reason.
+    type_into(&mut h, "t3", "1");
+    assert!(h.state().0.message.contains("pulse.shape[3].0"), "{}", h.state().0.message);
+    settle(&mut h);
+    // Plates: a knee bolster added in front of the seated knees takes load in the run (here the
+    // hands, lying on the thighs, reach it first), then goes again.
+    h.get_by_label("Interior").click();
+    h.step();
+    h.get_by_label("add knee bolster").click();
+    h.step();
+    assert!(h.state().0.scene.interior.knee_bolster.is_some());
+    settle(&mut h);
+    let table = h.state().0.result.as_ref().and_then(|r| r.table.clone()).unwrap_or_else(|| panic!("a run"));
+    let peak: f64 = table
+        .names
+        .iter()
+        .filter(|n| n.starts_with("contact.knee_bolster.") && n.ends_with(".normal"))
+        .filter_map(|n| table.get(n))
+        .flat_map(|c| c.iter().map(|v| v.abs()))
+        .fold(0.0, f64::max);
+    assert!(peak > 500.0, "knee bolster load on a segment {peak} N");
+    assert!(h.state().0.result.as_ref().is_some_and(|r| r.error.is_none()));
+    h.get_by_label("remove knee bolster").click();
+    h.step();
+    assert!(h.state().0.scene.interior.knee_bolster.is_none());
+    h.step();
+    h.get_by_label("add knee bolster");
+}

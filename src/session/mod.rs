@@ -37,6 +37,72 @@ pub fn pulse_preview(scene: &Scene, points: usize) -> Option<(Vec<[f64; 2]>, f64
     Some((pts, dv * 3.6, peak))
 }
 
+/// The pulse shapes the scene panel offers, by name.
+pub const PULSE_SHAPES: [&str; 8] =
+    ["none", "half-sine", "constant", "parabolic", "triangle", "trapezoid", "table", "CSV file"];
+
+/// The name of a pulse shape, as in [`PULSE_SHAPES`].
+pub fn pulse_shape_name(shape: &crate::scene::PulseShape) -> &'static str {
+    use crate::scene::PulseShape as P;
+    PULSE_SHAPES[match shape {
+        P::None => 0,
+        P::HalfSine { .. } => 1,
+        P::Constant { .. } => 2,
+        P::Parabolic { .. } => 3,
+        P::Triangle { .. } => 4,
+        P::Trapezoid { .. } => 5,
+        P::Table(_) => 6,
+        P::Csv(_) => 7,
+    }]
+}
+
+/// The scene's pulse as shape `name` (one of [`PULSE_SHAPES`]) with the same velocity change
+/// and duration: analytic shapes from Δv and the time the pulse ends; a table sampled from the
+/// pulse every duration/20 (the same pulse wherever it is piecewise linear between samples); a
+/// CSV file only as the pulse already is one. Err: why not.
+pub fn pulse_as(scene: &Scene, name: &str) -> Result<crate::scene::PulseShape, String> {
+    use crate::scene::PulseShape as P;
+    const G0: f64 = 9.80665;
+    let p = crate::sim::pulse::Pulse::from_desc(&scene.pulse).map_err(|e| e.to_string())?;
+    let window_s = scene.simulation.duration_ms * 1e-3;
+    // The end of the pulse: the last of 2000 samples over the simulated time that is not zero.
+    let n = 2000;
+    let end_s = (0..=n)
+        .rev()
+        .map(|k| window_s * f64::from(k) / f64::from(n))
+        .find(|&t| p.decel_g(t).abs() > 1e-9)
+        .map_or(0.07, |t| (t + window_s / f64::from(n)).min(window_s));
+    let (dv_m_s, _) = p.delta_v_and_peak(end_s);
+    let (dv_kmh, t_ms) = (dv_m_s * 3.6, end_s * 1e3);
+    let mean_g = dv_m_s / end_s.max(1e-6) / G0;
+    Ok(match name {
+        "none" => P::None,
+        "half-sine" => P::HalfSine { delta_v_kmh: dv_kmh, duration_ms: t_ms },
+        "parabolic" => P::Parabolic { delta_v_kmh: dv_kmh, duration_ms: t_ms },
+        "constant" => P::Constant { decel_g: mean_g, duration_ms: t_ms },
+        "triangle" => P::Triangle { peak_g: 2.0 * mean_g, peak_ms: 0.5 * t_ms, duration_ms: t_ms },
+        "trapezoid" => P::Trapezoid {
+            plateau_g: mean_g / 0.75,
+            rise_ms: 0.25 * t_ms,
+            plateau_ms: 0.5 * t_ms,
+            fall_ms: 0.25 * t_ms,
+        },
+        "table" => P::Table(
+            (0..=20)
+                .map(|k| {
+                    let t = end_s * f64::from(k) / 20.0;
+                    ((t * 1e4).round() / 10.0, (p.decel_g(t) * 1e3).round() / 1e3)
+                })
+                .collect(),
+        ),
+        "CSV file" => match &scene.pulse.shape {
+            P::Csv(path) => P::Csv(path.clone()),
+            _ => return Err("type the CSV file's path (time_s,decel_g) in the pulse's file field".into()),
+        },
+        other => return Err(format!("`{other}` is not a pulse shape ({})", PULSE_SHAPES.join(", "))),
+    })
+}
+
 /// Frames are kept every this many seconds of crash time for playback.
 pub use crate::run::stream::FRAME_STEP_S;
 
@@ -910,5 +976,42 @@ impl AppState {
         let file = self.scene_path.file_name().map_or_else(|| "untitled".into(), |f| f.to_string_lossy().into_owned());
         let mark = if self.unsaved() { " *" } else { "" };
         format!("SeatLab — {file}{mark} ({})", self.scene.name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::PulseShape;
+
+    fn default_scene() -> Scene {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
+        Scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn a_pulse_changed_to_another_shape_keeps_its_delta_v() {
+        let scene = default_scene();
+        let (_, dv_kmh, _) = pulse_preview(&scene, 2000).unwrap_or_else(|| panic!("preview"));
+        for name in PULSE_SHAPES.iter().filter(|n| !["none", "CSV file"].contains(n)) {
+            let mut s = scene.clone();
+            s.pulse.shape = pulse_as(&scene, name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(pulse_shape_name(&s.pulse.shape), *name);
+            crate::scene::validate(&s, Path::new("t.ron")).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let (_, dv2, _) = pulse_preview(&s, 2000).unwrap_or_else(|| panic!("{name}"));
+            assert!((dv2 - dv_kmh).abs() < 0.01 * dv_kmh, "{name}: {dv2} vs {dv_kmh} km/h");
+        }
+        // The default half-sine, 56 km/h in 70 ms, comes back as itself.
+        match pulse_as(&scene, "half-sine") {
+            Ok(PulseShape::HalfSine { delta_v_kmh, duration_ms }) => {
+                assert!(
+                    (delta_v_kmh - 56.0).abs() < 0.1 && (duration_ms - 70.0).abs() < 0.2,
+                    "{delta_v_kmh} {duration_ms}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(pulse_as(&scene, "CSV file").is_err(), "a CSV pulse needs a file");
+        assert!(pulse_as(&scene, "sawtooth").is_err());
     }
 }

@@ -652,7 +652,9 @@ fn scene_panel(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     egui::CollapsingHeader::new("Seat").default_open(true).show(ui, |ui| seat_section(ui, &scene, f));
     egui::CollapsingHeader::new("Belts").default_open(true).show(ui, |ui| belts_section(ui, &scene, f));
     egui::CollapsingHeader::new("Pulse").default_open(true).show(ui, |ui| pulse_section(ui, &scene, f));
-    egui::CollapsingHeader::new("Interior").default_open(false).show(ui, |ui| interior_section(ui, &scene, f));
+    // Plates are added in front of the seated occupant (the run's first frame).
+    let seated = app.result.as_ref().and_then(|r| r.frames.first());
+    egui::CollapsingHeader::new("Interior").default_open(false).show(ui, |ui| interior_section(ui, &scene, seated, f));
     if !scene.airbags.is_empty() {
         egui::CollapsingHeader::new("Airbags").default_open(true).show(ui, |ui| airbag_section(ui, &scene, f));
     }
@@ -836,30 +838,131 @@ fn node_role(belt: &crate::scene::BeltDesc, ni: usize) -> &'static str {
     }
 }
 
-/// The "Pulse" section of the scene panel; a change becomes `edit`.
+/// The "Pulse" section of the scene panel: the shape (a change keeps Δv and duration), each
+/// shape's numbers, a table pulse's rows (added and removed), a CSV pulse's path; a change
+/// becomes `edit`.
 fn pulse_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
-    match scene.pulse.shape {
-        PulseShape::HalfSine { delta_v_kmh, duration_ms } => {
-            ui.label("half-sine");
-            field(ui, f, "pdv", "Δv [km/h]", delta_v_kmh, move |s, v| {
-                s.pulse.shape = PulseShape::HalfSine { delta_v_kmh: v, duration_ms }
-            });
-            field(ui, f, "pdt", "duration [ms]", duration_ms, move |s, v| {
-                s.pulse.shape = PulseShape::HalfSine { delta_v_kmh, duration_ms: v }
-            });
+    let now = crate::session::pulse_shape_name(&scene.pulse.shape);
+    let mut chosen = now;
+    egui::ComboBox::from_label("pulse shape").selected_text(now).show_ui(ui, |ui| {
+        for name in crate::session::PULSE_SHAPES {
+            ui.selectable_value(&mut chosen, name, name);
         }
-        PulseShape::Parabolic { delta_v_kmh, duration_ms } => {
-            ui.label("parabolic");
-            field(ui, f, "pdv", "Δv [km/h]", delta_v_kmh, move |s, v| {
-                s.pulse.shape = PulseShape::Parabolic { delta_v_kmh: v, duration_ms }
-            });
-            field(ui, f, "pdt", "duration [ms]", duration_ms, move |s, v| {
-                s.pulse.shape = PulseShape::Parabolic { delta_v_kmh, duration_ms: v }
-            });
+    });
+    if chosen != now {
+        match crate::session::pulse_as(scene, chosen) {
+            Ok(shape) => {
+                f.edit = Some(Box::new(move |s| s.pulse.shape = shape));
+                f.edit_key = Some("pulse_shape".into());
+            }
+            Err(e) => {
+                f.errors.insert("pulse_shape".into(), e);
+            }
         }
-        ref other => {
-            ui.label(format!("{other:?}").split(['(', '{']).next().unwrap_or("pulse").to_string());
+    } else if let Some(e) = f.errors.get("pulse_shape").filter(|_| now != "CSV file").cloned() {
+        ui.colored_label(Color32::from_rgb(235, 90, 70), RichText::new(e).small());
+    }
+    // Each number of the shape: (key, label, value, setter of the shape).
+    type SetShape = fn(&mut PulseShape, f64);
+    let numbers: Vec<(&str, &str, f64, SetShape)> = match scene.pulse.shape {
+        PulseShape::HalfSine { delta_v_kmh, duration_ms } | PulseShape::Parabolic { delta_v_kmh, duration_ms } => vec![
+            ("pdv", "Δv [km/h]", delta_v_kmh, |p, v| {
+                if let PulseShape::HalfSine { delta_v_kmh, .. } | PulseShape::Parabolic { delta_v_kmh, .. } = p {
+                    *delta_v_kmh = v;
+                }
+            }),
+            ("pdt", "duration [ms]", duration_ms, |p, v| {
+                if let PulseShape::HalfSine { duration_ms, .. } | PulseShape::Parabolic { duration_ms, .. } = p {
+                    *duration_ms = v;
+                }
+            }),
+        ],
+        PulseShape::Constant { decel_g, duration_ms } => vec![
+            ("pcg", "deceleration [g]", decel_g, |p, v| {
+                if let PulseShape::Constant { decel_g, .. } = p {
+                    *decel_g = v;
+                }
+            }),
+            ("pdt", "duration [ms]", duration_ms, |p, v| {
+                if let PulseShape::Constant { duration_ms, .. } = p {
+                    *duration_ms = v;
+                }
+            }),
+        ],
+        PulseShape::Triangle { peak_g, peak_ms, duration_ms } => vec![
+            ("ptg", "peak [g]", peak_g, |p, v| {
+                if let PulseShape::Triangle { peak_g, .. } = p {
+                    *peak_g = v;
+                }
+            }),
+            ("ptp", "peak at [ms]", peak_ms, |p, v| {
+                if let PulseShape::Triangle { peak_ms, .. } = p {
+                    *peak_ms = v;
+                }
+            }),
+            ("pdt", "duration [ms]", duration_ms, |p, v| {
+                if let PulseShape::Triangle { duration_ms, .. } = p {
+                    *duration_ms = v;
+                }
+            }),
+        ],
+        PulseShape::Trapezoid { plateau_g, rise_ms, plateau_ms, fall_ms } => vec![
+            ("pzg", "plateau [g]", plateau_g, |p, v| {
+                if let PulseShape::Trapezoid { plateau_g, .. } = p {
+                    *plateau_g = v;
+                }
+            }),
+            ("pzr", "rise [ms]", rise_ms, |p, v| {
+                if let PulseShape::Trapezoid { rise_ms, .. } = p {
+                    *rise_ms = v;
+                }
+            }),
+            ("pzp", "plateau [ms]", plateau_ms, |p, v| {
+                if let PulseShape::Trapezoid { plateau_ms, .. } = p {
+                    *plateau_ms = v;
+                }
+            }),
+            ("pzf", "fall [ms]", fall_ms, |p, v| {
+                if let PulseShape::Trapezoid { fall_ms, .. } = p {
+                    *fall_ms = v;
+                }
+            }),
+        ],
+        _ => Vec::new(),
+    };
+    for (key, label, value, set) in numbers {
+        field(ui, f, key, label, value, move |s, v| set(&mut s.pulse.shape, v));
+    }
+    match &scene.pulse.shape {
+        PulseShape::Table(points) => pulse_table(ui, f, points),
+        PulseShape::Csv(path) => {
+            let shown = path.display().to_string();
+            ui.horizontal(|ui| {
+                let l = ui.label("pulse file");
+                let buf = f.buffers.entry("pcsv".into()).or_insert_with(|| shown.clone());
+                let resp = ui.add(egui::TextEdit::singleline(buf).desired_width(200.0)).labelled_by(l.id);
+                if resp.lost_focus() && buf.trim() != shown {
+                    let p = std::path::PathBuf::from(buf.trim());
+                    let mut probe = scene.clone();
+                    probe.pulse.shape = PulseShape::Csv(p.clone());
+                    // The file is read now: one that cannot be read stays in the field with why.
+                    match crate::session::pulse_preview(&probe, 2) {
+                        Some(_) => {
+                            f.errors.remove("pcsv");
+                            f.edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::Csv(p)));
+                        }
+                        None => {
+                            f.errors
+                                .insert("pcsv".into(), format!("{}: not a readable time_s,decel_g CSV", p.display()));
+                        }
+                    }
+                }
+            });
+            if let Some(e) = f.errors.get("pcsv") {
+                ui.colored_label(Color32::from_rgb(235, 90, 70), RichText::new(e).small());
+            }
         }
+        _ => {}
     }
     if let Some((pts, dv_kmh, peak)) = crate::session::pulse_preview(scene, 200) {
         ui.label(format!("Δv {dv_kmh:.1} km/h, peak {peak:.1} g"));
@@ -870,6 +973,48 @@ fn pulse_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
     field(ui, f, "dur", "simulated duration [ms]", scene.simulation.duration_ms, move |s, v| {
         s.simulation.duration_ms = v
     });
+}
+
+/// A table pulse's rows: time and deceleration of each point, a row removed by the "−" before it, one
+/// added after the last by "+ row".
+fn pulse_table(ui: &mut Ui, f: &mut Fields<'_>, points: &[(f64, f64)]) {
+    ui.label(RichText::new("points (time [ms], deceleration [g])").small());
+    for (i, &(t, a)) in points.iter().enumerate() {
+        ui.horizontal(|ui| {
+            // The remove button first: a narrow panel clips the row's end.
+            if ui.small_button("−").on_hover_text(format!("remove point {i}")).clicked() {
+                f.edit = Some(Box::new(move |s| {
+                    if let PulseShape::Table(p) = &mut s.pulse.shape {
+                        if i < p.len() {
+                            p.remove(i);
+                        }
+                    }
+                }));
+            }
+            field(ui, f, &format!("pt{i}.t"), &format!("t{i}"), t, move |s, v| {
+                if let PulseShape::Table(p) = &mut s.pulse.shape {
+                    if let Some(x) = p.get_mut(i) {
+                        x.0 = v;
+                    }
+                }
+            });
+            field(ui, f, &format!("pt{i}.g"), &format!("g{i}"), a, move |s, v| {
+                if let PulseShape::Table(p) = &mut s.pulse.shape {
+                    if let Some(x) = p.get_mut(i) {
+                        x.1 = v;
+                    }
+                }
+            });
+        });
+    }
+    if ui.small_button("+ row").on_hover_text("a point 10 ms after the last, at 0 g").clicked() {
+        f.edit = Some(Box::new(|s| {
+            if let PulseShape::Table(p) = &mut s.pulse.shape {
+                let t = p.last().map_or(0.0, |x| x.0 + 10.0);
+                p.push((t, 0.0));
+            }
+        }));
+    }
 }
 
 /// The "Airbags" section of the scene panel: fire time (or the sensor's delay), each vent's
@@ -913,19 +1058,41 @@ fn airbag_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
 }
 
 /// The "Interior" section of the scene panel; a change becomes `edit`.
-fn interior_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
+fn interior_section(ui: &mut Ui, scene: &Scene, seated: Option<&crate::frame::Frame>, f: &mut Fields<'_>) {
     for (k, (kind, plate)) in scene.interior.plates().into_iter().enumerate() {
         let name = kind.label();
+        let front = seated.and_then(|fr| front_point_m(fr, kind.faces_segments()));
         let Some(p) = plate else {
-            ui.label(format!("{name}: none"));
+            ui.horizontal(|ui| {
+                ui.label(format!("{name}: none"));
+                if ui
+                    .small_button(format!("add {name}"))
+                    .on_hover_text("a plate ahead of the seat, to move from there")
+                    .clicked()
+                {
+                    let plate = kind.default_plate(scene, front);
+                    f.edit = Some(Box::new(move |s| *s.interior.plate_mut(kind) = Some(plate)));
+                }
+            });
             continue;
         };
-        ui.label(RichText::new(name).strong());
+        ui.horizontal(|ui| {
+            ui.label(RichText::new(name).strong());
+            if ui.small_button(format!("remove {name}")).clicked() {
+                f.edit = Some(Box::new(move |s| *s.interior.plate_mut(kind) = None));
+            }
+        });
         field(ui, f, &format!("ix{k}"), &format!("{name} centre x [mm]"), p.center_mm.0, move |s, v| {
             interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.0 = v)
         });
         field(ui, f, &format!("iz{k}"), &format!("{name} centre z [mm]"), p.center_mm.2, move |s, v| {
             interior_slot(s, kind).into_iter().for_each(|p| p.center_mm.2 = v)
+        });
+        field(ui, f, &format!("il{k}"), &format!("{name} half length [mm]"), p.half_length_mm, move |s, v| {
+            interior_slot(s, kind).into_iter().for_each(|p| p.half_length_mm = v)
+        });
+        field(ui, f, &format!("iw{k}"), &format!("{name} half width [mm]"), p.half_width_mm, move |s, v| {
+            interior_slot(s, kind).into_iter().for_each(|p| p.half_width_mm = v)
         });
         if let ContactLaw::Linear { stiffness_n_per_m, .. } = p.law {
             field(ui, f, &format!("ik{k}"), &format!("{name} stiffness [N/m]"), stiffness_n_per_m, move |s, v| {
@@ -937,6 +1104,31 @@ fn interior_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
             });
         }
     }
+}
+
+/// The most forward point (largest x) of the bodies named `segments` (any occupant's) in
+/// `frame`, vehicle frame, m: the centre plus the body's reach along x; y and z averaged over them.
+fn front_point_m(frame: &crate::frame::Frame, segments: &[&str]) -> Option<[f64; 3]> {
+    let fronts: Vec<Vec3> = frame
+        .bodies
+        .iter()
+        .filter(|b| segments.iter().any(|s| b.name == *s || b.name.ends_with(&format!(".{s}"))))
+        .map(|b| {
+            let q = glam::Quat::from_array(b.rotation_xyzw);
+            let d = q.inverse() * Vec3::X;
+            let a = Vec3::from_array(b.semi_axes_m);
+            // Support of an ellipsoid along x (a superellipsoid reaches a little further).
+            let reach = (a * d).length();
+            Vec3::from_array(b.center_m) + Vec3::X * reach
+        })
+        .collect();
+    if fronts.is_empty() {
+        return None;
+    }
+    let n = fronts.len() as f32;
+    let x = fronts.iter().map(|p| p.x).fold(f32::MIN, f32::max);
+    let (y, z) = (fronts.iter().map(|p| p.y).sum::<f32>() / n, fronts.iter().map(|p| p.z).sum::<f32>() / n);
+    Some([f64::from(x), f64::from(y), f64::from(z)])
 }
 
 /// The channel browser: every channel of the run, found by words of its name, ISO code or unit,
