@@ -188,13 +188,27 @@ fn the_channel_browser_finds_ticks_plots_and_exports_any_channel() {
     assert!(h.query_by_label(&format!("1 of {total} channels")).is_some(), "one channel matches");
     h.get_by_label("airbag.passenger.pressure [Pa]").click();
     h.step();
-    assert_eq!(h.state().1.plotted, ["airbag.passenger.pressure"]);
+    assert_eq!(h.state().1.panels, [["airbag.passenger.pressure"]]);
     // ISO codes are searchable too: the head's resultant acceleration.
     type_into(&mut h, "channel search", "HEAD0000H3ACR");
     h.get_by_label_contains("head.acc.vehicle.res [m/s^2]").click();
     h.step();
-    assert_eq!(h.state().1.plotted, ["airbag.passenger.pressure", "head.acc.vehicle.res"]);
-    h.get_by_label("Export plotted CSV").click();
+    assert_eq!(h.state().1.panels, [["airbag.passenger.pressure", "head.acc.vehicle.res"]]);
+    // A second panel takes the next ticks; both share one time axis.
+    h.get_by_label("+ panel").click();
+    h.step();
+    type_into(&mut h, "channel search", "passenger volume");
+    h.get_by_label("airbag.passenger.volume [m^3]").click();
+    h.step();
+    assert_eq!(h.state().1.panels.len(), 2);
+    assert_eq!(h.state().1.panels[1], ["airbag.passenger.volume"]);
+    assert_eq!(h.state().1.target_panel, 1);
+    assert_eq!(h.query_all_by_label("panel 2").count(), 2, "the chooser's and the panel's heading");
+    h.get_by_label("Export panel 2 CSV").click();
+    h.step();
+    let csv2 = std::fs::read_to_string(dir.join("bag_channels_2.csv")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(csv2.lines().next(), Some("time [s],airbag.passenger.volume [m^3]"));
+    h.get_by_label("Export panel 1 CSV").click();
     h.step();
     let csv = std::fs::read_to_string(dir.join("bag_channels.csv")).unwrap_or_else(|e| panic!("{e}"));
     let mut lines = csv.lines();
@@ -227,7 +241,7 @@ fn the_channel_browser_finds_ticks_plots_and_exports_any_channel() {
         img.rgba.chunks(4).filter(|p| p[0].abs_diff(p[1]) > 60 || p[1].abs_diff(p[2]) > 60).count()
     };
     assert!(drawn("bag_belt_tension_kn.png") > 500, "the belt tension curves are drawn");
-    h.get_by_label("Export plotted PNG").click();
+    h.get_by_label("Export panel 1 PNG").click();
     h.step();
     assert!(drawn("bag_channels.png") > 500, "the ticked channels are drawn");
     let _ = std::fs::remove_dir_all(&dir);
@@ -684,4 +698,24 @@ fn any_pulse_shape_is_editable_and_interior_plates_are_added_and_removed() {
     assert!(h.state().0.scene.interior.knee_bolster.is_none());
     h.step();
     h.get_by_label("add knee bolster");
+}
+
+#[test]
+fn plot_legends_stand_above_the_curves_and_list_only_curves() {
+    let mut h = harness(false);
+    settle(&mut h);
+    assert!(h.query_by_label("now").is_none(), "the time cursor is not a series");
+    let hic = h.query_by_label_contains("HIC15 window").unwrap_or_else(|| panic!("the HIC band in the legend"));
+    let band = hic.rect();
+    for name in ["head", "chest", "pelvis"] {
+        let entry = h.get_by_label(name).rect();
+        assert!((entry.center().y - band.center().y).abs() < 40.0, "{name} in the legend row");
+    }
+    // The legend row lies above its plot (the "acceleration" heading, then the legend, then the plot).
+    let heading = h.get_by_label_contains("acceleration").rect();
+    assert!(band.top() > heading.top(), "legend below its heading");
+    h.state_mut().0.set_reference();
+    h.step();
+    h.step();
+    assert!(h.query_all_by_label("dashed: reference").count() >= 3, "each plot names its dashed reference");
 }

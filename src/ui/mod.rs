@@ -169,8 +169,11 @@ pub struct UiState {
     pub limit_set: Option<String>,
     /// The channel browser's search text.
     pub channel_filter: String,
-    /// Channels ticked into the browser's plot, in the order ticked.
-    pub plotted: Vec<String>,
+    /// The browser's plot panels: the channels ticked into each, in the order ticked (at least
+    /// one panel).
+    pub panels: Vec<Vec<String>>,
+    /// The panel the browser's ticks go to.
+    pub target_panel: usize,
     /// The video being written in the background, if one is.
     video: Option<VideoJob>,
     /// The scene panel (left) is folded away, giving its width to the viewport.
@@ -414,9 +417,9 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
             ui,
             |ui| {
                 egui::ScrollArea::both().auto_shrink([false, false]).show(ui, |ui| {
-                    egui::CollapsingHeader::new("Channels")
-                        .default_open(false)
-                        .show(ui, |ui| channel_browser(ui, app, &mut st.channel_filter, &mut st.plotted));
+                    egui::CollapsingHeader::new("Channels").default_open(false).show(ui, |ui| {
+                        channel_browser(ui, app, &mut st.channel_filter, &mut st.panels, &mut st.target_panel)
+                    });
                     results_panel(ui, app, &mut st.limit_set);
                 });
             },
@@ -1132,13 +1135,24 @@ fn front_point_m(frame: &crate::frame::Frame, segments: &[&str]) -> Option<[f64;
 }
 
 /// The channel browser: every channel of the run, found by words of its name, ISO code or unit,
-/// ticked into one plot with the reference run's same channels dashed; a click on the plot seeks
-/// there; the ticked channels export as CSV beside the scene.
-fn channel_browser(ui: &mut Ui, app: &mut AppState, filter: &mut String, plotted: &mut Vec<String>) {
+/// ticked into any of several plot panels (one time axis and cursor for all), the reference
+/// run's same channels dashed in the same colour; a click on a panel seeks there; each panel
+/// exports as CSV and PNG beside the scene.
+fn channel_browser(
+    ui: &mut Ui,
+    app: &mut AppState,
+    filter: &mut String,
+    panels: &mut Vec<Vec<String>>,
+    target: &mut usize,
+) {
     let Some(table) = app.result.as_ref().and_then(|r| r.table.as_ref()) else {
         ui.label("no channel table for this run (an opened recording: `seatlab replay` exports its channels)");
         return;
     };
+    if panels.is_empty() {
+        panels.push(Vec::new());
+    }
+    *target = (*target).min(panels.len() - 1);
     let dummy = crate::run::dummy_of(&app.scene);
     let iso =
         |name: &str| dummy.and_then(|d| crate::run::iso_mme::iso_channel(name, d)).map(|c| c.code).unwrap_or_default();
@@ -1146,6 +1160,21 @@ fn channel_browser(ui: &mut Ui, app: &mut AppState, filter: &mut String, plotted
         let l = ui.label("channel search");
         ui.add(egui::TextEdit::singleline(filter).hint_text("head acc, airbag, N*m, HEAD0000").desired_width(180.0))
             .labelled_by(l.id);
+    });
+    // Which panel the ticks go to; panels added and removed.
+    ui.horizontal_wrapped(|ui| {
+        ui.label("ticks go to");
+        for k in 0..panels.len() {
+            ui.selectable_value(target, k, format!("panel {}", k + 1));
+        }
+        if ui.small_button("+ panel").clicked() {
+            panels.push(Vec::new());
+            *target = panels.len() - 1;
+        }
+        if panels.len() > 1 && ui.small_button(format!("remove panel {}", *target + 1)).clicked() {
+            panels.remove(*target);
+            *target = target.saturating_sub(1);
+        }
     });
     let words: Vec<String> = filter.split_whitespace().map(str::to_lowercase).collect();
     let matches: Vec<usize> = (0..table.names.len())
@@ -1156,6 +1185,7 @@ fn channel_browser(ui: &mut Ui, app: &mut AppState, filter: &mut String, plotted
         })
         .collect();
     ui.label(format!("{} of {} channels", matches.len(), table.names.len()));
+    let plotted = &mut panels[*target];
     egui::ScrollArea::vertical().id_salt("channel_list").max_height(170.0).show(ui, |ui| {
         for &i in matches.iter().take(400) {
             let name = &table.names[i];
@@ -1175,9 +1205,6 @@ fn channel_browser(ui: &mut Ui, app: &mut AppState, filter: &mut String, plotted
             }
         }
     });
-    if plotted.is_empty() {
-        return;
-    }
     let step = (1e-3 / table.dt_s).round().max(1.0) as usize;
     let curve = |t: &crate::criteria::ChannelTable, name: &str| -> Option<Vec<[f64; 2]>> {
         let col = t.get(name)?;
@@ -1185,65 +1212,142 @@ fn channel_browser(ui: &mut Ui, app: &mut AppState, filter: &mut String, plotted
     };
     let reference = app.reference.as_ref().and_then(|r| r.table.as_ref());
     let mut seek_ms = None;
-    egui_plot::Plot::new("channel_browser_plot")
-        .height(170.0)
-        .legend(egui_plot::Legend::default().position(egui_plot::Corner::LeftTop))
-        .x_axis_label("time [ms]")
-        .allow_scroll(false)
-        .label_formatter(hover_readout)
-        .show(ui, |pu| {
-            if pu.response().clicked() {
-                seek_ms = pu.pointer_coordinate().map(|p| p.x);
-            }
-            for name in plotted.iter() {
-                let unit = crate::channels::unit_of(name);
-                if let Some(pts) = curve(table, name) {
-                    pu.line(egui_plot::Line::new(format!("{name} [{unit}]"), pts));
-                }
-                if let Some(pts) = reference.and_then(|t| curve(t, name)) {
-                    pu.line(
-                        egui_plot::Line::new(format!("{name} (ref)"), pts).style(egui_plot::LineStyle::dashed_loose()),
-                    );
-                }
-            }
-            pu.vline(egui_plot::VLine::new("", app.time_s * 1e3));
-        });
-    ui.horizontal(|ui| {
-        if ui.button("Clear plot").clicked() {
-            plotted.clear();
+    let mut message = None;
+    for (k, plotted) in panels.iter_mut().enumerate() {
+        if plotted.is_empty() {
+            continue;
         }
-        if ui.button("Export plotted CSV").clicked() {
-            let path = beside_scene(&app.scene_path, "channels.csv");
-            app.message = match crate::session::write_channels_csv(table, plotted, &path) {
-                Ok(()) => format!("wrote {}", path.display()),
-                Err(e) => format!("{}: {e}", path.display()),
-            };
-        }
-        if ui.button("Export plotted PNG").clicked() {
-            let path = beside_scene(&app.scene_path, "channels.png");
-            let mut series = Vec::new();
-            for name in plotted.iter() {
+        ui.label(RichText::new(format!("panel {}", k + 1)).strong());
+        let legend: Vec<(String, Color32, bool)> = plotted
+            .iter()
+            .enumerate()
+            .flat_map(|(c, name)| {
                 let unit = crate::channels::unit_of(name);
-                for (t, label) in [(Some(table), format!("{name} [{unit}]")), (reference, format!("{name} (ref)"))] {
-                    if let Some(pts) = t.and_then(|t| curve(t, name)) {
-                        series.push((label, pts.iter().map(|p| p[0]).collect(), pts.iter().map(|p| p[1]).collect()));
+                let mut v = vec![(format!("{name} [{unit}]"), curve_colour(c), false)];
+                if reference.is_some_and(|t| t.get(name).is_some()) {
+                    v.push((format!("{name} (ref)"), curve_colour(c), true));
+                }
+                v
+            })
+            .collect();
+        legend_row(ui, &legend);
+        // One time axis and cursor for every panel; the wheel scrolls the panel (Ctrl+wheel
+        // zooms, drag pans, double-click restores).
+        egui_plot::Plot::new(format!("channel_browser_plot_{k}"))
+            .height(170.0)
+            .x_axis_label("time [ms]")
+            .allow_scroll(false)
+            .link_axis(egui::Id::unique("channel_panels"), [true, false])
+            .link_cursor(egui::Id::unique("channel_panels"), [true, false])
+            .label_formatter(hover_readout)
+            .show(ui, |pu| {
+                if pu.response().clicked() {
+                    seek_ms = pu.pointer_coordinate().map(|p| p.x);
+                }
+                for (c, name) in plotted.iter().enumerate() {
+                    let unit = crate::channels::unit_of(name);
+                    if let Some(pts) = curve(table, name) {
+                        pu.line(egui_plot::Line::new(format!("{name} [{unit}]"), pts).color(curve_colour(c)));
+                    }
+                    if let Some(pts) = reference.and_then(|t| curve(t, name)) {
+                        pu.line(
+                            egui_plot::Line::new(format!("{name} (ref)"), pts)
+                                .color(curve_colour(c))
+                                .style(egui_plot::LineStyle::dashed_loose()),
+                        );
                     }
                 }
+                pu.vline(egui_plot::VLine::new("", app.time_s * 1e3).color(NOW_COLOUR));
+            });
+        ui.horizontal(|ui| {
+            let n = k + 1;
+            if ui.button(format!("Clear panel {n}")).clicked() {
+                plotted.clear();
             }
-            let plot = crate::certify::Curve {
-                title: format!("{}: channels", scene_stem(&app.scene_path)),
-                x_label: "time [ms]".into(),
-                y_label: "value (unit per curve)".into(),
-                series,
-                boxes: Vec::new(),
-            };
-            app.message = write_plot_png(&plot, &path);
-        }
-    });
+            let suffix = if k == 0 { String::new() } else { format!("_{n}") };
+            if ui.button(format!("Export panel {n} CSV")).clicked() {
+                let path = beside_scene(&app.scene_path, &format!("channels{suffix}.csv"));
+                message = Some(match crate::session::write_channels_csv(table, plotted, &path) {
+                    Ok(()) => format!("wrote {}", path.display()),
+                    Err(e) => format!("{}: {e}", path.display()),
+                });
+            }
+            if ui.button(format!("Export panel {n} PNG")).clicked() {
+                let path = beside_scene(&app.scene_path, &format!("channels{suffix}.png"));
+                let mut series = Vec::new();
+                for name in plotted.iter() {
+                    let unit = crate::channels::unit_of(name);
+                    for (t, label) in [(Some(table), format!("{name} [{unit}]")), (reference, format!("{name} (ref)"))]
+                    {
+                        if let Some(pts) = t.and_then(|t| curve(t, name)) {
+                            series.push((
+                                label,
+                                pts.iter().map(|p| p[0]).collect(),
+                                pts.iter().map(|p| p[1]).collect(),
+                            ));
+                        }
+                    }
+                }
+                let plot = crate::certify::Curve {
+                    title: format!("{}: channels, panel {n}", scene_stem(&app.scene_path)),
+                    x_label: "time [ms]".into(),
+                    y_label: "value (unit per curve)".into(),
+                    series,
+                    boxes: Vec::new(),
+                };
+                message = Some(write_plot_png(&plot, &path));
+            }
+        });
+    }
+    let end_s = table.dt_s * table.columns.first().map_or(0, Vec::len) as f64;
+    if let Some(m) = message {
+        app.message = m;
+    }
     if let Some(t) = seek_ms {
-        app.time_s = (t * 1e-3).clamp(0.0, table.dt_s * table.columns.first().map_or(0, Vec::len) as f64);
+        app.time_s = (t * 1e-3).clamp(0.0, end_s);
         app.playing = false;
     }
+}
+
+/// The colour of a plot's `k`-th curve (its reference run's curve takes the same, dashed).
+fn curve_colour(k: usize) -> Color32 {
+    const PALETTE: [Color32; 8] = [
+        Color32::from_rgb(70, 140, 230),
+        Color32::from_rgb(230, 90, 70),
+        Color32::from_rgb(120, 200, 80),
+        Color32::from_rgb(200, 110, 220),
+        Color32::from_rgb(240, 180, 40),
+        Color32::from_rgb(60, 200, 200),
+        Color32::from_rgb(240, 130, 180),
+        Color32::from_rgb(170, 150, 110),
+    ];
+    PALETTE[k % PALETTE.len()]
+}
+
+/// The time cursor's colour (not a curve's).
+const NOW_COLOUR: Color32 = Color32::from_gray(200);
+
+/// A plot's legend as a row above it (outside the curves): a coloured line, dashed for a
+/// reference curve, and the name.
+fn legend_row(ui: &mut Ui, entries: &[(String, Color32, bool)]) {
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 4.0;
+        for (name, colour, dashed) in entries {
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(18.0, 10.0), egui::Sense::hover());
+            let y = rect.center().y;
+            let stroke = egui::Stroke::new(2.0, *colour);
+            if *dashed {
+                for k in 0..3 {
+                    let x = rect.left() + 7.0 * k as f32;
+                    ui.painter().line_segment([egui::pos2(x, y), egui::pos2(x + 4.0, y)], stroke);
+                }
+            } else {
+                ui.painter().line_segment([egui::pos2(rect.left(), y), egui::pos2(rect.right(), y)], stroke);
+            }
+            ui.label(RichText::new(name).small());
+            ui.add_space(6.0);
+        }
+    });
 }
 
 fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String>) {
@@ -1306,25 +1410,39 @@ fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String
                 app.message = write_plot_png(&plot, &path);
             }
         });
+        // The legend above the plot, not over its curves; each reference curve dashed in its
+        // curve's colour.
+        let names: Vec<&String> = r.series.curves.iter().filter(|(cg, _, _)| cg == g).map(|(_, n, _)| n).collect();
+        let mut legend: Vec<(String, Color32, bool)> =
+            names.iter().enumerate().map(|(c, n)| ((*n).clone(), curve_colour(c), false)).collect();
+        if app.reference.as_ref().is_some_and(|refr| refr.series.curves.iter().any(|(cg, _, _)| cg == g)) {
+            legend.push(("dashed: reference".into(), Color32::from_gray(160), true));
+        }
+        let hic_band = hic.filter(|_| g.starts_with("acceleration"));
+        if let Some((a, b)) = hic_band {
+            legend.push((format!("HIC15 window {a:.1}–{b:.1} ms (shaded)"), Color32::from_rgb(200, 120, 120), false));
+        }
+        legend_row(ui, &legend);
         // The wheel scrolls the panel, not the plot (Ctrl+wheel zooms, drag pans, double-click
         // restores); a click seeks the run to that time.
         let plot = egui_plot::Plot::new(format!("plot_{g}"))
             .height(130.0)
-            .legend(egui_plot::Legend::default())
             .x_axis_label("time [ms]")
             .allow_scroll(false)
+            .link_cursor(egui::Id::unique("standard_plots"), [true, false])
             .label_formatter(hover_readout);
         plot.show(ui, |pu| {
             if pu.response().clicked() {
                 seek_ms = pu.pointer_coordinate().map(|p| p.x);
             }
-            if let (Some((a, b)), true) = (hic, g.starts_with("acceleration")) {
-                pu.span(egui_plot::Span::new("HIC15 window", a..=b));
+            if let Some((a, b)) = hic_band {
+                pu.span(egui_plot::Span::new("", a..=b).fill(Color32::from_rgba_unmultiplied(200, 120, 120, 40)));
             }
+            let colour = |name: &str| names.iter().position(|n| n.as_str() == name).map_or(Color32::GRAY, curve_colour);
             for (cg, name, ys) in &r.series.curves {
                 if cg == g {
                     let pts: Vec<[f64; 2]> = r.series.t_ms.iter().zip(ys).map(|(t, y)| [*t, *y]).collect();
-                    pu.line(egui_plot::Line::new(name.clone(), pts));
+                    pu.line(egui_plot::Line::new(name.clone(), pts).color(colour(name)));
                 }
             }
             if let Some(refr) = &app.reference {
@@ -1333,16 +1451,17 @@ fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String
                         let pts: Vec<[f64; 2]> = refr.series.t_ms.iter().zip(ys).map(|(t, y)| [*t, *y]).collect();
                         pu.line(
                             egui_plot::Line::new(format!("{name} (ref)"), pts)
+                                .color(colour(name))
                                 .style(egui_plot::LineStyle::dashed_loose()),
                         );
                     }
                 }
             }
-            // Events as thin unnamed lines (not in the legend); the timeline lists them.
+            // Events as thin unnamed lines; the timeline lists them.
             for e in &r.events {
                 pu.vline(egui_plot::VLine::new("", e.time_s * 1e3).color(Color32::from_gray(140)).width(0.5));
             }
-            pu.vline(egui_plot::VLine::new("now", t_ms));
+            pu.vline(egui_plot::VLine::new("", t_ms).color(NOW_COLOUR));
         });
     }
     if let Some(t) = seek_ms {
