@@ -1235,6 +1235,8 @@ fn channel_browser(
         // zooms, drag pans, double-click restores).
         egui_plot::Plot::new(format!("channel_browser_plot_{k}"))
             .height(170.0)
+            .x_grid_spacer(egui_plot::uniform_grid_spacer(axis_grid))
+            .y_grid_spacer(egui_plot::uniform_grid_spacer(axis_grid))
             .x_axis_label("time [ms]")
             .allow_scroll(false)
             .link_axis(egui::Id::unique("channel_panels"), [true, false])
@@ -1322,6 +1324,22 @@ fn curve_colour(k: usize) -> Color32 {
         Color32::from_rgb(170, 150, 110),
     ];
     PALETTE[k % PALETTE.len()]
+}
+
+/// Grid steps giving about four labelled lines over the visible range whatever the plot's
+/// height: the largest step 1, 2 or 5 × 10^k, then its half (or 2/5) and its tenth.
+fn nice_steps(range: f64) -> [f64; 3] {
+    let raw = (range.abs() / 4.0).max(1e-12);
+    let pow = 10f64.powf(raw.log10().floor());
+    let major = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * pow).find(|s| *s >= raw).unwrap_or(10.0 * pow);
+    let mid = if (major / pow - 2.0).abs() < 1e-9 { major / 2.0 } else { major / 5.0 };
+    [major, mid, major / 10.0]
+}
+
+/// An axis grid from [`nice_steps`]: labelled lines on a small plot (egui_plot's default
+/// 10× steps leave a 130 px plot with only "0").
+fn axis_grid(input: egui_plot::GridInput) -> [f64; 3] {
+    nice_steps(input.bounds.1 - input.bounds.0)
 }
 
 /// The time cursor's colour (not a curve's).
@@ -1427,6 +1445,8 @@ fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String
         // restores); a click seeks the run to that time.
         let plot = egui_plot::Plot::new(format!("plot_{g}"))
             .height(130.0)
+            .x_grid_spacer(egui_plot::uniform_grid_spacer(axis_grid))
+            .y_grid_spacer(egui_plot::uniform_grid_spacer(axis_grid))
             .x_axis_label("time [ms]")
             .allow_scroll(false)
             .link_cursor(egui::Id::unique("standard_plots"), [true, false])
@@ -1587,6 +1607,19 @@ fn results_panel(ui: &mut Ui, app: &mut AppState, chosen_set: &mut Option<String
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn grid_steps_give_about_four_labelled_lines() {
+        assert_eq!(nice_steps(8.8), [5.0, 1.0, 0.5]);
+        assert_eq!(nice_steps(60.0), [20.0, 10.0, 2.0]);
+        assert_eq!(nice_steps(2.5), [1.0, 0.2, 0.1]);
+        for range in [0.003, 0.7, 8.8, 60.0, 1234.0, 9e5] {
+            let [major, _, minor] = nice_steps(range);
+            let lines = range / major;
+            assert!((1.5..=4.0).contains(&lines), "{range}: {lines} lines");
+            assert!((major / minor - 10.0).abs() < 1e-9);
+        }
+    }
 
     #[test]
     fn a_value_read_off_a_plot_has_about_four_significant_digits() {
