@@ -144,9 +144,17 @@ pub struct Frame {
     pub hardware: Vec<Hardware>,
     /// Airbags out of their modules.
     pub airbags: Vec<AirbagShape>,
+    /// Bodies drawn in another colour than their livery, by name (the app's segments coloured
+    /// by their worst criterion margin).
+    pub tints: Vec<(String, [f32; 4])>,
 }
 
 impl Frame {
+    /// The colour body `name` is drawn in: its tint, else [`body_color`].
+    pub fn color_of(&self, name: &str) -> [f32; 4] {
+        self.tints.iter().find(|(n, _)| n == name).map_or_else(|| body_color(name), |(_, c)| *c)
+    }
+
     /// This frame with `ghost`'s bodies added as `ref:NAME` (drawn in [`GHOST_COLOR`]) and a
     /// caption line naming `source`.
     pub fn with_ghost(mut self, ghost: &Frame, source: &str) -> Self {
@@ -348,6 +356,7 @@ impl FrameStatics {
             caption: Vec::new(),
             hardware,
             airbags,
+            tints: Vec::new(),
         }
     }
 }

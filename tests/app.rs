@@ -332,6 +332,20 @@ fn opening_a_recording_and_scrubbing_shows_the_replayed_frame() {
 }
 
 #[test]
+fn at_1600_by_1000_the_window_matches_its_golden_and_the_viewport_has_most_of_it() {
+    let mut h = harness_wh("frontal_50m_3pt.ron", true, 1600.0, 1000.0);
+    settle(&mut h);
+    h.state_mut().0.message = "ready".into();
+    h.state_mut().0.last_latency_s = None;
+    h.step();
+    h.step();
+    h.snapshot("app_window_1600x1000");
+    let r = h.state().1.viewport.image_rect;
+    println!("viewport at 1600x1000: {:.0} x {:.0} px", r.width(), r.height());
+    assert!(r.width() >= 800.0 && r.height() >= 600.0, "{r:?}");
+}
+
+#[test]
 fn screenshot_of_the_whole_window() {
     let mut h = harness(true);
     settle(&mut h);
@@ -352,6 +366,13 @@ fn at_1280_by_720_the_viewport_keeps_half_the_window_and_the_side_panels_fold_aw
     h.step();
     h.step();
     h.snapshot("app_window_1280x720");
+    // Every belt point's three fields stand inside the scene panel (the panel scrolls down to them).
+    let panel_right = h.get_by_label("backrest angle [deg]").rect().left() + 0.20 * 1280.0;
+    for axis in ["x", "y", "z"] {
+        for f in h.query_all_by_label(axis) {
+            assert!(f.rect().right() <= panel_right + 40.0, "{axis} field at {:?}", f.rect());
+        }
+    }
     let w = h.state().1.viewport.image_rect.width();
     println!("viewport at 1280x720: {w:.0} px wide");
     assert!(w >= 600.0, "the viewport is {w} px of the 1280 px window");
@@ -718,4 +739,49 @@ fn plot_legends_stand_above_the_curves_and_list_only_curves() {
     h.step();
     h.step();
     assert!(h.query_all_by_label("dashed: reference").count() >= 3, "each plot names its dashed reference");
+}
+
+#[test]
+fn segments_coloured_by_their_worst_criterion_margin() {
+    let mut h = harness(true);
+    settle(&mut h);
+    // Segments no criterion bears on (pelvis, abdomen, arms, feet) turn a neutral grey: count
+    // the grey pixels of the viewport before and after.
+    let grey = |h: &mut Harness<'_, State>| {
+        let r = h.state().1.viewport.image_rect;
+        let img = h.render().unwrap_or_else(|e| panic!("{e}"));
+        img.enumerate_pixels()
+            .filter(|(x, y, _)| r.contains(egui::pos2(*x as f32, *y as f32)))
+            .filter(|(_, _, p)| {
+                let (lo, hi) = (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]));
+                hi - lo < 12 && (110..215).contains(&hi)
+            })
+            .count()
+    };
+    let before = grey(&mut h);
+    h.get_by_label("colour by criterion margin").click();
+    h.step();
+    h.step();
+    let after = grey(&mut h);
+    assert!(after > before + 3000, "uncriteried segments drawn grey: {before} -> {after} grey pixels");
+    // The head's margin is its worst head row (HIC, 3 ms) against its limit.
+    let report = h.state().0.result.as_ref().and_then(|r| r.report.clone()).unwrap_or_else(|| panic!("a report"));
+    let worst_head = report
+        .rows
+        .iter()
+        .filter(|r| r.criterion.starts_with("hic") || r.criterion.starts_with("head_3ms"))
+        .filter_map(|r| r.margin)
+        .map(|m| 1.0 - m)
+        .fold(f64::MIN, f64::max);
+    let shown = &h.state().1.viewport.shown_margins;
+    let head = shown.iter().find(|m| m.segment == "head").unwrap_or_else(|| panic!("{shown:?}"));
+    assert_eq!(head.ratio, worst_head);
+    assert!(shown.iter().any(|m| m.segment == "L_thigh") && shown.iter().any(|m| m.segment == "thorax"), "{shown:?}");
+    assert!(shown.windows(2).all(|w| w[0].ratio >= w[1].ratio), "worst first");
+    // The colours follow the limit set the criteria table shows.
+    h.state_mut().1.limit_set = Some("FMVSS 208".into());
+    h.step();
+    h.step();
+    let shown = &h.state().1.viewport.shown_margins;
+    assert!(!shown.is_empty() && shown.iter().all(|m| m.criterion.ends_with("FMVSS 208")), "{shown:?}");
 }

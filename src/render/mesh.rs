@@ -260,7 +260,15 @@ pub fn build(frame: &Frame, overlays: Overlays) -> Geometry {
         let [x, y, z, w] = b.rotation_xyzw;
         let q = Quat::from_xyzw(x, y, z, w).normalize();
         let target = b.name == "head" || b.name.ends_with(".head");
-        superellipsoid(&mut g, v3(b.center_m), q, v3(b.semi_axes_m), b.exponent.max(2.0), body_color(&b.name), target);
+        superellipsoid(
+            &mut g,
+            v3(b.center_m),
+            q,
+            v3(b.semi_axes_m),
+            b.exponent.max(2.0),
+            frame.color_of(&b.name),
+            target,
+        );
     }
     seat_structure(&mut g, &frame.plates);
     belt_hardware(&mut g, frame);

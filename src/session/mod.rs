@@ -3,6 +3,7 @@
 //! Everything the panels change goes through here, so tests and benchmarks drive it directly or
 //! through the UI.
 
+pub mod margins;
 pub mod stream;
 pub mod sweep_view;
 pub mod what_if;

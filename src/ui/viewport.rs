@@ -29,6 +29,10 @@ pub struct Viewport {
     pub image_rect: egui::Rect,
     /// Screen positions of the anchor handles: ((belt, node), point).
     pub handles: Vec<((usize, usize), egui::Pos2)>,
+    /// The occupant's segments coloured by their worst criterion margin instead of the livery.
+    pub colour_by_margin: bool,
+    /// The margins the last coloured frame showed, worst first.
+    pub shown_margins: Vec<crate::session::margins::SegmentMargin>,
 }
 
 impl Default for Viewport {
@@ -42,6 +46,8 @@ impl Default for Viewport {
             drag_pos: None,
             image_rect: egui::Rect::NOTHING,
             handles: Vec::new(),
+            colour_by_margin: false,
+            shown_margins: Vec::new(),
         }
     }
 }
@@ -67,9 +73,14 @@ pub fn install_viewport(render_state: &eframe::egui_wgpu::RenderState, msaa: Msa
 /// Draws the viewport panel.
 pub(super) fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     view_presets(ui, &mut st.viewport);
-    let Some(frame) = app.display_frame() else {
+    let Some(mut frame) = app.display_frame() else {
         ui.centered_and_justified(|ui| ui.label(if app.busy() { "simulating..." } else { "no frame" }));
         return;
+    };
+    let margins = if st.viewport.colour_by_margin {
+        tint_by_margin(app, st.limit_set.as_deref(), &mut frame)
+    } else {
+        Vec::new()
     };
     let avail = ui.available_size();
     let size = [(avail.x.max(64.0)) as u32, (avail.y.max(64.0)) as u32];
@@ -135,7 +146,90 @@ pub(super) fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
         ViewportCallback { frame: frame.clone(), camera: cam_now, key, rect: resp.rect },
     ));
     labels(&painter, resp.rect, &frame);
+    if vp.colour_by_margin {
+        margin_legend(&painter, resp.rect, &margins);
+    }
+    vp.shown_margins = margins;
     handles(&painter, vp);
+}
+
+/// Colours the shown occupant's segments by their worst criterion margin against the limit set
+/// the criteria table shows (`limit_set`; None: every set that applies), segments no criterion
+/// bears on grey; returns the margins, worst first.
+fn tint_by_margin(
+    app: &AppState,
+    limit_set: Option<&str>,
+    frame: &mut Frame,
+) -> Vec<crate::session::margins::SegmentMargin> {
+    use crate::session::margins::{margin_color, segment_margins};
+    let Some(r) = app.result.as_ref() else { return Vec::new() };
+    let Some(report) = r.report.as_ref().or_else(|| app.previous.as_ref().and_then(|p| p.report.as_ref())) else {
+        return Vec::new();
+    };
+    let mut shown = report.clone();
+    if let Some(set) = limit_set {
+        shown.rows.retain(|r| r.limit_set.as_deref() == Some(set));
+    }
+    let margins = segment_margins(&shown);
+    // With several occupants the bodies are `name.segment`; the report is the shown occupant's.
+    let prefix = (r.occupants.len() > 1).then(|| r.occupants.get(app.occupant).map(|o| format!("{}.", o.name)));
+    let prefix = prefix.flatten();
+    let tints: Vec<(String, [f32; 4])> = frame
+        .bodies
+        .iter()
+        .filter(|b| !b.name.starts_with("ref:"))
+        .filter_map(|b| {
+            let seg = match &prefix {
+                Some(p) => b.name.strip_prefix(p.as_str())?,
+                None => b.name.as_str(),
+            };
+            if !crate::anthropometry::SEGMENT_NAMES.contains(&seg) {
+                return None;
+            }
+            let c =
+                margins.iter().find(|m| m.segment == seg).map_or([0.55, 0.55, 0.57, 1.0], |m| margin_color(m.ratio));
+            Some((b.name.clone(), c))
+        })
+        .collect();
+    frame.tints = tints;
+    margins
+}
+
+/// The margin colours' legend (bottom left) and the three worst segments.
+fn margin_legend(painter: &egui::Painter, rect: egui::Rect, margins: &[crate::session::margins::SegmentMargin]) {
+    let ink = Color32::from_rgb(20, 20, 30);
+    let s = (rect.width().min(rect.height()) / 50.0).clamp(10.0, 18.0);
+    let pad = 0.6 * s;
+    let (bw, bh) = ((rect.width() * 0.25).clamp(60.0, 200.0), 0.8 * s);
+    let x0 = rect.min.x + pad;
+    let y0 = rect.max.y - bh - 1.6 * s - pad;
+    for i in 0..bw as usize {
+        let [r, g, b, _] = crate::session::margins::margin_color(f64::from(i as f32 / bw));
+        let srgb = |v: f32| (v.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0).round() as u8;
+        let x = x0 + i as f32;
+        painter.rect_filled(
+            egui::Rect::from_min_max(egui::pos2(x, y0), egui::pos2(x + 1.0, y0 + bh)),
+            0.0,
+            Color32::from_rgb(srgb(r), srgb(g), srgb(b)),
+        );
+    }
+    let small = egui::FontId::proportional(0.9 * s);
+    let mut y = y0 - 2.0;
+    painter.text(
+        egui::pos2(x0, y),
+        egui::Align2::LEFT_BOTTOM,
+        "worst criterion / limit (grey: none)",
+        small.clone(),
+        ink,
+    );
+    for m in margins.iter().take(3) {
+        y -= 1.2 * s;
+        let line = format!("{} {:.2}: {}", m.segment, m.ratio, m.criterion);
+        painter.text(egui::pos2(x0, y), egui::Align2::LEFT_BOTTOM, line, small.clone(), ink);
+    }
+    painter.text(egui::pos2(x0, y0 + bh + 2.0), egui::Align2::LEFT_TOP, "0", small.clone(), ink);
+    painter.text(egui::pos2(x0 + 0.8 * bw, y0 + bh + 2.0), egui::Align2::CENTER_TOP, "0.8", small.clone(), ink);
+    painter.text(egui::pos2(x0 + bw, y0 + bh + 2.0), egui::Align2::RIGHT_TOP, "≥1", small, ink);
 }
 
 fn view_presets(ui: &mut Ui, vp: &mut Viewport) {
@@ -146,6 +240,13 @@ fn view_presets(ui: &mut Ui, vp: &mut Viewport) {
                 vp.camera = None;
                 vp.invalidate();
             }
+        }
+        if ui
+            .checkbox(&mut vp.colour_by_margin, "colour by criterion margin")
+            .on_hover_text("each segment in the colour of its worst criterion's value / limit")
+            .changed()
+        {
+            vp.invalidate();
         }
         ui.label(RichText::new("drag: orbit , right-drag: pan , wheel: zoom , circles: belt anchors (drag)").small());
     });
