@@ -2,7 +2,8 @@
 //! re-simulation an edit starts, until its criteria are shown), and the UI frame time (layout,
 //! viewport render through its paint callback and egui's wgpu render of the window, read back)
 //! while a run plays, in a 1500x900 headless harness; and the time per fresh set of criteria
-//! while a field is dragged (edits at 60 Hz, the newest value re-run as each run finishes).
+//! while a field is dragged (edits at 60 Hz, the newest value re-run as each run finishes);
+//! and the longest UI frame while a recording is written, opened and a video exported.
 
 // criterion_group! generates undocumented public functions.
 #![allow(missing_docs)]
@@ -124,6 +125,65 @@ fn benches(c: &mut Criterion) {
         })
     });
     let _ = std::fs::remove_file(&out);
+    // The longest UI frame over one cycle of the window's background work: record the run to
+    // MCAP, open that recording, export the run's video. Two figures: the frame's own work on
+    // the UI thread (`step`: input, layout, the session's polling; what could block the window,
+    // target 100 ms) and the whole frame with egui's render through the software rasteriser and
+    // the read-back (which shares the machine's cores with the worker). Each iteration's time is
+    // that cycle's longest frame.
+    let dir = std::env::temp_dir().join(format!("seatlab-bench-cycle-{}", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let scene_path = dir.join("cycle.ron");
+    let text = std::fs::read_to_string(&path).expect("default scene");
+    std::fs::write(&scene_path, text).expect("scratch scene");
+    h.state_mut().0.open_scene(&scene_path).expect("scratch scene opens");
+    while h.state().0.busy() {
+        h.step();
+    }
+    let rec = dir.join("cycle.mcap");
+    g.sample_size(10);
+    for (name, with_render) in
+        [("longest_step_record_open_export_1500x900", false), ("longest_frame_record_open_export_1500x900", true)]
+    {
+        g.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut total = std::time::Duration::ZERO;
+                for _ in 0..iters {
+                    // One frame: its step (timed), then the render (timed when `with_render`).
+                    let frame = |h: &mut egui_kittest::Harness<'_, (AppState, UiState)>| {
+                        let start = std::time::Instant::now();
+                        h.step();
+                        let step = start.elapsed();
+                        h.render().expect("the window renders");
+                        if with_render { start.elapsed() } else { step }
+                    };
+                    let mut worst = [std::time::Duration::ZERO; 3];
+                    h.state_mut().0.record_in_background(&rec);
+                    worst[0] = frame(&mut h);
+                    while h.state().0.busy() {
+                        worst[0] = worst[0].max(frame(&mut h));
+                    }
+                    h.state_mut().0.open_recording_in_background(&rec);
+                    worst[1] = frame(&mut h);
+                    while h.state().0.busy() {
+                        worst[1] = worst[1].max(frame(&mut h));
+                    }
+                    let (a, u) = h.state_mut();
+                    u.export_video(a).expect("video export starts");
+                    worst[2] = frame(&mut h);
+                    while h.state().1.video_progress().is_some() {
+                        worst[2] = worst[2].max(frame(&mut h));
+                    }
+                    if std::env::var_os("SEATLAB_BENCH_PHASES").is_some() {
+                        eprintln!("{name}: recording {:?}, opening {:?}, exporting {:?}", worst[0], worst[1], worst[2]);
+                    }
+                    total += worst.into_iter().max().unwrap_or_default();
+                }
+                total
+            })
+        });
+    }
+    let _ = std::fs::remove_dir_all(&dir);
     g.finish();
 }
 
