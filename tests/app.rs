@@ -244,6 +244,19 @@ fn the_channel_browser_finds_ticks_plots_and_exports_any_channel() {
     h.get_by_label("Export panel 1 PNG").click();
     h.step();
     assert!(drawn("bag_channels.png") > 500, "the ticked channels are drawn");
+    // Without a search the channels stand in a tree by body part or element; a branch never
+    // searched is closed and opens on a click.
+    h.state_mut().1.channel_filter.clear();
+    h.step();
+    h.step();
+    let shown = |h: &Harness<'_, State>| h.query_all_by_label_contains("joint.L_knee.force.local.x").count();
+    assert_eq!(shown(&h), 0, "branches start closed");
+    h.get_by_label_contains("joint (").click_accesskit();
+    h.step();
+    h.step();
+    assert_eq!(shown(&h), 1, "the joint branch opened");
+    assert!(h.query_by_label_contains("head (").is_some(), "a branch per body part");
+    assert!(h.query_by_label_contains("ticked)").is_some(), "a branch counts its ticked channels");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -1186,23 +1186,48 @@ fn channel_browser(
         .collect();
     ui.label(format!("{} of {} channels", matches.len(), table.names.len()));
     let plotted = &mut panels[*target];
-    egui::ScrollArea::vertical().id_salt("channel_list").max_height(170.0).show(ui, |ui| {
-        for &i in matches.iter().take(400) {
-            let name = &table.names[i];
-            let mut on = plotted.contains(name);
-            let code = iso(name);
-            let label = format!(
-                "{name} [{}]{}",
-                crate::channels::unit_of(name),
-                if code.is_empty() { String::new() } else { format!("  {code}") }
-            );
-            if ui.checkbox(&mut on, label).changed() {
-                if on {
-                    plotted.push(name.clone());
-                } else {
-                    plotted.retain(|p| p != name);
-                }
+    // A tree by body part or element (the name's first word: head, thorax, joint, belt,
+    // contact, airbag, …); searching opens every branch that matches.
+    let mut groups: Vec<(&str, Vec<usize>)> = Vec::new();
+    for &i in &matches {
+        let part = table.names[i].split('.').next().unwrap_or("");
+        match groups.iter_mut().find(|(g, _)| *g == part) {
+            Some((_, v)) => v.push(i),
+            None => groups.push((part, vec![i])),
+        }
+    }
+    let searching = !words.is_empty();
+    egui::ScrollArea::vertical().id_salt("channel_list").max_height(220.0).show(ui, |ui| {
+        for (part, members) in &groups {
+            let ticked = members.iter().filter(|&&i| plotted.contains(&table.names[i])).count();
+            let title = if ticked > 0 {
+                format!("{part} ({}, {ticked} ticked)", members.len())
+            } else {
+                format!("{part} ({})", members.len())
+            };
+            let mut header = egui::CollapsingHeader::new(title).id_salt(("channel_group", *part));
+            if searching {
+                header = header.open(Some(true));
             }
+            header.show(ui, |ui| {
+                for &i in members.iter().take(400) {
+                    let name = &table.names[i];
+                    let mut on = plotted.contains(name);
+                    let code = iso(name);
+                    let label = format!(
+                        "{name} [{}]{}",
+                        crate::channels::unit_of(name),
+                        if code.is_empty() { String::new() } else { format!("  {code}") }
+                    );
+                    if ui.checkbox(&mut on, label).changed() {
+                        if on {
+                            plotted.push(name.clone());
+                        } else {
+                            plotted.retain(|p| p != name);
+                        }
+                    }
+                }
+            });
         }
     });
     let step = (1e-3 / table.dt_s).round().max(1.0) as usize;
