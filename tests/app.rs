@@ -677,6 +677,7 @@ fn any_pulse_shape_is_editable_and_interior_plates_are_added_and_removed() {
     settle(&mut h);
     let dv = |h: &Harness<'_, State>| seatlab::session::pulse_preview(&h.state().0.scene, 2000).map_or(0.0, |p| p.1);
     let dv0 = dv(&h);
+    let pulse0 = h.state().0.scene.pulse.clone();
     // Another shape keeps the velocity change; its own numbers are then fields.
     pick(&mut h, "pulse shape", "trapezoid");
     assert!(
@@ -708,6 +709,19 @@ fn any_pulse_shape_is_editable_and_interior_plates_are_added_and_removed() {
     // A time out of order stays in its field with the scene's reason.
     type_into(&mut h, "t3", "1");
     assert!(h.state().0.message.contains("pulse.shape[3].0"), "{}", h.state().0.message);
+    settle(&mut h);
+    // A CSV pulse: chosen, its file typed; an unreadable one stays in the field with why.
+    pick(&mut h, "pulse shape", "CSV file");
+    assert!(matches!(h.state().0.scene.pulse.shape, PulseShape::Table(_)), "no file yet");
+    type_into(&mut h, "pulse file", "/nonexistent/pulse.csv");
+    assert!(h.query_by_label_contains("not a readable time_s,decel_g CSV").is_some());
+    assert!(matches!(h.state().0.scene.pulse.shape, PulseShape::Table(_)));
+    let csv = root().join("assets/pulses/pulse_R80_GB24406_style_UNVERIFIED.csv");
+    type_into(&mut h, "pulse file", &csv.to_string_lossy());
+    assert_eq!(h.state().0.scene.pulse.shape, PulseShape::Csv(csv.clone()), "{}", h.state().0.message);
+    settle(&mut h);
+    // The plates below are tried in the scene's own 56 km/h pulse.
+    h.state_mut().0.edit(move |s| s.pulse = pulse0).unwrap_or_else(|e| panic!("{e}"));
     settle(&mut h);
     // Plates: a knee bolster added in front of the seated knees takes load in the run (here the
     // hands, lying on the thighs, reach it first), then goes again.

@@ -859,10 +859,15 @@ fn pulse_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
                 f.edit_key = Some("pulse_shape".into());
             }
             Err(e) => {
+                if chosen == "CSV file" {
+                    f.buffers.insert("pcsv_wanted".into(), String::new());
+                    f.buffers.insert("pcsv".into(), String::new());
+                }
                 f.errors.insert("pulse_shape".into(), e);
             }
         }
     } else if let Some(e) = f.errors.get("pulse_shape").filter(|_| now != "CSV file").cloned() {
+        // (for "CSV file": until a file is typed below)
         ui.colored_label(Color32::from_rgb(235, 90, 70), RichText::new(e).small());
     }
     // Each number of the shape: (key, label, value, setter of the shape).
@@ -936,36 +941,43 @@ fn pulse_section(ui: &mut Ui, scene: &Scene, f: &mut Fields<'_>) {
     for (key, label, value, set) in numbers {
         field(ui, f, key, label, value, move |s, v| set(&mut s.pulse.shape, v));
     }
-    match &scene.pulse.shape {
-        PulseShape::Table(points) => pulse_table(ui, f, points),
-        PulseShape::Csv(path) => {
-            let shown = path.display().to_string();
-            ui.horizontal(|ui| {
-                let l = ui.label("pulse file");
-                let buf = f.buffers.entry("pcsv".into()).or_insert_with(|| shown.clone());
-                let resp = ui.add(egui::TextEdit::singleline(buf).desired_width(200.0)).labelled_by(l.id);
-                if resp.lost_focus() && buf.trim() != shown {
-                    let p = std::path::PathBuf::from(buf.trim());
-                    let mut probe = scene.clone();
-                    probe.pulse.shape = PulseShape::Csv(p.clone());
-                    // The file is read now: one that cannot be read stays in the field with why.
-                    match crate::session::pulse_preview(&probe, 2) {
-                        Some(_) => {
-                            f.errors.remove("pcsv");
-                            f.edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::Csv(p)));
-                        }
-                        None => {
-                            f.errors
-                                .insert("pcsv".into(), format!("{}: not a readable time_s,decel_g CSV", p.display()));
-                        }
+    if let PulseShape::Table(points) = &scene.pulse.shape {
+        pulse_table(ui, f, points);
+    }
+    // A CSV pulse's file; also shown when "CSV file" was chosen for another shape (no file yet).
+    let csv_path = match &scene.pulse.shape {
+        PulseShape::Csv(path) => Some(path.display().to_string()),
+        _ if f.buffers.contains_key("pcsv_wanted") => Some(String::new()),
+        _ => None,
+    };
+    if let Some(shown) = csv_path {
+        ui.horizontal(|ui| {
+            let l = ui.label("pulse file");
+            let buf = f.buffers.entry("pcsv".into()).or_insert_with(|| shown.clone());
+            let resp = ui
+                .add(egui::TextEdit::singleline(buf).desired_width(200.0).hint_text("time_s,decel_g CSV"))
+                .labelled_by(l.id);
+            if resp.lost_focus() && !buf.trim().is_empty() && buf.trim() != shown {
+                let p = std::path::PathBuf::from(buf.trim());
+                let mut probe = scene.clone();
+                probe.pulse.shape = PulseShape::Csv(p.clone());
+                // The file is read now: one that cannot be read stays in the field with why.
+                match crate::session::pulse_preview(&probe, 2) {
+                    Some(_) => {
+                        f.errors.remove("pcsv");
+                        f.errors.remove("pulse_shape");
+                        f.buffers.remove("pcsv_wanted");
+                        f.edit = Some(Box::new(move |s| s.pulse.shape = PulseShape::Csv(p)));
+                    }
+                    None => {
+                        f.errors.insert("pcsv".into(), format!("{}: not a readable time_s,decel_g CSV", p.display()));
                     }
                 }
-            });
-            if let Some(e) = f.errors.get("pcsv") {
-                ui.colored_label(Color32::from_rgb(235, 90, 70), RichText::new(e).small());
             }
+        });
+        if let Some(e) = f.errors.get("pcsv") {
+            ui.colored_label(Color32::from_rgb(235, 90, 70), RichText::new(e).small());
         }
-        _ => {}
     }
     if let Some((pts, dv_kmh, peak)) = crate::session::pulse_preview(scene, 200) {
         ui.label(format!("Δv {dv_kmh:.1} km/h, peak {peak:.1} g"));
