@@ -138,8 +138,7 @@ mod tests {
 
     #[test]
     fn every_default_plate_is_valid_and_faces_the_point_it_is_given() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
-        let base = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let (base, path) = super::super::default_scene_for_tests();
         for kind in InteriorPlate::ALL {
             for front in [None, Some([0.5, 0.0, 0.42])] {
                 let mut s = base.clone();

@@ -607,13 +607,19 @@ impl Scene {
     }
 }
 
+/// The shipped default scene and its path, for unit tests across the crate.
+#[cfg(test)]
+pub(crate) fn default_scene_for_tests() -> (Scene, PathBuf) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
+    (Scene::load(&path).unwrap_or_else(|e| panic!("{e}")), path)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn default_scene() -> Scene {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
-        Scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
+        default_scene_for_tests().0
     }
 
     #[test]

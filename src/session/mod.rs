@@ -985,14 +985,9 @@ mod tests {
     use super::*;
     use crate::scene::PulseShape;
 
-    fn default_scene() -> Scene {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
-        Scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
-    }
-
     #[test]
     fn a_pulse_changed_to_another_shape_keeps_its_delta_v() {
-        let scene = default_scene();
+        let scene = crate::scene::default_scene_for_tests().0;
         let (_, dv_kmh, _) = pulse_preview(&scene, 2000).unwrap_or_else(|| panic!("preview"));
         for name in PULSE_SHAPES.iter().filter(|n| !["none", "CSV file"].contains(n)) {
             let mut s = scene.clone();
