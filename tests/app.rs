@@ -606,9 +606,7 @@ fn the_sweep_viewer_shows_the_runs_and_their_correlations_and_a_click_loads_a_ru
     let dir = std::env::temp_dir().join(format!("seatlab-app-sweep-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
-    let text = std::fs::read_to_string(root().join("scenes/frontal_50m_3pt.ron")).unwrap_or_else(|e| panic!("{e}"));
-    std::fs::write(dir.join("base.ron"), text.replacen("duration_ms: 150.0", "duration_ms: 60.0", 1))
-        .unwrap_or_else(|e| panic!("{e}"));
+    common::write_short_base(&dir, "frontal_50m_3pt.ron", 60.0);
     let sweep = dir.join("three.sweep.ron");
     std::fs::write(
         &sweep,

@@ -108,10 +108,7 @@ fn airbag_variants_share_a_settling_and_give_the_bits_of_separate_runs() {
     use seatlab::sweep::{SweepOptions, run_sweep};
     let dir = std::env::temp_dir().join(format!("seatlab-settle-cache-bag-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
-    let text =
-        std::fs::read_to_string(root().join("scenes/frontal_50m_3pt_airbag.ron")).unwrap_or_else(|e| panic!("{e}"));
-    std::fs::write(dir.join("base.ron"), text.replacen("duration_ms: 150.0", "duration_ms: 90.0", 1))
-        .unwrap_or_else(|e| panic!("{e}"));
+    common::write_short_base(&dir, "frontal_50m_3pt_airbag.ron", 90.0);
     let sweep = dir.join("s.sweep.ron");
     std::fs::write(
         &sweep,

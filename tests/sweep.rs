@@ -17,9 +17,7 @@ fn tmp(name: &str) -> PathBuf {
 
 /// A 4-run factorial sweep of a short default-scene variant, written into `dir`.
 fn small_sweep(dir: &Path) -> PathBuf {
-    let text = std::fs::read_to_string(root().join("scenes/frontal_50m_3pt.ron")).unwrap_or_else(|e| panic!("{e}"));
-    let short = text.replacen("duration_ms: 150.0", "duration_ms: 60.0", 1);
-    std::fs::write(dir.join("base.ron"), short).unwrap_or_else(|e| panic!("{e}"));
+    common::write_short_base(dir, "frontal_50m_3pt.ron", 60.0);
     let sweep = dir.join("small.sweep.ron");
     std::fs::write(
         &sweep,

@@ -46,10 +46,11 @@ pub fn segments_of(criterion: &str, note: &str) -> &'static [&'static str] {
     }
 }
 
-/// Every segment's worst margin over the report's rows that have one (a limit), worst first.
-pub fn segment_margins(report: &Report) -> Vec<SegmentMargin> {
+/// Every segment's worst margin over the report's rows that have one (a limit), against
+/// `limit_set` only when given, worst first.
+pub fn segment_margins(report: &Report, limit_set: Option<&str>) -> Vec<SegmentMargin> {
     let mut out: Vec<SegmentMargin> = Vec::new();
-    for row in &report.rows {
+    for row in report.rows.iter().filter(|r| limit_set.is_none() || r.limit_set.as_deref() == limit_set) {
         let Some(margin) = row.margin.filter(|m| m.is_finite()) else { continue };
         let ratio = 1.0 - margin;
         let what = format!("{} {}", row.display_name(), row.limit_set.as_deref().unwrap_or(""));

@@ -166,11 +166,7 @@ fn tint_by_margin(
     let Some(report) = r.report.as_ref().or_else(|| app.previous.as_ref().and_then(|p| p.report.as_ref())) else {
         return Vec::new();
     };
-    let mut shown = report.clone();
-    if let Some(set) = limit_set {
-        shown.rows.retain(|r| r.limit_set.as_deref() == Some(set));
-    }
-    let margins = segment_margins(&shown);
+    let margins = segment_margins(report, limit_set);
     // With several occupants the bodies are `name.segment`; the report is the shown occupant's.
     let prefix = (r.occupants.len() > 1).then(|| r.occupants.get(app.occupant).map(|o| format!("{}.", o.name)));
     let prefix = prefix.flatten();

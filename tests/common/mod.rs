@@ -84,3 +84,15 @@ pub fn shipped_scenes() -> Vec<PathBuf> {
     scenes.sort();
     scenes
 }
+
+/// Writes `dir/base.ron`: the shipped scene `scene_file` with its 150 ms run shortened to
+/// `duration_ms` (a sweep's quick base scene).
+#[allow(dead_code)]
+pub fn write_short_base(dir: &std::path::Path, scene_file: &str, duration_ms: f64) {
+    let text = std::fs::read_to_string(root().join("scenes").join(scene_file)).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(
+        dir.join("base.ron"),
+        text.replacen("duration_ms: 150.0", &format!("duration_ms: {duration_ms:.1}"), 1),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+}
