@@ -549,8 +549,9 @@ impl AppState {
             self.open_recording_in_background(&rec);
             return Ok(());
         }
-        let (scene, base_path, what) = view.scene_for(index).inspect_err(|e| self.message = e.clone())?;
-        self.saved = Scene::load(&base_path).unwrap_or_else(|_| scene.clone());
+        let (scene, base, base_path, what) = view.scene_for(index).inspect_err(|e| self.message = e.clone())?;
+        // The plan holds the base scene as loaded: no second read of its file.
+        self.saved = base;
         self.undo.push(std::mem::replace(&mut self.scene, scene));
         self.redo.clear();
         self.scene_path = base_path;

@@ -126,9 +126,9 @@ impl SweepView {
         Some(self.dir.join(format!("runs/run_{index:04}.mcap"))).filter(|p| p.is_file())
     }
 
-    /// Run `index`'s scene, its base scene's path (relative files resolve from there) and its
-    /// `path=value` pairs.
-    pub fn scene_for(&self, index: usize) -> Result<(Scene, PathBuf, String), String> {
+    /// Run `index`'s scene, the base scene (as its file holds it), the base scene's path
+    /// (relative files resolve from there) and the run's `path=value` pairs.
+    pub fn scene_for(&self, index: usize) -> Result<(Scene, Scene, PathBuf, String), String> {
         let plan = match &self.plan {
             PlanSlot::Ready(p) => p,
             PlanSlot::Loading(_) => return Err("the sweep file is still being read".into()),
@@ -136,6 +136,6 @@ impl SweepView {
         };
         let run = plan.runs.iter().find(|r| r.index == index).ok_or_else(|| format!("no run {index} in the sweep"))?;
         let scene = plan.scene_for(run).map_err(|e| e.to_string())?;
-        Ok((scene, plan.base_path.clone(), plan.describe(run)))
+        Ok((scene, plan.base.clone(), plan.base_path.clone(), plan.describe(run)))
     }
 }
