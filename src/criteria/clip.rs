@@ -27,22 +27,44 @@ pub struct Exceedance {
 impl Exceedance {
     /// Tabulates T(L) for `x` sampled every `dt_s`.
     pub fn new(x: &[f64], dt_s: f64) -> Self {
+        Self::down_to(x, dt_s, f64::INFINITY)
+    }
+
+    /// Tabulates T(L) from the highest level down until T reaches `duration_s` (every level if it
+    /// never does): [`Exceedance::level_for`] then answers every duration up to `duration_s`
+    /// exactly as the whole table would, and only the samples that high are sorted.
+    pub fn down_to(x: &[f64], dt_s: f64, duration_s: f64) -> Self {
         // Sweep L downward through the sample values. At a sample that tops a sloped segment the
         // segment's rate dT/dL = dt/(hi − lo) starts, at one that bottoms it the rate stops; a flat
-        // segment adds dt at its level (booked on its left sample).
+        // segment adds dt at its level (booked on its left sample). Samples are visited in a
+        // total order (level down, then index up), so equal levels always sum in the same order.
         let n = x.len();
         let key = |v: f64| {
             let b = v.to_bits();
-            if b >> 63 == 1 { !b } else { b | (1 << 63) }
+            !(if b >> 63 == 1 { !b } else { b | (1 << 63) })
         };
         let mut order: Vec<(u64, u32)> = x.iter().enumerate().map(|(i, &v)| (key(v), i as u32)).collect();
-        order.sort_unstable_by_key(|e| std::cmp::Reverse(e.0));
-        let mut points = Vec::with_capacity(n + 1);
+        // A first guess of how many of the highest samples reach `duration_s`: each carries at
+        // most 2·dt of time above its level, and about one dt where the signal is smooth.
+        let guess = if duration_s.is_finite() { (duration_s / dt_s * 1.25) as usize + 8 } else { n };
+        let mut sorted = guess.min(n);
+        if sorted < n {
+            order.select_nth_unstable(sorted);
+        }
+        order[..sorted].sort_unstable();
+        let mut points = Vec::with_capacity(sorted + 1);
         let (mut t, mut slope) = (0.0, 0.0);
         let mut level = order.first().map_or(0.0, |&(_, i)| x[i as usize]);
         points.push((level, 0.0));
-        for &(_, i) in &order {
-            let i = i as usize;
+        let mut k = 0;
+        while k < n {
+            if k == sorted {
+                // The guess fell short: the rest, all lower, in order.
+                order[sorted..].sort_unstable();
+                sorted = n;
+            }
+            let i = order[k].1 as usize;
+            k += 1;
             let l = x[i];
             t += slope * (level - l);
             level = l;
@@ -63,14 +85,40 @@ impl Exceedance {
                 }
             }
             points.push((l, t));
+            if t >= duration_s {
+                break;
+            }
         }
         Self { points }
     }
 
+    /// [`Exceedance::level_for`] of every duration of an ascending list, in one walk when the
+    /// table's times are non-decreasing (the same answers; a table whose rounding breaks that
+    /// is searched per duration).
+    pub fn levels_for(&self, ascending_s: impl Iterator<Item = f64>) -> Vec<f64> {
+        let p = &self.points;
+        if !p.windows(2).all(|w| w[0].1 <= w[1].1) {
+            return ascending_s.map(|d| self.level_for(d)).collect();
+        }
+        let mut k = 0;
+        ascending_s
+            .map(|d| {
+                while k < p.len() && p[k].1 < d {
+                    k += 1;
+                }
+                self.level_at(k, d)
+            })
+            .collect()
+    }
+
     /// Largest level L with T(L) ≥ `duration_s` (the lowest sample value if never reached).
     pub fn level_for(&self, duration_s: f64) -> f64 {
+        self.level_at(self.points.partition_point(|q| q.1 < duration_s), duration_s)
+    }
+
+    /// The level for `duration_s` given k, the first table point whose time reaches it.
+    fn level_at(&self, k: usize, duration_s: f64) -> f64 {
         let p = &self.points;
-        let k = p.partition_point(|q| q.1 < duration_s);
         if k == 0 {
             return p.first().map_or(0.0, |q| q.0);
         }
@@ -88,7 +136,7 @@ pub fn cumulative_level(x: &[f64], dt_s: f64, duration_s: f64) -> f64 {
     if x.len() < 2 {
         return x.first().copied().unwrap_or(0.0);
     }
-    Exceedance::new(x, dt_s).level_for(duration_s)
+    Exceedance::down_to(x, dt_s, duration_s).level_for(duration_s)
 }
 
 /// Continuous ("single peak") clip: the largest minimum over any window of `duration_s`.
@@ -97,7 +145,22 @@ pub fn continuous_level(x: &[f64], dt_s: f64, duration_s: f64) -> f64 {
     if x.len() <= k {
         return x.iter().copied().fold(f64::INFINITY, f64::min);
     }
-    x.windows(k + 1).map(|w| w.iter().copied().fold(f64::INFINITY, f64::min)).fold(f64::NEG_INFINITY, f64::max)
+    // The minimum of each window of k + 1 samples by a monotone deque of candidate indices, O(n).
+    let mut candidates = std::collections::VecDeque::with_capacity(k + 1);
+    let mut best = f64::NEG_INFINITY;
+    for (j, &v) in x.iter().enumerate() {
+        while candidates.back().is_some_and(|&b: &usize| x[b] >= v) {
+            candidates.pop_back();
+        }
+        candidates.push_back(j);
+        if candidates.front().is_some_and(|&f| f + k < j) {
+            candidates.pop_front();
+        }
+        if j >= k {
+            best = best.max(candidates.front().map_or(v, |&f| x[f]));
+        }
+    }
+    best
 }
 
 #[cfg(test)]
@@ -129,6 +192,18 @@ mod tests {
     }
 
     #[test]
+    fn continuous_level_is_the_largest_window_minimum() {
+        let dt = 1e-4;
+        let x: Vec<f64> = (0..700).map(|i| 30.0 * (i as f64 * 0.021).sin() + 7.0 * (i as f64 * 0.37).cos()).collect();
+        for d in [0.0, 0.0001, 0.00025, 0.003, 0.01] {
+            let k = ((d / dt) - 1e-9f64).ceil().max(0.0) as usize;
+            let direct =
+                x.windows(k + 1).map(|w| w.iter().copied().fold(f64::INFINITY, f64::min)).fold(f64::MIN, f64::max);
+            assert_eq!(continuous_level(&x, dt, d), direct, "d = {d}");
+        }
+    }
+
+    #[test]
     fn sweep_agrees_with_direct_time_above() {
         let dt = 1e-4;
         let x: Vec<f64> = (0..800).map(|i| 30.0 * (i as f64 * 0.013).sin() + 10.0 * (i as f64 * 0.071).cos()).collect();
@@ -136,6 +211,25 @@ mod tests {
         for d in [0.0005, 0.003, 0.007, 0.02] {
             let l = e.level_for(d);
             assert!((time_above_s(&x, dt, l) - d).abs() < 1e-9, "d = {d}: T({l}) = {}", time_above_s(&x, dt, l));
+            // The table cut at d or later answers the same.
+            for cut in [d, 0.02] {
+                assert_eq!(Exceedance::down_to(&x, dt, cut).level_for(d).to_bits(), l.to_bits(), "d = {d}, cut {cut}");
+            }
+        }
+        // Isolated peaks carry little time each, so the first guess of how many samples to sort
+        // falls short and the sweep goes on through the rest: still the whole table's answers.
+        let spiky: Vec<f64> = (0..900).map(|i| if i % 2 == 1 { 50.0 + 0.01 * i as f64 } else { 0.0 }).collect();
+        let whole = Exceedance::new(&spiky, dt);
+        for d in [0.0005, 0.003, 0.02] {
+            assert_eq!(Exceedance::down_to(&spiky, dt, d).level_for(d).to_bits(), whole.level_for(d).to_bits());
+        }
+        // One walk over ascending durations answers as a search per duration.
+        let durations: Vec<f64> = (0..=300).map(|s| s as f64 * 1e-4).collect();
+        for table in [&whole, &e] {
+            let walked = table.levels_for(durations.iter().copied());
+            for (d, l) in durations.iter().zip(walked) {
+                assert_eq!(l.to_bits(), table.level_for(*d).to_bits(), "d = {d}");
+            }
         }
     }
 }

@@ -66,13 +66,18 @@ pub fn coefficients(cfc: Cfc, dt_s: f64) -> [f64; 5] {
     [a0, 2.0 * a0, a0, b1, b2]
 }
 
-fn pass(c: &[f64; 5], x: &mut [f64]) {
-    let Some(&first) = x.first() else { return };
+/// One pass of equation C1 over `samples` for N records at once, starting in steady state at
+/// `first`. The N recurrences are independent, so interleaving them hides the latency of each;
+/// every lane does exactly the operations of a single-record pass, so its bits are the same.
+fn pass<'a, const N: usize>(c: &[f64; 5], first: [f64; N], samples: impl Iterator<Item = &'a mut [f64; N]>) {
     let [a0, a1, a2, b1, b2] = *c;
     let (mut x1, mut x2, mut y1, mut y2) = (first, first, first, first);
-    for v in x.iter_mut() {
+    for v in samples {
         let x0 = *v;
-        let y0 = a0 * x0 + a1 * x1 + a2 * x2 + b1 * y1 + b2 * y2;
+        let mut y0 = [0.0; N];
+        for l in 0..N {
+            y0[l] = a0 * x0[l] + a1 * x1[l] + a2 * x2[l] + b1 * y1[l] + b2 * y2[l];
+        }
         x2 = x1;
         x1 = x0;
         y2 = y1;
@@ -83,21 +88,55 @@ fn pass(c: &[f64; 5], x: &mut [f64]) {
 
 /// Zero-phase CFC filter of a uniformly sampled record (see the module note on end padding).
 pub fn cfc_filter(x: &[f64], dt_s: f64, cfc: Cfc) -> Vec<f64> {
-    let n = x.len();
+    let [y] = cfc_filter_lanes([x], dt_s, cfc);
+    y
+}
+
+/// [`cfc_filter`] of every record, four at a time (each result equals its own `cfc_filter`).
+pub fn cfc_filter_all(xs: &[&[f64]], dt_s: f64, cfc: Cfc) -> Vec<Vec<f64>> {
+    let mut out = Vec::with_capacity(xs.len());
+    let mut chunks = xs.chunks_exact(4);
+    for c in chunks.by_ref() {
+        out.extend(cfc_filter_lanes([c[0], c[1], c[2], c[3]], dt_s, cfc));
+    }
+    match *chunks.remainder() {
+        [a, b, c] => out.extend(cfc_filter_lanes([a, b, c], dt_s, cfc)),
+        [a, b] => out.extend(cfc_filter_lanes([a, b], dt_s, cfc)),
+        [a] => out.extend(cfc_filter_lanes([a], dt_s, cfc)),
+        _ => {}
+    }
+    out
+}
+
+/// [`cfc_filter`] of N records in one interleaved forward and backward sweep; records of
+/// different lengths are filtered one by one.
+fn cfc_filter_lanes<const N: usize>(xs: [&[f64]; N], dt_s: f64, cfc: Cfc) -> [Vec<f64>; N] {
+    let n = xs.first().map_or(0, |x| x.len());
+    if N > 1 && xs.iter().any(|x| x.len() != n) {
+        return xs.map(|x| cfc_filter(x, dt_s, cfc));
+    }
     if n < 2 {
-        return x.to_vec();
+        return xs.map(<[f64]>::to_vec);
     }
     let pad = ((0.010 / dt_s).round() as usize).clamp(1, n - 1);
-    let mut buf = Vec::with_capacity(n + 2 * pad);
-    buf.extend((1..=pad).rev().map(|k| 2.0 * x[0] - x[k]));
-    buf.extend_from_slice(x);
-    buf.extend((1..=pad).map(|k| 2.0 * x[n - 1] - x[n - 1 - k]));
+    let lanes = |k: usize| -> [f64; N] { std::array::from_fn(|l| xs[l][k]) };
+    let mut buf: Vec<[f64; N]> = Vec::with_capacity(n + 2 * pad);
+    let (first, last) = (lanes(0), lanes(n - 1));
+    buf.extend((1..=pad).rev().map(|k| {
+        let v = lanes(k);
+        std::array::from_fn(|l| 2.0 * first[l] - v[l])
+    }));
+    buf.extend((0..n).map(lanes));
+    buf.extend((1..=pad).map(|k| {
+        let v = lanes(n - 1 - k);
+        std::array::from_fn(|l| 2.0 * last[l] - v[l])
+    }));
     let c = coefficients(cfc, dt_s);
-    pass(&c, &mut buf);
-    buf.reverse();
-    pass(&c, &mut buf);
-    buf.reverse();
-    buf[pad..pad + n].to_vec()
+    let start = buf[0];
+    pass(&c, start, buf.iter_mut());
+    let end = buf[buf.len() - 1];
+    pass(&c, end, buf.iter_mut().rev());
+    std::array::from_fn(|l| buf[pad..pad + n].iter().map(|v| v[l]).collect())
 }
 
 /// Gain |H(f)|² of the forward–backward filter at frequency `f_hz` (for tests and docs).
@@ -159,6 +198,27 @@ mod tests {
         for i in 1000..3000 {
             assert!((y[i] - g * x[i]).abs() < 2e-3, "sample {i}: {} vs {}", y[i], g * x[i]);
         }
+    }
+
+    #[test]
+    fn records_filtered_together_equal_each_filtered_alone() {
+        let dt = 1e-4;
+        let records: Vec<Vec<f64>> = (0..7)
+            .map(|r| (0..900).map(|i| (i as f64 * (0.01 + 0.003 * r as f64)).sin() * (1.0 + r as f64)).collect())
+            .collect();
+        let views: Vec<&[f64]> = records.iter().map(Vec::as_slice).collect();
+        for k in 1..=views.len() {
+            let together = cfc_filter_all(&views[..k], dt, Cfc::C600);
+            for (x, y) in views.iter().zip(&together) {
+                let alone = cfc_filter(x, dt, Cfc::C600);
+                assert!(alone.iter().zip(y).all(|(a, b)| a.to_bits() == b.to_bits()), "{k} records");
+            }
+        }
+        // Different lengths fall back to one at a time.
+        let short = &records[0][..300];
+        let mixed = cfc_filter_all(&[short, &records[1], &records[2]], dt, Cfc::C60);
+        assert_eq!(mixed[0], cfc_filter(short, dt, Cfc::C60));
+        assert_eq!(mixed[1], cfc_filter(&records[1], dt, Cfc::C60));
     }
 
     #[test]

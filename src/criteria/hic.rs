@@ -4,6 +4,9 @@
 //! integral is the trapezoid rule of the samples. Start times are pruned with an exact upper
 //! bound (see `hic`), so the result equals the exhaustive search.
 
+/// Ends per block of the pruned row search.
+const BLOCK: usize = 16;
+
 /// A HIC result.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Hic {
@@ -35,16 +38,25 @@ pub fn hic(a_g: &[f64], dt_s: f64, t0_s: f64, max_window_s: f64) -> Hic {
     // I·a_max^1.5 ≤ I_max·a_max^1.5, I_max the largest integral from i within W (sliding max of
     // the cumulative integral). Starts are visited by decreasing bound, so the search can stop
     // at the first start whose bound cannot beat the best found: the result stays exact.
-    let cum_max = forward_window_max(&cum, m);
+    // A resultant is never negative, so its integral only grows and the largest within W is at
+    // the window's end: the same values the sliding maximum gives.
+    let cum_max = if cum.windows(2).all(|w| w[0] <= w[1]) {
+        (0..n).map(|i| cum[(i + m).min(n - 1)]).collect()
+    } else {
+        forward_window_max(&cum, m)
+    };
+    // The sliding maximum holds its value for long runs: a^1.5 is taken once per run.
+    let mut last_pow = (f64::NAN, f64::NAN);
     let bound_sq: Vec<f64> = (0..n)
         .map(|i| {
             let amax = window_max[i].max(0.0);
+            if amax.to_bits() != last_pow.0.to_bits() {
+                last_pow = (amax, amax.powf(1.5));
+            }
             let imax = (cum_max[i] - cum[i]).max(0.0);
-            (imax * amax.powf(1.5)).powi(2)
+            (imax * last_pow.1).powi(2)
         })
         .collect();
-    let mut order: Vec<usize> = (0..n - 1).collect();
-    order.sort_by(|&x, &y| bound_sq[y].total_cmp(&bound_sq[x]));
     // Compare HIC² = I⁵ / Δ³ to avoid roots; 1/Δ³ is tabulated so the inner loop only multiplies.
     let inv_d3: Vec<f64> = (1..=m).map(|k| 1.0 / (k as f64 * dt_s).powi(3)).collect();
     let hic_sq = |integral: f64, inv: f64| {
@@ -54,23 +66,47 @@ pub fn hic(a_g: &[f64], dt_s: f64, t0_s: f64, max_window_s: f64) -> Hic {
     };
     let mut best_sq = 0.0f64;
     let mut best_ij = (0, 0);
-    for &i in &order {
+    // Ends come in blocks of BLOCK samples with the largest cumulative integral of each: a block
+    // whose HIC² at its largest integral and its shortest window cannot beat what is known is
+    // skipped (both are monotone in floating point too, so the bound is exact).
+    let block_max: Vec<f64> = cum.chunks(BLOCK).map(|b| b.iter().copied().fold(f64::NEG_INFINITY, f64::max)).collect();
+    let mut visit = |i: usize, best_sq: &mut f64| {
+        let ci = cum[i];
+        let end = (i + m).min(n - 1);
+        // The row's largest HIC² and its first end, as a scan of every end would find them.
+        let (mut row_max, mut row_end) = (0.0f64, i + 1);
+        let mut j0 = i + 1;
+        while j0 <= end {
+            let j1 = ((j0 / BLOCK + 1) * BLOCK).min(end + 1);
+            let whole = j0 % BLOCK == 0 && j1 - j0 == BLOCK;
+            if whole && hic_sq(block_max[j0 / BLOCK] - ci, inv_d3[j0 - i - 1]) <= best_sq.max(row_max) {
+                j0 = j1;
+                continue;
+            }
+            for (j, (&cj, &inv)) in cum[j0..j1].iter().zip(&inv_d3[j0 - i - 1..]).enumerate() {
+                let v = hic_sq(cj - ci, inv);
+                if v > row_max {
+                    (row_max, row_end) = (v, j0 + j);
+                }
+            }
+            j0 = j1;
+        }
+        if row_max > *best_sq {
+            *best_sq = row_max;
+            best_ij = (i, row_end);
+        }
+    };
+    // The start of the largest bound (the earliest of equals) comes first; only the starts whose
+    // bound beats what it found can win, and only those are sorted (by bound down, then start up).
+    let first = (0..n - 1).fold(0, |b, i| if bound_sq[i] > bound_sq[b] { i } else { b });
+    visit(first, &mut best_sq);
+    let mut order: Vec<usize> = (0..n - 1).filter(|&i| i != first && bound_sq[i] > best_sq).collect();
+    order.sort_unstable_by(|&x, &y| bound_sq[y].total_cmp(&bound_sq[x]).then(x.cmp(&y)));
+    for i in order {
         if bound_sq[i] <= best_sq {
             break; // starts are sorted by bound: no later start can win
         }
-        let ci = cum[i];
-        let end = (i + m).min(n - 1);
-        let row = &cum[i + 1..=end];
-        let row_max = row
-            .iter()
-            .zip(&inv_d3)
-            .map(|(&cj, &inv)| hic_sq(cj - ci, inv))
-            .fold(0.0f64, |a, v| if v > a { v } else { a });
-        if row_max > best_sq {
-            best_sq = row_max;
-            let k = row.iter().zip(&inv_d3).position(|(&cj, &inv)| hic_sq(cj - ci, inv) == row_max).unwrap_or(0);
-            best_ij = (i, i + 1 + k);
-        }
+        visit(i, &mut best_sq);
     }
     if best_sq > 0.0 {
         best =

@@ -32,10 +32,10 @@ pub fn duration_check(x: &[f64], dt_s: f64, curve: &[(f64, f64)]) -> DurationChe
     let end = curve.last().map_or(0.0, |p| p.0).max(1e-4);
     let steps = (end / 1e-4).round() as usize;
     let mut out = DurationCheck { margin: f64::INFINITY, at_duration_s: 0.0, level: 0.0 };
-    let exceedance = Exceedance::new(x, dt_s);
-    for s in 0..=steps {
+    let exceedance = Exceedance::down_to(x, dt_s, steps as f64 * 1e-4);
+    let levels = exceedance.levels_for((0..=steps).map(|s| s as f64 * 1e-4));
+    for (s, level) in levels.into_iter().enumerate() {
         let d = s as f64 * 1e-4;
-        let level = exceedance.level_for(d);
         let m = limit_at(d) - level;
         if m < out.margin {
             out = DurationCheck { margin: m, at_duration_s: d, level };

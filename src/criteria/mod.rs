@@ -50,6 +50,33 @@ impl ChannelTable {
         self.get(name).map(|c| cfc_filter(c, self.dt_s, cfc))
     }
 
+    /// Channels filtered at `cfc` together (see [`filter::cfc_filter_all`]); None when one is
+    /// missing or the class is refused, as [`ChannelTable::filtered`].
+    fn channels<const N: usize>(&self, channels: [Channel<'_>; N], cfc: Cfc) -> Option<[Vec<f64>; N]> {
+        let names = channels.map(|c| c.to_string());
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        self.filtered_all(&names, cfc)?.try_into().ok()
+    }
+
+    /// The named channels that exist, filtered at `cfc` together, with their names.
+    fn filtered_present<'n>(&self, names: &[&'n str], cfc: Cfc) -> Vec<(&'n str, Vec<f64>)> {
+        if !cfc.accepts_dt(self.dt_s) {
+            return Vec::new();
+        }
+        let present: Vec<(&'n str, &[f64])> = names.iter().filter_map(|&n| Some((n, self.get(n)?))).collect();
+        let columns: Vec<&[f64]> = present.iter().map(|p| p.1).collect();
+        present.iter().map(|p| p.0).zip(filter::cfc_filter_all(&columns, self.dt_s, cfc)).collect()
+    }
+
+    /// Every named channel filtered at `cfc`, together; None when one is missing or the class is refused.
+    fn filtered_all(&self, names: &[&str], cfc: Cfc) -> Option<Vec<Vec<f64>>> {
+        if !cfc.accepts_dt(self.dt_s) {
+            return None;
+        }
+        let columns: Option<Vec<&[f64]>> = names.iter().map(|n| self.get(n)).collect();
+        Some(filter::cfc_filter_all(&columns?, self.dt_s, cfc))
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.columns.first().map_or(0, Vec::len)
@@ -299,8 +326,8 @@ fn peak(x: &[f64], dt: f64, t0: f64) -> (f64, f64) {
 
 /// Resultant of a body's filtered local accelerations, g.
 fn resultant_g(table: &ChannelTable, body: &str, cfc: Cfc) -> Option<Vec<f64>> {
-    let acc = |axis| table.channel(Channel::Acc { body, frame: Frame::Sae, axis }, cfc);
-    let (x, y, z) = (acc(Axis::X)?, acc(Axis::Y)?, acc(Axis::Z)?);
+    let acc = |axis| Channel::Acc { body, frame: Frame::Sae, axis };
+    let [x, y, z] = table.channels([acc(Axis::X), acc(Axis::Y), acc(Axis::Z)], cfc)?;
     Some(x.iter().zip(&y).zip(&z).map(|((a, b), c)| (a * a + b * b + c * c).sqrt() / G0).collect())
 }
 
@@ -421,10 +448,9 @@ const NIJ_PEAK_DIP: f64 = 0.75;
 fn neck(e: &mut Eval<'_>) {
     let (table, dummy, impact, limits, dt, t0) = (e.table, e.dummy, e.impact, e.limits, e.dt, e.t0);
     // The upper-neck load cell in J211 polarity: Fz > 0 tension, My > 0 flexion.
-    let cell = |load, axis, cfc| table.channel(Channel::LoadCell { cell: UPPER_NECK_CELL, load, axis }, cfc);
-    let force = |axis, cfc| cell(Load::Force, axis, cfc);
-    if let (Some(fx), Some(fz), Some(my)) =
-        (force(Axis::X, Cfc::C600), force(Axis::Z, Cfc::C600), cell(Load::Moment, Axis::Y, Cfc::C600))
+    let cell = |load, axis| Channel::LoadCell { cell: UPPER_NECK_CELL, load, axis };
+    let force = |axis| cell(Load::Force, axis);
+    if let Some([fx, fz, my]) = table.channels([force(Axis::X), force(Axis::Z), cell(Load::Moment, Axis::Y)], Cfc::C600)
     {
         let n = neck::nij(&fz, &fx, &my, &dummy.nij_intercepts(), dt, t0);
         e.values.push(val(
@@ -460,7 +486,7 @@ fn neck(e: &mut Eval<'_>) {
         let (v, t) = peak(&my, dt, t0);
         e.values.push(val("neck_flexion", v, "N*m", Some(t), Some(Cfc::C600), "upper neck, occipital condyles"));
     }
-    if let (Some(fx), Some(fz)) = (force(Axis::X, Cfc::C1000), force(Axis::Z, Cfc::C1000)) {
+    if let Some([fx, fz]) = table.channels([force(Axis::X), force(Axis::Z)], Cfc::C1000) {
         let tension: Vec<f64> = fz.clone();
         let compression: Vec<f64> = fz.iter().map(|v| -v).collect();
         let shear: Vec<f64> = fx.iter().map(|v| v.abs()).collect();
@@ -487,37 +513,38 @@ fn neck(e: &mut Eval<'_>) {
 fn legs(e: &mut Eval<'_>) {
     let (table, dummy, impact, limits, dt, t0) = (e.table, e.dummy, e.impact, e.limits, e.dt, e.t0);
     let mut femur_worst: Option<(f64, f64)> = None;
-    for side in ["L", "R"] {
-        if let Some(axial) = table
-            .channel(Channel::LoadCell { cell: &format!("{side}_femur"), load: Load::Force, axis: Axis::Z }, Cfc::C600)
-        {
-            let comp: Vec<f64> = axial.iter().map(|v| -v).collect();
-            let (v, t) = peak(&comp, dt, t0);
-            if femur_worst.is_none_or(|w| v > w.0) {
-                femur_worst = Some((v, t));
-            }
-            for c in limits.curves.iter().filter(|c| {
-                c.criterion == "femur_compression_duration" && c.dummy == dummy.key() && impact == Impact::Frontal
-            }) {
-                let d = limbs::duration_check(&comp, dt, &c.points);
-                let mut row = curve_row("femur_compression_duration", c, &d, Cfc::C600);
-                row.note = format!("{side} femur; {}", row.note);
-                e.rows.push(row);
-            }
+    let axial_forces = |bone: &str| {
+        let names: Vec<String> = ["L", "R"]
+            .iter()
+            .map(|side| {
+                Channel::LoadCell { cell: &format!("{side}_{bone}"), load: Load::Force, axis: Axis::Z }.to_string()
+            })
+            .collect();
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        let filtered = table.filtered_present(&names, Cfc::C600);
+        filtered.into_iter().map(|(name, f)| (if name == names[0] { "L" } else { "R" }, f)).collect::<Vec<_>>()
+    };
+    for (side, axial) in axial_forces("femur") {
+        let comp: Vec<f64> = axial.iter().map(|v| -v).collect();
+        let (v, t) = peak(&comp, dt, t0);
+        if femur_worst.is_none_or(|w| v > w.0) {
+            femur_worst = Some((v, t));
+        }
+        for c in limits.curves.iter().filter(|c| {
+            c.criterion == "femur_compression_duration" && c.dummy == dummy.key() && impact == Impact::Frontal
+        }) {
+            let d = limbs::duration_check(&comp, dt, &c.points);
+            let mut row = curve_row("femur_compression_duration", c, &d, Cfc::C600);
+            row.note = format!("{side} femur; {}", row.note);
+            e.rows.push(row);
         }
     }
     if let Some((v, t)) = femur_worst {
         e.values.push(val("femur_compression", v, "N", Some(t), Some(Cfc::C600), "worse of L/R, mid-shaft section"));
     }
-    let tibia: Option<(f64, f64)> = ["L", "R"]
-        .iter()
-        .filter_map(|side| {
-            table.channel(
-                Channel::LoadCell { cell: &format!("{side}_tibia"), load: Load::Force, axis: Axis::Z },
-                Cfc::C600,
-            )
-        })
-        .map(|a| peak(&a.iter().map(|v| -v).collect::<Vec<_>>(), dt, t0))
+    let tibia: Option<(f64, f64)> = axial_forces("tibia")
+        .into_iter()
+        .map(|(_, a)| peak(&a.iter().map(|v| -v).collect::<Vec<_>>(), dt, t0))
         .fold(None, |acc, p| if acc.is_none_or(|a: (f64, f64)| p.0 > a.0) { Some(p) } else { acc });
     if let Some((v, t)) = tibia {
         e.values.push(val("tibia_compression", v, "N", Some(t), Some(Cfc::C600), "worse of L/R, mid-shaft section"));
@@ -563,9 +590,12 @@ fn head_contact_kinematics_and_belts(e: &mut Eval<'_>) {
         }
         None => e.not_evaluated.push(("headrest_contact_time".into(), "no headrest in the scene".into())),
     }
-    if let (Some(t1), Some(hx)) = (
-        table.channel(Channel::Acc { body: "t1", frame: Frame::Sae, axis: Axis::X }, Cfc::C60),
-        table.channel(Channel::Acc { body: "head", frame: Frame::Sae, axis: Axis::X }, Cfc::C60),
+    if let Some([t1, hx]) = table.channels(
+        [
+            Channel::Acc { body: "t1", frame: Frame::Sae, axis: Axis::X },
+            Channel::Acc { body: "head", frame: Frame::Sae, axis: Axis::X },
+        ],
+        Cfc::C60,
     ) {
         let (until, note) = match contact_span {
             Some((_, b)) => (b + 1, "over 0 … end of head-restraint contact"),
@@ -576,11 +606,8 @@ fn head_contact_kinematics_and_belts(e: &mut Eval<'_>) {
         let (v, t) = peak(&t1.iter().map(|a| a.abs() / G0).collect::<Vec<_>>(), dt, t0);
         e.values.push(val("t1_acc_x", v, "g", Some(t), Some(Cfc::C60), "|T1 x| acceleration, thorax frame"));
     }
-    if let (Some(wx), Some(wy), Some(wz)) = (
-        table.channel(Channel::AngVel { body: "head", axis: Axis::X }, Cfc::C60),
-        table.channel(Channel::AngVel { body: "head", axis: Axis::Y }, Cfc::C60),
-        table.channel(Channel::AngVel { body: "head", axis: Axis::Z }, Cfc::C60),
-    ) {
+    let w = |axis| Channel::AngVel { body: "head", axis };
+    if let Some([wx, wy, wz]) = table.channels([w(Axis::X), w(Axis::Y), w(Axis::Z)], Cfc::C60) {
         let b = limbs::bric(&wx, &wy, &wz, [66.30, 53.80, 41.50]);
         e.values.push(val("bric", b, "-", None, Some(Cfc::C60), "critical ω 66.30/53.80/41.50 rad/s (MPS, pyisomme)"));
     }
@@ -594,10 +621,15 @@ fn head_contact_kinematics_and_belts(e: &mut Eval<'_>) {
         let (v, t) = peak(&ry.iter().map(|r| r.to_degrees()).collect::<Vec<_>>(), dt, t0);
         e.values.push(val("head_rotation_forward", v, "deg", Some(t), None, "head relative to thorax, flexion"));
     }
-    for name in &table.names {
+    let belts: Vec<&str> = table
+        .names
+        .iter()
+        .filter(|name| name.starts_with("belt.") && matches!(Channel::parse(name), Some(Channel::BeltTension { .. })))
+        .map(String::as_str)
+        .collect();
+    for (name, f) in table.filtered_present(&belts, Cfc::C60) {
         if let Some(Channel::BeltTension { belt, part }) = Channel::parse(name) {
             let part = format!("{belt}.{part}");
-            let Some(f) = table.filtered(name, Cfc::C60) else { continue };
             let (v, t) = peak(&f, dt, t0);
             e.values.push(Value {
                 key: "belt_force",
