@@ -30,44 +30,80 @@ pub fn shape(model: &OccupantModel, i: usize) -> Superellipsoid {
     Superellipsoid { semi_axes_m: model.segments[i].semi_axes_m, exponent: model.segments[i].exponent }
 }
 
+/// Segment indices the posture sets, looked up once per positioning (not per trial pose).
+struct Indices {
+    trunk: [usize; 6],
+    /// Left then right: clavicle, upper arm, forearm, hand, thigh, shank, foot.
+    limbs: [[usize; 7]; 2],
+    /// How each segment turns with the forearms' inward yaw.
+    yaw: Vec<Yaw>,
+}
+
+/// A segment's share of the forearms' inward yaw.
+#[derive(Clone, Copy)]
+enum Yaw {
+    None,
+    Left,
+    Right,
+}
+
+impl Indices {
+    fn new(model: &OccupantModel) -> Self {
+        let trunk = ["pelvis", "abdomen", "thorax", "lower_neck", "upper_neck", "head"].map(idx);
+        let limbs = ["L", "R"].map(|side| {
+            ["clavicle", "upper_arm", "forearm", "hand", "thigh", "shank", "foot"].map(|n| idx(&format!("{side}_{n}")))
+        });
+        let yaw = model
+            .segments
+            .iter()
+            .map(|seg| match seg.name.as_str() {
+                "L_forearm" | "L_hand" => Yaw::Left,
+                "R_forearm" | "R_hand" => Yaw::Right,
+                _ => Yaw::None,
+            })
+            .collect();
+        Self { trunk, limbs, yaw }
+    }
+}
+
 /// Pitch (rotation about +y; positive tilts the top forward) of every segment.
-fn pitches(backrest_deg: f64, thigh_deg: f64, shank_deg: f64, posture: &PostureDesc, forearm_deg: f64) -> Vec<f64> {
+fn pitches(
+    ix: &Indices,
+    backrest_deg: f64,
+    thigh_deg: f64,
+    shank_deg: f64,
+    posture: &PostureDesc,
+    forearm_deg: f64,
+) -> Vec<f64> {
     let b = backrest_deg.to_radians();
     let mut p = vec![0.0; 20];
-    for (name, v) in [
-        ("pelvis", -b),
-        ("abdomen", -b),
-        ("thorax", -b),
-        ("lower_neck", -0.6 * b),
-        ("upper_neck", -0.3 * b),
-        ("head", posture.head_pitch_deg.to_radians()),
-    ] {
-        p[idx(name)] = v;
+    let trunk = [-b, -b, -b, -0.6 * b, -0.3 * b, posture.head_pitch_deg.to_radians()];
+    for (&i, v) in ix.trunk.iter().zip(trunk) {
+        p[i] = v;
     }
-    for side in ["L", "R"] {
-        let s = |n: &str| idx(&format!("{side}_{n}"));
-        p[s("clavicle")] = -b;
-        p[s("upper_arm")] = -(b + posture.upper_arm_angle_deg.to_radians());
-        p[s("forearm")] = -(90f64 - forearm_deg).to_radians();
-        p[s("hand")] = p[s("forearm")];
-        p[s("thigh")] = -(90.0 + thigh_deg).to_radians();
-        p[s("shank")] = -shank_deg.to_radians();
-        p[s("foot")] = 0.0;
+    for [clavicle, upper_arm, forearm, hand, thigh, shank, foot] in ix.limbs {
+        p[clavicle] = -b;
+        p[upper_arm] = -(b + posture.upper_arm_angle_deg.to_radians());
+        p[forearm] = -(90f64 - forearm_deg).to_radians();
+        p[hand] = p[forearm];
+        p[thigh] = -(90.0 + thigh_deg).to_radians();
+        p[shank] = -shank_deg.to_radians();
+        p[foot] = 0.0;
     }
     p
 }
 
 /// Forward kinematics with the pelvis centre at `root`; `yaw_in` turns the forearms and hands
 /// inward (about z) so the hands reach the thighs.
-fn forward(model: &OccupantModel, pitch: &[f64], yaw_in: f64, root: DVec3) -> (Vec<DQuat>, Vec<DVec3>) {
+fn forward(model: &OccupantModel, ix: &Indices, pitch: &[f64], yaw_in: f64, root: DVec3) -> (Vec<DQuat>, Vec<DVec3>) {
     let n = model.segments.len();
     let mut rot = vec![DQuat::IDENTITY; n];
     let mut pos = vec![root; n];
     for (i, seg) in model.segments.iter().enumerate() {
-        let yaw = match seg.name.as_str() {
-            "L_forearm" | "L_hand" => -yaw_in,
-            "R_forearm" | "R_hand" => yaw_in,
-            _ => 0.0,
+        let yaw = match ix.yaw[i] {
+            Yaw::Left => -yaw_in,
+            Yaw::Right => yaw_in,
+            Yaw::None => 0.0,
         };
         rot[i] = DQuat::from_rotation_z(yaw) * DQuat::from_rotation_y(pitch[i]);
         if let Some(p) = seg.parent {
@@ -125,9 +161,13 @@ pub struct SeatPlanes<'a> {
 pub fn position(model: &OccupantModel, posture: &PostureDesc, seat: &SeatPlanes<'_>, y_m: f64) -> SeatedPose {
     let SeatPlanes { cushion, cushion_angle_deg, backrest, backrest_angle_deg, floor } = *seat;
     let thigh = posture.thigh_angle_deg.unwrap_or(cushion_angle_deg);
+    let ix = Indices::new(model);
+    let unplaced = |shank: f64, forearm: f64, yaw: f64| {
+        let p = pitches(&ix, backrest_angle_deg, thigh, shank, posture, forearm);
+        forward(model, &ix, &p, yaw, DVec3::new(0.0, y_m, 0.0))
+    };
     let pose_at = |shank: f64, forearm: f64, yaw: f64| {
-        let p = pitches(backrest_angle_deg, thigh, shank, posture, forearm);
-        let (rot, pos0) = forward(model, &p, yaw, DVec3::new(0.0, y_m, 0.0));
+        let (rot, pos0) = unplaced(shank, forearm, yaw);
         let dc = max_depth(model, cushion, &rot, &pos0, &["pelvis", "L_thigh", "R_thigh"]);
         let db = max_depth(model, backrest, &rot, &pos0, &["pelvis", "abdomen", "thorax"]);
         // n_c·t = dc and n_b·t = db with t = (tx, 0, tz).
@@ -153,11 +193,12 @@ pub fn position(model: &OccupantModel, posture: &PostureDesc, seat: &SeatPlanes<
             .unwrap_or(30.0)
     });
     let (h, t) = (idx("L_hand"), idx("L_thigh"));
-    // Yaw so the left hand centre is above the left thigh axis (mirrored on the right).
+    // Yaw so the left hand centre is above the left thigh axis (mirrored on the right). The
+    // seat's push t has no y component, so the pose before it gives the same lateral offsets.
     let yaw_for = |forearm: f64| {
         bisect(0.0, 1.2, |yaw| {
-            let (_, pos) = pose_at(shank, forearm, yaw);
-            pos[h].y - pos[t].y
+            let (_, pos) = unplaced(shank, forearm, yaw);
+            (pos[h].y + 0.0) - (pos[t].y + 0.0)
         })
         .unwrap_or(0.0)
     };
@@ -173,8 +214,9 @@ pub fn position(model: &OccupantModel, posture: &PostureDesc, seat: &SeatPlanes<
             // not start with the hand thrown out of the thigh.
             (0..=110)
                 .map(|k| -30.0 + f64::from(k))
-                .min_by(|a, b| hand_in_thigh(*a).abs().total_cmp(&hand_in_thigh(*b).abs()))
-                .unwrap_or(default_forearm)
+                .map(|a| (a, hand_in_thigh(a).abs()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map_or(default_forearm, |(a, _)| a)
         })
     });
     let (rotations, centers_m) = pose_at(shank, forearm, yaw_for(forearm));
