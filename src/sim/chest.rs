@@ -64,9 +64,9 @@ impl Chest {
         if d_m >= self.max_m {
             load(d_m)
         } else {
-            let peak = load(self.max_m);
+            let (peak, now) = (load(self.max_m), load(d_m));
             let line = peak - self.law.unloading_stiffness_n_per_m * (self.max_m - d_m);
-            line.max(self.law.unloading_ratio * load(d_m)).min(load(d_m)).max(0.0)
+            line.max(self.law.unloading_ratio * now).min(now).max(0.0)
         }
     }
 
@@ -90,6 +90,10 @@ impl Chest {
             let (mut lo, mut hi) = (0.0, MAX_DEFLECTION_M);
             for _ in 0..SOLVE_STEPS {
                 let mid = 0.5 * (lo + hi);
+                if mid == lo || mid == hi {
+                    // Adjacent doubles: every further halving keeps lo and hi as they are.
+                    break;
+                }
                 if residual(mid) < 0.0 {
                     lo = mid;
                 } else {

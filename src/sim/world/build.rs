@@ -420,6 +420,7 @@ fn build_seat_and_occupants(
                     neutral: pose.rotations[p].inverse() * rot,
                     resistance: res,
                     torque_world: DVec3::ZERO,
+                    angle_now_rad: DVec3::ZERO,
                 });
             }
         }

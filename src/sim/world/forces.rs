@@ -321,6 +321,7 @@ impl World {
                 j.resistance.axes[2].torque_nm(theta.z, rate.z),
             );
             j.torque_world = qp * tau_parent;
+            j.angle_now_rad = theta;
         }
     }
 

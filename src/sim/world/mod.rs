@@ -175,6 +175,8 @@ struct JointElem {
     neutral: DQuat,
     resistance: JointResistance,
     torque_world: DVec3,
+    /// [`JointElem::angle_rad`] of this step's poses, kept from the joint resistance for the sensors.
+    angle_now_rad: DVec3,
 }
 
 impl JointElem {

@@ -96,7 +96,9 @@ impl World {
         let n = SEGMENT_JOINTS.len();
         for j in self.joints.iter().filter(|j| (first..first + n).contains(&j.child)) {
             let joint = SEGMENT_JOINTS[j.child - first];
-            for (axis, v) in Axis::ALL.into_iter().zip(j.angle_rad(&self.bodies).to_array()) {
+            // The poses have not moved since the joint resistance read them this step.
+            let angle = if s.layout { j.angle_rad(&self.bodies) } else { j.angle_now_rad };
+            for (axis, v) in Axis::ALL.into_iter().zip(angle.to_array()) {
                 s.push(|| prefixed(p, Channel::JointAngle { joint, axis }), "rad", v);
             }
         }
@@ -231,6 +233,7 @@ pub(super) struct Sink {
 }
 
 impl Sink {
+    #[inline]
     pub(super) fn push(&mut self, name: impl FnOnce() -> String, unit: &'static str, value: f64) {
         if self.layout {
             self.names.push(ChannelDesc { name: name(), unit });
