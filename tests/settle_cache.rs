@@ -134,3 +134,55 @@ fn airbag_variants_share_a_settling_and_give_the_bits_of_separate_runs() {
         .collect();
     assert!(hic.windows(2).any(|w| w[0] != w[1]), "the variants differ: {hic:?}");
 }
+
+/// A world of `scene` settled as the caches settle it (without belts, which act after t = 0),
+/// then given the scene's crash settings.
+fn settled_for(scene: &Scene, path: &std::path::Path) -> World {
+    let mut bare = scene.clone();
+    bare.belts.clear();
+    let mut w = World::new(&bare, path).unwrap_or_else(|e| panic!("{e}"));
+    w.settle(|_| {}).unwrap_or_else(|e| panic!("{e}"));
+    w
+}
+
+#[test]
+fn a_headrest_moved_clear_of_the_settling_head_reuses_the_settling_bit_for_bit() {
+    let path = root().join("scenes/rear_50m_headrest.ron");
+    let base = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let with = |backset_mm: f64, tilt_deg: f64, height_mm: f64, stiffness: Option<f64>| {
+        let mut s = base.clone();
+        let h = s.seat.as_mut().and_then(|s| s.headrest.as_mut()).expect("the scene has a headrest");
+        (h.backset_mm, h.tilt_deg, h.height_mm) = (backset_mm, tilt_deg, h.height_mm + height_mm);
+        if let (Some(k), seatlab::scene::ContactLaw::Linear { stiffness_n_per_m, .. }) = (stiffness, &mut h.law) {
+            *stiffness_n_per_m = k;
+        }
+        s
+    };
+    let first = with(40.0, 0.0, 0.0, None);
+    let settled = settled_for(&first, &path);
+    assert!(!settled.headrest_loaded_while_settling());
+    for (backset, tilt, height, stiffness) in [
+        (60.0, 0.0, 0.0, None),
+        (80.0, 10.0, 0.0, Some(5000.0)),
+        (70.0, 5.0, -10.0, None),
+        (40.0, 0.0, 0.0, Some(20000.0)),
+    ] {
+        let scene = with(backset, tilt, height, stiffness);
+        assert_eq!(seatlab::sim::settling_key(&scene), seatlab::sim::settling_key(&first));
+        assert!(settled.settling_fits(&scene), "backset {backset} mm, tilt {tilt}°: the head stayed clear");
+        let mut reused = settled.duplicate();
+        reused.apply_crash_settings(&scene, &path).unwrap_or_else(|e| panic!("{e}"));
+        let mut fresh = settled_for(&scene, &path);
+        fresh.apply_crash_settings(&scene, &path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            crash_samples(&mut reused, 800) == crash_samples(&mut fresh, 800),
+            "backset {backset} mm, tilt {tilt}°: the reused settling diverged from its own"
+        );
+    }
+    // A headrest moved into the head's reach is not reused: it would have shaped the settling.
+    assert!(!settled.settling_fits(&with(0.0, 0.0, 0.0, None)));
+    assert!(!settled.settling_fits(&with(-30.0, 0.0, 0.0, None)));
+    // Nor is a settling whose own headrest the head reached.
+    let touched = settled_for(&with(0.0, 0.0, 0.0, None), &path);
+    assert!(!touched.settling_fits(&with(60.0, 0.0, 0.0, None)));
+}

@@ -170,3 +170,34 @@ fn what_if_gives_each_criterion_change_per_unit_by_central_difference() {
     assert_eq!(hic.per_unit.to_bits(), ((b - a) / (2.0 * delta)).to_bits());
     assert!(sens.len() > 10, "{} rows", sens.len());
 }
+
+#[test]
+fn moving_a_headrest_the_head_stays_clear_of_skips_the_settling_and_keeps_the_bits() {
+    let path = root().join("scenes/rear_50m_headrest.ron");
+    let mut scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    scene.simulation.duration_ms = 90.0;
+    let mut app = AppState::new(scene.clone(), path.clone());
+    app.wait();
+    let set = |s: &mut Scene| {
+        if let Some(h) = s.seat.as_mut().and_then(|s| s.headrest.as_mut()) {
+            (h.backset_mm, h.tilt_deg) = (65.0, 5.0);
+        }
+    };
+    app.edit(set).unwrap_or_else(|e| panic!("{e}"));
+    let mut saw_settling = false;
+    while app.busy() {
+        app.poll();
+        // A run starts showing Settling(0); settling itself reports its fraction done.
+        saw_settling |= matches!(app.progress, Progress::Settling(f) if f > 0.0);
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    app.wait();
+    assert!(!saw_settling, "the head never reached either headrest: the settled world is reused");
+    let mut edited = scene.clone();
+    set(&mut edited);
+    assert_same_bits(
+        app.result.as_ref().and_then(|r| r.table.as_ref()).expect("table"),
+        &run_table(&edited, &path),
+        "reused settling vs its own",
+    );
+}

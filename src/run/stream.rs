@@ -134,10 +134,11 @@ impl Observer for StreamObserver<'_, '_> {
     }
 }
 
-/// The last settled world of a session, by [`settling_key`](crate::sim::settling_key), with the
-/// headrest it settled against: an edit that does not change the settling (belts, pulse, headrest
-/// law, duration) starts its crash from a duplicate, bit for bit what it would settle to itself.
-pub type SettledSlot = Arc<std::sync::Mutex<Option<(String, World, Option<crate::scene::HeadrestDesc>)>>>;
+/// The last settled world of a session, by [`settling_key`](crate::sim::settling_key): an edit
+/// that does not change the settling (belts, pulse, duration, a headrest the head stays clear of:
+/// [`World::settling_fits`]) starts its crash from a duplicate, bit for bit what it would settle
+/// to itself.
+pub type SettledSlot = Arc<std::sync::Mutex<Option<(String, World)>>>;
 
 /// A world ready for the crash: from the slot when the settling is the same, else built and
 /// settled (without belts, which act only after t = 0) and kept in the slot.
@@ -149,11 +150,10 @@ fn settled_world(
     slot: Option<&SettledSlot>,
 ) -> Result<World, crate::sim::SimError> {
     let key = crate::sim::settling_key(scene);
-    let headrest = scene.seat.as_ref().and_then(|s| s.headrest.clone());
     let cached = slot.and_then(|s| {
         let guard = s.lock().ok()?;
-        let (k, w, h) = guard.as_ref()?;
-        (*k == key && !(w.headrest_loaded_while_settling() && *h != headrest)).then(|| w.duplicate())
+        let (k, w) = guard.as_ref()?;
+        (*k == key && w.settling_fits(scene)).then(|| w.duplicate())
     });
     let mut world = match cached {
         Some(w) => w,
@@ -175,7 +175,7 @@ fn settled_world(
             })?;
             if let Some(s) = slot {
                 if let Ok(mut g) = s.lock() {
-                    *g = Some((key, w.duplicate(), headrest));
+                    *g = Some((key, w.duplicate()));
                 }
             }
             w

@@ -13,4 +13,7 @@ pub mod pulse;
 pub mod superellipsoid;
 mod world;
 
-pub use world::{ChannelDesc, ContactPair, JointAngleReading, Phase, SettleReport, SimError, World, settling_key};
+pub use world::{
+    ChannelDesc, ContactPair, JointAngleReading, Phase, SettleReport, SimError, World, settling_key,
+    settling_key_with_headrest_place,
+};

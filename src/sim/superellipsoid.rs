@@ -1,6 +1,6 @@
 //! Superellipsoid |x/a|^n + |y/b|^n + |z/c|^n = 1: support point, volume and inertia in closed form.
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 
 /// A superellipsoid in its own frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -12,6 +12,15 @@ pub struct Superellipsoid {
 }
 
 impl Superellipsoid {
+    /// Half extents of a box about the centre that holds the posed solid (`world_from_body` its
+    /// rotation): exact for an ellipsoid, √(Σ (R_ij a_j)²); for other degrees the box of the
+    /// rotated bounding box [−a, a], Σ |R_ij| a_j (every degree's solid lies inside it).
+    pub fn aabb_half_extents_m(&self, world_from_body: &DMat3) -> DVec3 {
+        let a = self.semi_axes_m;
+        let (c0, c1, c2) = (world_from_body.x_axis * a.x, world_from_body.y_axis * a.y, world_from_body.z_axis * a.z);
+        if self.exponent == 2.0 { (c0 * c0 + c1 * c1 + c2 * c2).sqrt() } else { c0.abs() + c1.abs() + c2.abs() }
+    }
+
     /// The surface point farthest along the unit direction `dir` (local frame).
     ///
     /// Lagrange condition of max d·x on the surface: x_i = sgn(d_i) a_i (a_i|d_i|)^(1/(n-1)) / N,
@@ -97,6 +106,25 @@ pub fn gamma(x: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_posed_box_holds_the_solid_and_is_exact_for_an_ellipsoid() {
+        for (k, exponent) in [2.0, 2.0, 4.0, 8.0].into_iter().enumerate() {
+            let s = Superellipsoid { semi_axes_m: DVec3::new(0.1, 0.07, 0.12), exponent };
+            let q = glam::DQuat::from_euler(glam::EulerRot::XYZ, 0.3 + k as f64, -0.7 * k as f64, 1.1);
+            let r = DMat3::from_quat(q);
+            let half = s.aabb_half_extents_m(&r);
+            for (i, axis) in [DVec3::X, DVec3::Y, DVec3::Z].into_iter().enumerate() {
+                for sign in [1.0, -1.0] {
+                    let reach = s.support(r.transpose() * (sign * axis));
+                    assert!(reach <= half[i] + 1e-12, "degree {exponent}, axis {i}: {reach} beyond {}", half[i]);
+                    if exponent == 2.0 {
+                        assert!((reach - half[i]).abs() < 1e-12, "ellipsoid: exact");
+                    }
+                }
+            }
+        }
+    }
     use super::*;
 
     #[test]

@@ -74,6 +74,9 @@ impl World {
             has_seat,
             stepped: false,
             headrest_loaded_settling: false,
+            headrest_touched_settling: false,
+            settled_headrest: scene.seat.as_ref().and_then(|s| s.headrest.clone()),
+            swept_m: vec![(DVec3::INFINITY, DVec3::NEG_INFINITY); n],
             seat_belt_nodes,
             plate_force_n: vec![DVec3::ZERO; n_plates],
             pulse: Pulse::from_desc(&scene.pulse)?,
@@ -144,6 +147,9 @@ impl World {
             has_seat: self.has_seat,
             stepped: self.stepped,
             headrest_loaded_settling: self.headrest_loaded_settling,
+            headrest_touched_settling: self.headrest_touched_settling,
+            settled_headrest: self.settled_headrest.clone(),
+            swept_m: self.swept_m.clone(),
             seat_belt_nodes: self.seat_belt_nodes.clone(),
             plate_force_n: self.plate_force_n.clone(),
             pulse: self.pulse.clone(),
@@ -169,10 +175,11 @@ impl World {
         }
     }
 
-    /// Takes a settled world's crash-only settings from `scene`: pulse, belts, headrest law,
+    /// Takes a settled world's crash-only settings from `scene`: pulse, belts, headrest,
     /// suspension spring and damper (when the preload is automatic), duration. `scene` must equal
-    /// the world's own scene in everything [`settling_key`] keeps; the crash that follows then has
-    /// the bits of a world built and settled from `scene` itself.
+    /// the world's own scene in everything [`settling_key`] keeps and fit it
+    /// ([`World::settling_fits`]); the crash that follows then has the bits of a world built and
+    /// settled from `scene` itself.
     pub fn apply_crash_settings(&mut self, scene: &Scene, scene_path: &Path) -> Result<(), SimError> {
         let BeltSetup { belts, belt_fixed, seat_belt_nodes, belt_body_force } =
             build_belts(scene, scene_path, &self.bodies, &self.occupants)?;
@@ -187,9 +194,21 @@ impl World {
         (self.airbags, self.airbag_bodies, self.airbag_contacts) = (bags.airbags, bags.bodies, bags.contacts);
         if let Some(seat) = &scene.seat {
             if let Some(h) = &seat.headrest {
-                for p in self.plates.iter_mut().filter(|p| p.kind == PlateKind::Headrest) {
-                    p.law = h.law.clone();
-                    p.friction = h.friction.clone();
+                // Rebuilt whole: a settled world may be reused with a headrest elsewhere (see
+                // `settling_fits`); with the same headrest this is the plate it was built with.
+                for o in &self.occupants {
+                    let plate = headrest_plate(h, &o.headrest_anchor);
+                    let Some(pi) =
+                        self.plates.iter().position(|p| p.kind == PlateKind::Headrest && p.name == plate.name)
+                    else {
+                        continue;
+                    };
+                    if let Some(c) =
+                        self.suspension.as_mut().and_then(|sp| sp.plate_centres.iter_mut().find(|c| c.0 == pi))
+                    {
+                        c.1 = plate.center_m;
+                    }
+                    self.plates[pi] = plate;
                 }
             }
             if let (Some(sp), Some(d)) = (self.suspension.as_mut(), &seat.suspension) {
@@ -210,11 +229,56 @@ impl World {
     }
 }
 
+impl World {
+    /// Whether this settled world is, bit for bit, what `scene` settles to, given that their
+    /// [`settling_key`]s are equal. They differ at most in the headrest: the same one; one in the
+    /// same place with another law or friction while the head never loaded it; or one elsewhere
+    /// that no body's bounding sphere came within 1 mm of while settling, the world's own headrest
+    /// never reached into (a headrest nobody touches exerts nothing, so every settling step is the
+    /// same). Not on a suspended seat, whose headrest moved while settling.
+    pub fn settling_fits(&self, scene: &Scene) -> bool {
+        use crate::scene::HeadrestDesc;
+        let headrest = scene.seat.as_ref().and_then(|s| s.headrest.as_ref());
+        let same_place = |a: &HeadrestDesc, b: &HeadrestDesc| {
+            HeadrestDesc { law: b.law.clone(), friction: b.friction.clone(), ..a.clone() } == *b
+        };
+        match (headrest, self.settled_headrest.as_ref()) {
+            (None, None) => true,
+            (Some(h), Some(s)) if h == s => true,
+            (Some(h), Some(s)) if same_place(h, s) => !self.headrest_loaded_settling,
+            (Some(h), Some(_)) => {
+                !self.headrest_touched_settling
+                    && self.suspension.is_none()
+                    && self.swept_m.len() == self.bodies.len()
+                    && self.occupants.iter().all(|o| {
+                        let plate = headrest_plate(h, &o.headrest_anchor);
+                        self.bodies
+                            .iter()
+                            .zip(&self.swept_m)
+                            .all(|(b, &(lo, hi))| !b.touches(&plate) || box_clear_of(&plate, lo, hi))
+                    })
+            }
+            _ => false,
+        }
+    }
+}
+
 /// What the settled state of a scene depends on, as text: the scene without the settings that
-/// act only after t = 0 (name, pulse, belts, airbags, crash duration, headrest law and friction, and the
-/// suspension's spring and damper when its preload is automatic: the seat is held while settling).
-/// Scenes with equal keys settle to the same bits, unless a headrest carried load while settling.
+/// act only after t = 0 (name, pulse, belts, airbags, crash duration, and the suspension's spring
+/// and damper when its preload is automatic: the seat is held while settling) and without the
+/// headrest's place, law and friction (only whether there is one). Scenes with equal keys settle
+/// to the same bits where [`World::settling_fits`] says so of the headrest.
 pub fn settling_key(scene: &Scene) -> String {
+    key_of_settling(scene, false)
+}
+
+/// [`settling_key`] with the headrest's place kept (its law and friction still left out): the
+/// settlings a headrest the head reaches cannot share with headrests elsewhere.
+pub fn settling_key_with_headrest_place(scene: &Scene) -> String {
+    key_of_settling(scene, true)
+}
+
+fn key_of_settling(scene: &Scene, keep_headrest_place: bool) -> String {
     let mut s = scene.clone();
     s.name = String::new();
     s.pulse = crate::scene::PulseDesc { direction: (1.0, 0.0, 0.0), shape: crate::scene::PulseShape::None };
@@ -223,6 +287,19 @@ pub fn settling_key(scene: &Scene) -> String {
     s.airbags.clear();
     s.simulation.duration_ms = 0.0;
     if let Some(seat) = s.seat.as_mut() {
+        if let Some(h) = seat.headrest.as_mut().filter(|_| !keep_headrest_place) {
+            // Whether its place and law matter is `World::settling_fits`'s to say.
+            *h = crate::scene::HeadrestDesc {
+                backset_mm: 0.0,
+                height_mm: 0.0,
+                tilt_deg: 0.0,
+                face_height_mm: 0.0,
+                width_mm: 0.0,
+                law: ContactLaw::Linear { stiffness_n_per_m: 0.0, damping_n_s_per_m: 0.0 },
+                friction: FrictionDesc::default(),
+                thickness_mm: 0.0,
+            };
+        }
         if let Some(h) = seat.headrest.as_mut() {
             h.law = ContactLaw::Linear { stiffness_n_per_m: 0.0, damping_n_s_per_m: 0.0 };
             h.friction = FrictionDesc::default();
@@ -360,8 +437,9 @@ fn build_seat_and_occupants(
         };
         let pose = positioning::position(&model, &occ.posture, &planes, occ.y_mm * 1e-3);
         let head = segment_index("head").unwrap_or(5);
+        let headrest_anchor = HeadrestAnchor::new(&model, &pose, head, &prefix, multi, occ.y_mm * 1e-3);
         if let Some(h) = &seat.headrest {
-            plates.push(headrest_plate(h, &model, &pose, head, &prefix, multi, occ.y_mm * 1e-3));
+            plates.push(headrest_plate(h, &headrest_anchor));
         }
 
         for (i, seg) in model.segments.iter().enumerate() {
@@ -427,6 +505,7 @@ fn build_seat_and_occupants(
         occupants.push(OccupantSlot {
             prefix,
             first: base,
+            headrest_anchor,
             y_m: occ.y_mm * 1e-3,
             head_pos0: DVec3::ZERO,
             head_rel_rot0: DQuat::IDENTITY,
@@ -443,30 +522,46 @@ fn build_seat_and_occupants(
     Ok(())
 }
 
-/// An occupant's headrest: its face `backset` behind and `height` above the back and top of the
-/// head as positioned, tilted forward by `tilt`; with several occupants only this one's segments touch it.
-fn headrest_plate(
-    h: &crate::scene::HeadrestDesc,
-    model: &OccupantModel,
-    pose: &positioning::SeatedPose,
-    head: usize,
-    prefix: &str,
+/// Where an occupant's headrest is placed from: the back and the top of its head as positioned.
+#[derive(Clone, Debug)]
+pub(super) struct HeadrestAnchor {
+    back: DVec3,
+    top_z: f64,
+    prefix: String,
     multi: bool,
     y_m: f64,
-) -> Plate {
-    let hs = positioning::shape(model, head);
-    let r = DMat3::from_quat(pose.rotations[head]);
-    let back = pose.centers_m[head] + r * hs.support_point(r.transpose() * -DVec3::X);
-    let top_z = pose.centers_m[head].z + hs.support(r.transpose() * DVec3::Z);
+}
+
+impl HeadrestAnchor {
+    fn new(
+        model: &OccupantModel,
+        pose: &positioning::SeatedPose,
+        head: usize,
+        prefix: &str,
+        multi: bool,
+        y_m: f64,
+    ) -> Self {
+        let hs = positioning::shape(model, head);
+        let r = DMat3::from_quat(pose.rotations[head]);
+        let back = pose.centers_m[head] + r * hs.support_point(r.transpose() * -DVec3::X);
+        let top_z = pose.centers_m[head].z + hs.support(r.transpose() * DVec3::Z);
+        Self { back, top_z, prefix: prefix.to_owned(), multi, y_m }
+    }
+}
+
+/// An occupant's headrest: its face `backset` behind and `height` above the back and top of the
+/// head as positioned, tilted forward by `tilt`; with several occupants only this one's segments touch it.
+pub(super) fn headrest_plate(h: &crate::scene::HeadrestDesc, a: &HeadrestAnchor) -> Plate {
+    let (back, top_z) = (a.back, a.top_z);
     let tilt = h.tilt_deg.to_radians();
     let face_top = top_z + h.height_mm * 1e-3;
     let zc = face_top - 0.5 * h.face_height_mm * 1e-3;
     let xc = back.x - h.backset_mm * 1e-3 + (zc - back.z) * tilt.tan();
     let only: Vec<String> =
-        if multi { SEGMENT_NAMES.iter().map(|n| format!("{prefix}{n}")).collect() } else { Vec::new() };
+        if a.multi { SEGMENT_NAMES.iter().map(|n| format!("{}{n}", a.prefix)).collect() } else { Vec::new() };
     let mut plate = Plate::new(
-        format!("{prefix}headrest"),
-        DVec3::new(xc, y_m, zc),
+        format!("{}headrest", a.prefix),
+        DVec3::new(xc, a.y_m, zc),
         DVec3::new(tilt.cos(), 0.0, -tilt.sin()),
         0.5 * h.face_height_mm * 1e-3,
         0.5 * h.width_mm * 1e-3,
@@ -478,6 +573,26 @@ fn headrest_plate(
     .with_kind(PlateKind::Headrest);
     plate.on_seat = true;
     plate
+}
+
+/// Whether a box (min, max corners) and a plate's contact slab (its face rectangle and the
+/// thickness behind it) are at least 1 mm apart along one of the box's or the plate's axes: then
+/// nothing in the box can reach into the plate.
+fn box_clear_of(plate: &Plate, lo: DVec3, hi: DVec3) -> bool {
+    const MARGIN_M: f64 = 1e-3;
+    if lo.cmpgt(hi).any() {
+        return true; // nothing swept
+    }
+    let (c_box, half) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
+    let th = 0.5 * plate.thickness_m;
+    let c_plate = plate.center_m - plate.normal * th;
+    [DVec3::X, DVec3::Y, DVec3::Z, plate.normal, plate.u, plate.w].iter().any(|&a| {
+        let r_box = half.x * a.x.abs() + half.y * a.y.abs() + half.z * a.z.abs();
+        let r_plate = plate.half_length_m * plate.u.dot(a).abs()
+            + plate.half_width_m * plate.w.dot(a).abs()
+            + th * plate.normal.dot(a).abs();
+        (c_box - c_plate).dot(a).abs() > r_box + r_plate + MARGIN_M
+    })
 }
 
 /// The scene's plain rigid bodies.

@@ -44,6 +44,9 @@ impl World {
                     self.contact_state[pi][bi] = ContactState::default();
                     continue;
                 };
+                if !crash && plate.kind == PlateKind::Headrest {
+                    self.headrest_touched_settling = true;
+                }
                 let at = deepest + 0.5 * depth * plate.normal;
                 let v = b.point_velocity(at) - plate.velocity_m_per_s;
                 let rate = -plate.normal.dot(v);

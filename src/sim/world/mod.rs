@@ -7,7 +7,7 @@ mod impactor;
 mod sensors;
 mod suspension;
 
-pub use build::settling_key;
+pub use build::{settling_key, settling_key_with_headrest_place};
 use impactor::Impactor;
 use sensors::seg;
 use suspension::SeatSuspension;
@@ -327,6 +327,14 @@ pub struct World {
     stepped: bool,
     /// Whether a headrest carried load during settling.
     headrest_loaded_settling: bool,
+    /// Whether any body reached into a headrest during settling (loaded or not).
+    headrest_touched_settling: bool,
+    /// The headrest the world was built and settled with.
+    settled_headrest: Option<crate::scene::HeadrestDesc>,
+    /// Per body, the box its bounding sphere swept during settling (min, max corners; empty
+    /// before the first settling step): what a headrest must stay clear of to leave the settling
+    /// unchanged.
+    swept_m: Vec<(DVec3, DVec3)>,
     /// Seat-fixed belt nodes: (belt, node, design position).
     seat_belt_nodes: Vec<(usize, usize, DVec3)>,
     /// Total contact force of each plate on the bodies, latest step.
@@ -367,6 +375,8 @@ struct OccupantSlot {
     first: usize,
     /// Lateral position of its mid-sagittal plane.
     y_m: f64,
+    /// Where its headrest is placed from (the head as positioned).
+    headrest_anchor: build::HeadrestAnchor,
     /// Head position and head-to-thorax rotation at t = 0.
     head_pos0: DVec3,
     head_rel_rot0: DQuat,
@@ -837,6 +847,12 @@ impl World {
         self.place_seat();
         self.place_impactors();
         let crash = self.phase == Phase::Crash;
+        if !crash {
+            for (b, s) in self.bodies.iter().zip(&mut self.swept_m) {
+                let r = b.shape.aabb_half_extents_m(&b.rot_m);
+                *s = (s.0.min(b.pos - r), s.1.max(b.pos + r));
+            }
+        }
         let a_vehicle = if crash { self.pulse.vehicle_acc_m_per_s2(self.time_s) } else { DVec3::ZERO };
         self.g_eff = self.gravity - a_vehicle;
         self.compute_forces(crash, dt);
