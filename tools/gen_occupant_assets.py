@@ -3,8 +3,15 @@
 50M and 05F come from shared/reference/data/occupant20_*_derived.csv (criteria.md section 7.3);
 95M is the 50M set scaled geometrically to the 95M stature and mass (hybrid3.md 1.3, [GK] totals):
 lengths x s, masses x m_ratio, inertias x m_ratio * s^2.
+
+Shapes: each segment's exponent and the ratio of its semi-axes to an ellipsoid's come from the
+superellipsoids fitted to the Hybrid III mesh surfaces (assets/occupants/segment_shape_fits.csv,
+tools/fit_segment_shapes.py) [D]; see `shape` below.
+
+Usage: python3 tools/gen_occupant_assets.py ../shared/reference/data assets/occupants
 """
 import csv, sys, pathlib
+from math import gamma
 
 ref = pathlib.Path(sys.argv[1])
 out = pathlib.Path(sys.argv[2])
@@ -20,9 +27,11 @@ def read(name):
 SRC = {
     "50M": "mass = Hybrid III 50M segment weights (h3_segment_masses.csv [GK]); principal inertias "
            "h3_50M_estimated_segments.csv (OpenRadioss HIII-95M rigid model scaled to the 50M [D]) on the segment axes [D]; "
-           "clavicles 0.78 kg [A] out of the upper torso; semi-axes and joint offsets stature fractions [A]",
+           "clavicles 0.78 kg [A] out of the upper torso; semi-axes and joint offsets stature fractions [A]; exponent and semi-axis ratios from the HIII-95M mesh fit "
+           "(segment_shape_fits.csv, gen_occupant_assets.py `shape`) [D]",
     "05F": "criteria.md 7.3 [D]: mass = NHTSA HIII-05F segment weights [V] split by de Leva female ratios [A]; "
-           "semi-axes and joint offsets stature fractions [A]; inertia uniform solid superellipsoid [D]",
+           "semi-axes and joint offsets stature fractions [A]; exponent and semi-axis ratios from the HIII-05F mesh fit, "
+           "arms and hands the HIII-95M's (segment_shape_fits.csv) [D]; inertia uniform solid superellipsoid [D]",
 }
 H = {"50M": 1.7526, "05F": 1.5011, "95M": 1.880}
 M = {"50M": 78.154, "05F": 49.002, "95M": 101.2}
@@ -92,6 +101,78 @@ def hiii_50m():
         out[f"{side}_clavicle"] = None
     return out
 
+# Shapes [D]. The semi-axes of the derived tables are an ellipsoid's (stature fractions [A]). The
+# mesh fit gives, per Hybrid III segment, the best superellipsoid (exponent n, semi-axes a_n) and
+# the best ellipsoid (a_2) of the same surface; each segment here takes that n and its semi-axes
+# times a_n / a_2, axis by axis in order of size (largest with largest): the superellipsoid that
+# replaces the ellipsoid on the mesh replaces ours. Left and right rows are averaged (the occupant
+# stays symmetric). The 50M and the 95M take the HIII-95M rigid model's fits (the 50M mesh is not in
+# the stored snapshot; the 95M is the 50M scaled, so its shapes are the 50M's); the 05F takes its
+# own mesh's where its subsets are FE flesh and skin, the 95M's for the arms and hands (the 05F's are
+# rigid shells of 24-43 nodes). Clavicles have no mesh of their own and stay ellipsoids [A]. A fit
+# that lowers the radial residual by less than MIN_GAIN (10 %) of the ellipsoid's keeps the
+# ellipsoid: of the 95M's segments only the neck (9.2 -> 6.6 %) and the upper arms (7.1 -> 5.2 %)
+# pass; the head (2 %), torso (7 %, 0 %), thighs (4 %), shanks (3 %), forearms, hands and feet (1 %)
+# are ellipsoids as well as the mesh can tell.
+FITS = [r for r in csv.DictReader(l for l in open(out / "segment_shape_fits.csv") if not l.startswith("#"))]
+FIT_SUBSETS = {
+    "95M": {"head": ["HEAD"], "lower_neck": ["NECK"], "upper_neck": ["NECK"], "thorax": ["UPPER_TORSO"],
+            "pelvis": ["LOWER_TORSO"], "abdomen": ["LOWER_TORSO"], "upper_arm": ["15000008", "15000011"],
+            "forearm": ["15000009", "15000012"], "hand": ["15000010", "15000013"],
+            "thigh": ["15000014", "15000017"], "shank": ["15000015", "15000018"], "foot": ["15000016", "15000019"]},
+    "05F": {"head": ["H305_SUBSET_HEAD"], "lower_neck": ["H305_SUBSET_NECK"], "upper_neck": ["H305_SUBSET_NECK"],
+            "thorax": ["H305_SUBSET_UPPER_TORSO"], "pelvis": ["H305_SUBSET_LOWER_TORSO"],
+            "abdomen": ["H305_SUBSET_LOWER_TORSO"], "thigh": ["15000010", "15000011"],
+            "shank": ["15000012", "15000013"], "foot": ["15000014", "15000015"]},
+}
+
+MIN_GAIN = 0.10
+
+def fit_rows(model, key):
+    return [r for r in FITS if r["model"] == model and (r["subset"] == key or r["subset_id"] == key)]
+
+def shape(model, seg):
+    """(n, ratios largest-first, source) for the segment's mesh fit, or None (an ellipsoid)."""
+    part = seg[2:] if seg[:2] in ("L_", "R_") else seg
+    keys = FIT_SUBSETS[model].get(part)
+    if keys is None and model == "05F":
+        model, keys = "95M", FIT_SUBSETS["95M"].get(part)
+    if keys is None:
+        return None
+    rows = [r for k in keys for r in fit_rows(model, k)]
+    assert len(rows) == len(keys), (model, seg, keys)
+    # Parsimony: the exponent is a fourth shape parameter; it is taken only where it describes the
+    # surface better than an ellipsoid by at least MIN_GAIN of the ellipsoid's residual [A].
+    gain = sum(1 - float(r["rms_pct"]) / float(r["ellipsoid_rms_pct"]) for r in rows) / len(rows)
+    if gain < MIN_GAIN:
+        return None
+    n = sum(float(r["exponent_n"]) for r in rows) / len(rows)
+    ratio = [sum(float(r[f"semi_{k}_mm"]) / float(r[f"ellipsoid_semi_{k}_mm"]) for r in rows) / len(rows) for k in (1, 2, 3)]
+    return round(n, 2), ratio, f"HIII-{model} mesh fit ({'/'.join(r['subset'] for r in rows)})"
+
+def q_inertia(n):
+    return gamma(3 / n) * gamma(1 + 3 / n) / (gamma(1 / n) * gamma(1 + 5 / n))
+
+def reshape(model, rows, solid_inertia):
+    """Applies `shape` to each row; recomputes the uniform-solid inertia of the rows named in
+    `solid_inertia` (those whose inertia is the solid's, not the Hybrid III's)."""
+    outr = []
+    for r in rows:
+        r = dict(r)
+        sh = shape(model, r["segment"])
+        if sh is not None:
+            n, ratio, _ = sh
+            axes = ["semi_x_m", "semi_y_m", "semi_z_m"]
+            order = sorted(axes, key=lambda k: -float(r[k]))
+            for k, q in zip(order, ratio):
+                r[k] = float(r[k]) * q
+            r["exponent_n"] = n
+            if r["segment"] in solid_inertia:
+                m = float(r["mass_kg"]); a, b, c = (float(r[k]) for k in axes); qn = q_inertia(n)
+                r["Ixx_kgm2"], r["Iyy_kgm2"], r["Izz_kgm2"] = m * qn * (b * b + c * c), m * qn * (a * a + c * c), m * qn * (a * a + b * b)
+        outr.append(r)
+    return outr
+
 r50 = read("occupant20_50M_derived.csv")
 H3 = hiii_50m()
 r50h = []
@@ -103,8 +184,11 @@ for r in r50:
         r["mass_kg"], r["Ixx_kgm2"], r["Iyy_kgm2"], r["Izz_kgm2"] = m, ixx, iyy, izz
     r50h.append(r)
 M["50M"] = round(sum(float(r["mass_kg"]) for r in r50h), 3)
+r50h = reshape("95M", r50h, {"abdomen"})
+r05 = read("occupant20_05F_derived.csv")
+r05 = reshape("05F", r05, {r["segment"] for r in r05})
 write("50M", r50h, SRC["50M"])
-write("05F", read("occupant20_05F_derived.csv"), SRC["05F"])
+write("05F", r05, SRC["05F"])
 s = H["95M"] / H["50M"]
 m = M["95M"] / M["50M"]
 write("95M", r50h, f"50M row scaled to HIII-95M stature 1.880 m and mass 101.2 kg [GK totals, hybrid3.md 1.3]: "
