@@ -106,6 +106,7 @@ pub fn gamma(x: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
 
     #[test]
     fn the_posed_box_holds_the_solid_and_is_exact_for_an_ellipsoid() {
@@ -125,7 +126,6 @@ mod tests {
             }
         }
     }
-    use super::*;
 
     #[test]
     fn ellipsoid_support_and_inertia() {

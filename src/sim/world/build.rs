@@ -233,7 +233,7 @@ impl World {
     /// Whether this settled world is, bit for bit, what `scene` settles to, given that their
     /// [`settling_key`]s are equal. They differ at most in the headrest: the same one; one in the
     /// same place with another law or friction while the head never loaded it; or one elsewhere
-    /// that no body's bounding sphere came within 1 mm of while settling, the world's own headrest
+    /// that no body's swept bounding box came within 1 mm of while settling, the world's own headrest
     /// never reached into (a headrest nobody touches exerts nothing, so every settling step is the
     /// same). Not on a suspended seat, whose headrest moved while settling.
     pub fn settling_fits(&self, scene: &Scene) -> bool {
@@ -287,22 +287,24 @@ fn key_of_settling(scene: &Scene, keep_headrest_place: bool) -> String {
     s.airbags.clear();
     s.simulation.duration_ms = 0.0;
     if let Some(seat) = s.seat.as_mut() {
-        if let Some(h) = seat.headrest.as_mut().filter(|_| !keep_headrest_place) {
-            // Whether its place and law matter is `World::settling_fits`'s to say.
-            *h = crate::scene::HeadrestDesc {
-                backset_mm: 0.0,
-                height_mm: 0.0,
-                tilt_deg: 0.0,
-                face_height_mm: 0.0,
-                width_mm: 0.0,
-                law: ContactLaw::Linear { stiffness_n_per_m: 0.0, damping_n_s_per_m: 0.0 },
-                friction: FrictionDesc::default(),
-                thickness_mm: 0.0,
-            };
-        }
         if let Some(h) = seat.headrest.as_mut() {
-            h.law = ContactLaw::Linear { stiffness_n_per_m: 0.0, damping_n_s_per_m: 0.0 };
-            h.friction = FrictionDesc::default();
+            // Whether its law (and, without `keep_headrest_place`, its place) matters is
+            // `World::settling_fits`'s to say. Every field is named, so a new one must be placed.
+            let blank = ContactLaw::Linear { stiffness_n_per_m: 0.0, damping_n_s_per_m: 0.0 };
+            *h = if keep_headrest_place {
+                crate::scene::HeadrestDesc { law: blank, friction: FrictionDesc::default(), ..h.clone() }
+            } else {
+                crate::scene::HeadrestDesc {
+                    backset_mm: 0.0,
+                    height_mm: 0.0,
+                    tilt_deg: 0.0,
+                    face_height_mm: 0.0,
+                    width_mm: 0.0,
+                    law: blank,
+                    friction: FrictionDesc::default(),
+                    thickness_mm: 0.0,
+                }
+            };
         }
         if let Some(sp) = seat.suspension.as_mut().filter(|sp| sp.preload_n.is_none()) {
             sp.stiffness_n_per_m = 0.0;

@@ -331,7 +331,7 @@ pub struct World {
     headrest_touched_settling: bool,
     /// The headrest the world was built and settled with.
     settled_headrest: Option<crate::scene::HeadrestDesc>,
-    /// Per body, the box its bounding sphere swept during settling (min, max corners; empty
+    /// Per body, the box its posed bounding box swept during settling (min, max corners; empty
     /// before the first settling step): what a headrest must stay clear of to leave the settling
     /// unchanged.
     swept_m: Vec<(DVec3, DVec3)>,
