@@ -112,22 +112,67 @@ fn an_unknown_dummy_or_an_invalid_rig_exits_2_naming_it() {
     assert!(err.contains("knee_50m.ron") && err.contains("impactors[0].speed_m_per_s") && err.contains("50"), "{err}");
 }
 
+/// The 5F's head drop, neck pendulum and knee rigs pass every verified corridor (its thorax, the
+/// 50M's chest law scaled, is a known failure: `docs/validation.md`); its neck rigs meet nothing.
 #[test]
-fn the_head_drop_headform_is_the_occupants_head() {
-    let scene = Scene::load(&root().join("scenes/certification/head_drop_50m.ron")).unwrap_or_else(|e| panic!("{e}"));
-    let model = OccupantModel::load(SizePreset::Male50, None, None).unwrap_or_else(|e| panic!("{e}"));
-    let head = &model.segments[segment_index("head").unwrap_or_else(|| panic!("head"))];
-    let hf = &scene.rigid_bodies[0];
-    let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs().max(1e-3);
-    assert!(close(hf.mass_kg, head.mass_kg), "mass {} vs {}", hf.mass_kg, head.mass_kg);
-    let axes = [hf.semi_axes_mm.0, hf.semi_axes_mm.1, hf.semi_axes_mm.2];
-    for (a, b) in axes.iter().zip(head.semi_axes_m.to_array()) {
-        assert!(close(*a, b * 1e3), "semi-axis {a} mm vs {b} m");
+fn the_5f_head_neck_and_knee_rigs_pass_their_verified_corridors() {
+    let out = tmp("05f");
+    let o = Command::new(env!("CARGO_BIN_EXE_seatlab"))
+        .current_dir(root())
+        .args(["certify", "--dummy", "5F", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "the 5F thorax fails:\n{stdout}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap_or_else(|e| panic!("{e}")))
+            .unwrap_or_else(|e| panic!("{e}"));
+    let rigs = report["rigs"].as_array().unwrap_or_else(|| panic!("rigs"));
+    let tests: Vec<&str> = rigs.iter().filter_map(|r| r["test"].as_str()).collect();
+    assert_eq!(tests, ["head_drop", "neck_flexion", "neck_extension", "thorax", "knee"]);
+    for rig in rigs.iter().filter(|r| r["test"] != "thorax") {
+        assert!(rig["error"].is_null(), "{rig}");
+        let rows = rig["rows"].as_array().unwrap_or_else(|| panic!("rows"));
+        assert!(rows.iter().filter(|r| r["corridor"]["tag"] == "V").count() >= 2, "{rig}");
+        for row in rows.iter().filter(|r| r["corridor"]["tag"] == "V") {
+            assert_eq!(row["pass"], true, "{row}");
+        }
+        if rig["test"].as_str().is_some_and(|t| t.starts_with("neck")) {
+            let contact = rig["info"]
+                .as_array()
+                .and_then(|i| i.iter().find(|i| i[0] == "head_neck_contact_peak_n"))
+                .and_then(|i| i[1].as_f64());
+            assert_eq!(contact, Some(0.0), "the head-neck assembly alone: {rig}");
+        }
     }
-    assert!(close(hf.exponent, head.exponent));
-    let i = hf.inertia_kg_m2.unwrap_or_else(|| panic!("inertia given"));
-    for (a, b) in [i.0, i.1, i.2].iter().zip(head.inertia_kg_m2.to_array()) {
-        assert!(close(*a, b), "inertia {a} vs {b}");
+}
+
+#[test]
+fn the_head_drop_headforms_are_the_occupants_heads() {
+    for (file, size) in [("head_drop_50m.ron", SizePreset::Male50), ("head_drop_05f.ron", SizePreset::Female05)] {
+        let scene =
+            Scene::load(&root().join("scenes/certification").join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let model = OccupantModel::load(size, None, None).unwrap_or_else(|e| panic!("{e}"));
+        let head = &model.segments[segment_index("head").unwrap_or_else(|| panic!("head"))];
+        let hf = &scene.rigid_bodies[0];
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs().max(1e-3);
+        assert!(close(hf.mass_kg, head.mass_kg), "{file}: mass {} vs {}", hf.mass_kg, head.mass_kg);
+        let axes = [hf.semi_axes_mm.0, hf.semi_axes_mm.1, hf.semi_axes_mm.2];
+        for (a, b) in axes.iter().zip(head.semi_axes_m.to_array()) {
+            assert!(close(*a, b * 1e3), "{file}: semi-axis {a} mm vs {b} m");
+        }
+        assert!(close(hf.exponent, head.exponent), "{file}: exponent");
+        let i = hf.inertia_kg_m2.unwrap_or_else(|| panic!("inertia given"));
+        for (a, b) in [i.0, i.1, i.2].iter().zip(head.inertia_kg_m2.to_array()) {
+            assert!(close(*a, b), "{file}: inertia {a} vs {b}");
+        }
+        // The forehead, 25 deg above the head's x axis, 376 mm above the plate (572.32(c), 572.132(c)).
+        let (a, c) = (hf.semi_axes_mm.0, hf.semi_axes_mm.2);
+        let pitch = hf.rotation_deg.1.to_radians();
+        let support = (a * pitch.sin()).hypot(c * pitch.cos());
+        let gap = hf.position_mm.2 - support;
+        assert!((gap - 376.0).abs() < 0.05, "{file}: the lowest point is {gap} mm above the plate");
     }
 }
 

@@ -197,6 +197,7 @@ const T50M: &str = include_str!("../../assets/occupants/occupant20_50M.csv");
 const T05F: &str = include_str!("../../assets/occupants/occupant20_05F.csv");
 const T95M: &str = include_str!("../../assets/occupants/occupant20_95M.csv");
 const JOINTS: &str = include_str!("../../assets/occupants/joints_50M.csv");
+const JOINTS_05F: &str = include_str!("../../assets/occupants/joints_05F.csv");
 const CHEST: &str = include_str!("../../assets/occupants/chest_50M.csv");
 
 /// The 50M's rib cage from `chest_50M.csv`: one row, the loading curve as `mm:N` pairs.
@@ -317,8 +318,29 @@ fn parse_joints(segs: &[SegmentDesc]) -> Result<Vec<JointResistance>, AssetError
             source: String::new(),
         })
         .collect();
+    let seen = apply_joint_rows(file, JOINTS, segs, &mut joints)?;
+    for (i, s) in segs.iter().enumerate().skip(1) {
+        if seen[i] != [true; 3] {
+            return Err(AssetError {
+                file: file.to_owned(),
+                line: 0,
+                message: format!("joint {} lacks an axis (x, y, z all required)", s.joint),
+            });
+        }
+    }
+    Ok(joints)
+}
+
+/// Sets the (joint, axis) rows of the joint table `text` in `joints`; returns which axes of which
+/// segment's joint it set.
+fn apply_joint_rows(
+    file: &str,
+    text: &str,
+    segs: &[SegmentDesc],
+    joints: &mut [JointResistance],
+) -> Result<Vec<[bool; 3]>, AssetError> {
     let mut seen = vec![[false; 3]; segs.len()];
-    for (line, f) in records(file, JOINTS)? {
+    for (line, f) in records(file, text)? {
         let e = |message: String| AssetError { file: file.to_owned(), line, message };
         let idx = segs
             .iter()
@@ -357,16 +379,7 @@ fn parse_joints(segs: &[SegmentDesc]) -> Result<Vec<JointResistance>, AssetError
         joints[idx].source = f.get(11).cloned().unwrap_or_default();
         seen[idx][axis] = true;
     }
-    for (i, s) in segs.iter().enumerate().skip(1) {
-        if seen[i] != [true; 3] {
-            return Err(AssetError {
-                file: file.to_owned(),
-                line: 0,
-                message: format!("joint {} lacks an axis (x, y, z all required)", s.joint),
-            });
-        }
-    }
-    Ok(joints)
+    Ok(seen)
 }
 
 impl OccupantModel {
@@ -397,13 +410,26 @@ impl OccupantModel {
             seg.joint_in_parent_m *= s;
             seg.joint_in_child_m *= s;
         }
+        let scale = |a: &mut AxisResistance, k: f64| {
+            a.stiffness_pos_nm_per_rad *= k;
+            a.stiffness_neg_nm_per_rad *= k;
+            a.stop_stiffness_nm_per_rad *= k;
+            a.damping_nms_per_rad *= k;
+        };
         let k_scale = (m / m50) * (h / h50);
         for j in &mut joints {
             for a in &mut j.axes {
-                a.stiffness_pos_nm_per_rad *= k_scale;
-                a.stiffness_neg_nm_per_rad *= k_scale;
-                a.stop_stiffness_nm_per_rad *= k_scale;
-                a.damping_nms_per_rad *= k_scale;
+                scale(a, k_scale);
+            }
+        }
+        // The 5F's own rows (its neck, tuned on the 572.133 rigs) replace the scaled 50M's; they
+        // are the 5F preset's values and scale only with a stature or mass asked for.
+        if size == SizePreset::Female05 {
+            let tuned = apply_joint_rows("joints_05F.csv", JOINTS_05F, &segments, &mut joints)?;
+            for (j, set) in joints.iter_mut().zip(&tuned) {
+                for (a, _) in j.axes.iter_mut().zip(set).filter(|(_, set)| **set) {
+                    scale(a, r * s);
+                }
             }
         }
         // The chest from the 50M's by impulse-momentum similarity (lengths × H/H50, time × H/H50
@@ -443,6 +469,34 @@ mod tests {
         let m = OccupantModel::load(SizePreset::Male50, Some(1.9), Some(90.0)).expect("loads");
         assert!((m.total_mass_kg() - 90.0).abs() < 1e-6);
         assert!((m.stature_m - 1.9).abs() < 1e-12);
+    }
+
+    /// The 5F's neck y rows are its own (joints_05F.csv), scaled only with a stature or mass asked
+    /// for; its other rows and axes are the 50M's scaled by (m/m50)(H/H50).
+    #[test]
+    fn the_5f_takes_its_own_neck_rows_and_the_50m_rest_scaled() {
+        let m50 = OccupantModel::load(SizePreset::Male50, None, None).expect("loads");
+        let f = OccupantModel::load(SizePreset::Female05, None, None).expect("loads");
+        let (h05, _) = preset_stature_mass(SizePreset::Female05);
+        let (h50, mass50) = preset_stature_mass(SizePreset::Male50);
+        // The 50M's rows as loaded carry its own (m/m50) = 78.07 / 78.073.
+        let k = (f.total_mass_kg() / mass50) * (h05 / h50) / (m50.total_mass_kg() / mass50);
+        let oc = segment_index("head").expect("head");
+        let own = &f.joints[oc].axes[1];
+        assert!((own.stiffness_pos_nm_per_rad - 87.44).abs() < 1e-9, "the 5F's OC flexion row: {own:?}");
+        assert!((own.free_max_rad.to_degrees() - 28.039).abs() < 1e-9);
+        let scaled = &f.joints[oc].axes[0];
+        let from = &m50.joints[oc].axes[0];
+        assert!((scaled.stiffness_pos_nm_per_rad - from.stiffness_pos_nm_per_rad * k).abs() < 1e-9, "{scaled:?}");
+        assert_eq!(scaled.free_max_rad, from.free_max_rad);
+        let hip = segment_index("L_thigh").expect("thigh");
+        assert!(
+            (f.joints[hip].axes[1].damping_nms_per_rad - m50.joints[hip].axes[1].damping_nms_per_rad * k).abs() < 1e-9
+        );
+        // A 5F scaled to 1.2 × its mass: its own rows scale by 1.2 (stature unchanged).
+        let heavy = OccupantModel::load(SizePreset::Female05, None, Some(1.2 * f.total_mass_kg())).expect("loads");
+        let r = heavy.joints[oc].axes[1].stiffness_pos_nm_per_rad / own.stiffness_pos_nm_per_rad;
+        assert!((r - 1.2).abs() < 1e-9, "{r}");
     }
 
     #[test]

@@ -182,12 +182,17 @@ fn later_peak_fraction(res: &[f64], ip: usize) -> f64 {
         / peak
 }
 
-/// 572.33: Plane D rotation (CFC 60) and the occipital-condyle moment (CFC 600) on the
-/// pendulum; `sign` +1 flexion, −1 extension.
+/// 572.33 / 572.133: Plane D rotation (CFC 60) and the occipital-condyle moment (CFC 600) on the
+/// pendulum; `sign` +1 flexion, −1 extension. The 50M's corridors (572.33) time the peaks and
+/// their return through zero and bound the pendulum's deceleration; the 5F's (572.133) bound the
+/// peak rotation, the peak moment while the rotation is inside its corridor, the first decay of
+/// the moment to ±10 N·m and the pendulum's velocity change. Every quantity is measured; the
+/// corridor table picks the dummy's.
 fn neck(scene: &Scene, path: &Path, sign: f64, corridors: Corridors<'_>) -> Result<Measured, String> {
     let trace = simulate(scene, path, &[])?;
     use crate::channels::{Axis, Load, UPPER_NECK_CELL};
     let t = trace.time_ms();
+    let dt_ms = trace.dt_s * 1e3;
     let rot: Vec<f64> = filtered(&trace, &Channel::HeadRotRelThorax(Axis::Y).to_string(), Cfc::C60)?
         .iter()
         .map(|r| r.to_degrees())
@@ -203,17 +208,43 @@ fn neck(scene: &Scene, path: &Path, sign: f64, corridors: Corridors<'_>) -> Resu
     let ir = argmax(&signed_rot);
     let im = argmax(&signed_my);
     let id = argmax(&decel);
-    let at = |ms: f64| decel[((ms / (trace.dt_s * 1e3)).round() as usize).saturating_sub(1).min(decel.len() - 1)];
+    let sample = |ms: f64| ((ms / dt_ms).round() as usize).saturating_sub(1).min(decel.len() - 1);
+    let at = |ms: f64| decel[sample(ms)];
+    // The pendulum's velocity change from time zero: its acceleration integrated (572.133(c)(4)(ii)).
     let raw_decel = trace.column(&Channel::VehicleDecel.to_string())?;
-    let speed = raw_decel.iter().sum::<f64>() * G0 * trace.dt_s;
+    let dv: Vec<f64> = raw_decel
+        .iter()
+        .scan(0.0, |v, a| {
+            *v += a * G0 * trace.dt_s;
+            Some(*v)
+        })
+        .collect();
+    let speed = dv.last().copied().unwrap_or(0.0);
     let mut m = Measured::default();
     m.put("pendulum_speed_m_per_s", speed);
     m.put("pendulum_decel_10ms_g", at(10.0));
     m.put("pendulum_decel_20ms_g", at(20.0));
     m.put("pendulum_decel_30ms_g", at(30.0));
+    for ms in [10.0, 20.0, 30.0] {
+        m.put(&format!("pendulum_dv_{ms}ms_m_per_s"), dv[sample(ms)]);
+    }
     if let Some(x) = first_at_or_below(&t, &decel, id, 5.0) {
         m.put("pendulum_below_5g_ms", x);
     }
+    // 572.33(c)(5): the head and neck flex "without impact ... with any object"; a rig that keeps
+    // the dummy's segment contacts shows here what its head and neck met.
+    let contacts: Vec<&String> = trace
+        .names
+        .iter()
+        .filter(|n| n.starts_with("pair.") && n.ends_with(".normal") && (n.contains("head") || n.contains("neck")))
+        .collect();
+    let mut contact_n = vec![0.0; t.len()];
+    for name in &contacts {
+        for (sum, f) in contact_n.iter_mut().zip(trace.column(name)?) {
+            *sum += f;
+        }
+    }
+    m.info.push(("head_neck_contact_peak_n".into(), contact_n.iter().copied().fold(0.0, f64::max), "N"));
     m.put("rotation_peak_deg", signed_rot[ir]);
     m.put("rotation_peak_ms", t[ir]);
     if let Some(x) = first_at_or_below(&t, &signed_rot, ir, 0.0) {
@@ -224,24 +255,72 @@ fn neck(scene: &Scene, path: &Path, sign: f64, corridors: Corridors<'_>) -> Resu
     if let Some(x) = first_at_or_below(&t, &signed_my, im, 0.0) {
         m.put("moment_zero_ms", x);
     }
-    let (name, c) = if sign > 0.0 { ("flexion", "572.33(b)(1)") } else { ("extension", "572.33(b)(2)") };
+    if let Some(x) = first_at_or_below(&t, &signed_my, im, 10.0) {
+        m.put("moment_decay_10nm_ms", x);
+    }
+    // 572.133(b): the peak moment "during the time interval while the rotation is within the
+    // specified corridor".
+    let rot_corridor = corridors.get("rotation_peak_deg");
+    let inside: Vec<usize> = rot_corridor
+        .map(|(lo, hi)| (0..t.len()).filter(|&i| signed_rot[i] >= lo && signed_rot[i] <= hi).collect())
+        .unwrap_or_default();
+    if let Some(&ib) = inside.iter().max_by(|&&a, &&b| signed_my[a].total_cmp(&signed_my[b])) {
+        m.put("moment_peak_in_rotation_corridor_nm", my[ib]);
+    } else {
+        m.note("moment_peak_in_rotation_corridor_nm", "the rotation never entered its corridor");
+    }
+    let (name, c) = match (sign > 0.0, corridors.get("pendulum_dv_10ms_m_per_s").is_some()) {
+        (true, false) => ("flexion", "572.33(b)(1)"),
+        (false, false) => ("extension", "572.33(b)(2)"),
+        (true, true) => ("flexion", "572.133(b)(1)"),
+        (false, true) => ("extension", "572.133(b)(2)"),
+    };
     let corr = |q: &str| corridors.get(q);
-    let boxes = |peak: &str, time: &str, zero: &str, unit: &str| -> Vec<(String, f64, f64, f64, f64)> {
+    // A peak's box spans its time corridor, or the whole run where it has none; a return or a
+    // decay is a box around the level it falls to.
+    let boxes = |peak: &str, time: &str, returns: &[(&str, f64)], unit: &str| -> Vec<(String, f64, f64, f64, f64)> {
         let mut b = Vec::new();
-        if let (Some(p), Some(tt)) = (corr(peak), corr(time)) {
-            b.push((format!("peak {}…{} {unit} at {}…{} ms", p.0, p.1, tt.0, tt.1), tt.0, tt.1, p.0, p.1));
+        match (corr(peak), corr(time)) {
+            (Some(p), Some(tt)) => {
+                b.push((format!("peak {}…{} {unit} at {}…{} ms", p.0, p.1, tt.0, tt.1), tt.0, tt.1, p.0, p.1));
+            }
+            (Some(p), None) => {
+                b.push((format!("peak {}…{} {unit}", p.0, p.1), f64::NEG_INFINITY, f64::INFINITY, p.0, p.1));
+            }
+            _ => {}
         }
-        if let Some(z) = corr(zero) {
-            b.push((format!("back to 0 at {}…{} ms", z.0, z.1), z.0, z.1, -3.0, 3.0));
+        for (q, level) in returns {
+            if let Some(z) = corr(q) {
+                let y = sign * level;
+                let label = if *level == 0.0 {
+                    format!("back to 0 at {}…{} ms", z.0, z.1)
+                } else {
+                    format!("decays to {y} {unit} at {}…{} ms", z.0, z.1)
+                };
+                b.push((label, z.0, z.1, y - 3.0, y + 3.0));
+            }
         }
         b
     };
+    let mut moment_boxes =
+        boxes("moment_peak_nm", "moment_peak_ms", &[("moment_zero_ms", 0.0), ("moment_decay_10nm_ms", 10.0)], "N·m");
+    if let (Some((lo, hi)), Some(&first), Some(&last)) =
+        (corr("moment_peak_in_rotation_corridor_nm"), inside.first(), inside.last())
+    {
+        moment_boxes.push((
+            format!("peak {lo}…{hi} N·m while the rotation is in its corridor"),
+            t[first],
+            t[last],
+            lo,
+            hi,
+        ));
+    }
     m.curves.push(Curve {
         title: format!("Neck {name} ({c}): Plane D rotation (CFC 60)"),
         x_label: "time [ms]".into(),
         y_label: "rotation [deg]".into(),
         series: vec![("head relative to the pendulum".into(), t.clone(), rot)],
-        boxes: boxes("rotation_peak_deg", "rotation_peak_ms", "rotation_zero_ms", "deg")
+        boxes: boxes("rotation_peak_deg", "rotation_peak_ms", &[("rotation_zero_ms", 0.0)], "deg")
             .into_iter()
             .map(|(l, x0, x1, y0, y1)| (l, x0, x1, sign * y0, sign * y1))
             .collect(),
@@ -251,22 +330,35 @@ fn neck(scene: &Scene, path: &Path, sign: f64, corridors: Corridors<'_>) -> Resu
         x_label: "time [ms]".into(),
         y_label: "moment [N·m]".into(),
         series: vec![("My at the condyles".into(), t.clone(), my)],
-        boxes: boxes("moment_peak_nm", "moment_peak_ms", "moment_zero_ms", "N·m"),
+        boxes: moment_boxes,
     });
-    m.curves.push(Curve {
-        title: format!("Neck {name} ({c}): pendulum deceleration (CFC 180)"),
-        x_label: "time [ms]".into(),
-        y_label: "deceleration [g]".into(),
-        series: vec![("pendulum".into(), t, decel)],
-        boxes: ["10", "20", "30"]
+    let marks = |prefix: &str, suffix: &str, unit: &str| -> Vec<(String, f64, f64, f64, f64)> {
+        ["10", "20", "30"]
             .iter()
             .filter_map(|ms| {
-                let (lo, hi) = corr(&format!("pendulum_decel_{ms}ms_g"))?;
+                let (lo, hi) = corr(&format!("{prefix}{ms}ms{suffix}"))?;
                 let x: f64 = ms.parse().ok()?;
-                Some((format!("{ms} ms: {lo}…{hi} g"), x - 0.7, x + 0.7, lo, hi))
+                Some((format!("{ms} ms: {lo}…{hi} {unit}"), x - 0.7, x + 0.7, lo, hi))
             })
-            .collect(),
-    });
+            .collect()
+    };
+    if corr("pendulum_dv_10ms_m_per_s").is_some() {
+        m.curves.push(Curve {
+            title: format!("Neck {name} ({c}): pendulum velocity change"),
+            x_label: "time [ms]".into(),
+            y_label: "velocity change [m/s]".into(),
+            series: vec![("pendulum".into(), t, dv)],
+            boxes: marks("pendulum_dv_", "_m_per_s", "m/s"),
+        });
+    } else {
+        m.curves.push(Curve {
+            title: format!("Neck {name} ({c}): pendulum deceleration (CFC 180)"),
+            x_label: "time [ms]".into(),
+            y_label: "deceleration [g]".into(),
+            series: vec![("pendulum".into(), t, decel)],
+            boxes: marks("pendulum_decel_", "_g", "g"),
+        });
+    }
     Ok(m)
 }
 

@@ -21,11 +21,11 @@ const CORRIDORS: &str = include_str!("../../assets/certification/corridors.csv")
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Test {
-    /// 572.32 head drop onto a rigid plate.
+    /// 572.32 / 572.132 head drop onto a rigid plate.
     HeadDrop,
-    /// 572.33 neck flexion pendulum.
+    /// 572.33 / 572.133 neck flexion pendulum.
     NeckFlexion,
-    /// 572.33 neck extension pendulum.
+    /// 572.33 / 572.133 neck extension pendulum.
     NeckExtension,
     /// 572.34 / 572.134 thorax pendulum impact.
     Thorax,
@@ -51,8 +51,11 @@ impl Test {
     /// The procedure it follows.
     pub fn procedure(self, dummy: &str) -> &'static str {
         match (self, dummy) {
+            (Self::HeadDrop, "05F") => "49 CFR 572.132 head drop",
             (Self::HeadDrop, _) => "49 CFR 572.32 head drop",
+            (Self::NeckFlexion, "05F") => "49 CFR 572.133 neck flexion pendulum",
             (Self::NeckFlexion, _) => "49 CFR 572.33 neck flexion pendulum",
+            (Self::NeckExtension, "05F") => "49 CFR 572.133 neck extension pendulum",
             (Self::NeckExtension, _) => "49 CFR 572.33 neck extension pendulum",
             (Self::Thorax, "05F") => "49 CFR 572.134 thorax impact",
             (Self::Thorax, _) => "49 CFR 572.34 thorax impact",
@@ -75,13 +78,16 @@ pub struct Rig {
 }
 
 /// Every rig SeatLab ships, in report order.
-pub const RIGS: [Rig; 8] = [
+pub const RIGS: [Rig; 11] = [
     Rig { test: Test::HeadDrop, dummy: "50M", file: "scenes/certification/head_drop_50m.ron" },
     Rig { test: Test::NeckFlexion, dummy: "50M", file: "scenes/certification/neck_flexion_50m.ron" },
     Rig { test: Test::NeckExtension, dummy: "50M", file: "scenes/certification/neck_extension_50m.ron" },
     Rig { test: Test::Thorax, dummy: "50M", file: "scenes/certification/thorax_50m.ron" },
     Rig { test: Test::Knee, dummy: "50M", file: "scenes/certification/knee_50m.ron" },
     Rig { test: Test::R16Sled, dummy: "50M", file: "scenes/certification/r16_sled.ron" },
+    Rig { test: Test::HeadDrop, dummy: "05F", file: "scenes/certification/head_drop_05f.ron" },
+    Rig { test: Test::NeckFlexion, dummy: "05F", file: "scenes/certification/neck_flexion_05f.ron" },
+    Rig { test: Test::NeckExtension, dummy: "05F", file: "scenes/certification/neck_extension_05f.ron" },
     Rig { test: Test::Thorax, dummy: "05F", file: "scenes/certification/thorax_05f.ron" },
     Rig { test: Test::Knee, dummy: "05F", file: "scenes/certification/knee_05f.ron" },
 ];

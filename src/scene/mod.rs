@@ -98,10 +98,24 @@ pub struct OccupantDesc {
     /// thorax on a neck pendulum, the pelvis on a test bench); they move with the vehicle.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub fixed_segments: Vec<String>,
+    /// Contact between its own segments (and with a neighbour on a bench). A neck pendulum rig
+    /// turns it off: its head-neck assembly meets no other part of the dummy (49 CFR 572.33(c)(5),
+    /// 572.133).
+    #[serde(default = "default_true", skip_serializing_if = "is_true")]
+    pub segment_contacts: bool,
 }
 
 fn default_occupant_name() -> String {
     "occupant".to_owned()
+}
+
+fn default_true() -> bool {
+    true
+}
+
+// serde's skip_serializing_if passes a reference.
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 /// Segment angles of the seated posture, in the side view.

@@ -509,6 +509,7 @@ fn build_seat_and_occupants(
             first: base,
             headrest_anchor,
             y_m: occ.y_mm * 1e-3,
+            segment_contacts: occ.segment_contacts,
             head_pos0: DVec3::ZERO,
             head_rel_rot0: DQuat::IDENTITY,
             chest: Chest::new(model.chest.clone()),
@@ -644,7 +645,7 @@ fn segment_pairs(bodies: &[Body], occupants: &[OccupantSlot]) -> Vec<PairElem> {
     let body_index = |name: &str| bodies.iter().position(|b| b.name == name);
     let excluded = |a: &str, b: &str| UNCONTACTED_PAIRS.iter().any(|&(x, y)| (x, y) == (a, b) || (y, x) == (a, b));
     let mut pairs: Vec<(usize, usize)> = Vec::new();
-    for o in occupants {
+    for o in occupants.iter().filter(|o| o.segment_contacts) {
         let n = SEGMENT_NAMES.len();
         for i in o.first..o.first + n {
             for j in i + 1..o.first + n {
@@ -658,7 +659,7 @@ fn segment_pairs(bodies: &[Body], occupants: &[OccupantSlot]) -> Vec<PairElem> {
     // Between neighbours: the facing side of the occupant further left (+y) against the facing
     // side of the one to its right.
     for (i, a) in occupants.iter().enumerate() {
-        for b in &occupants[i + 1..] {
+        for b in occupants[i + 1..].iter().filter(|b| a.segment_contacts && b.segment_contacts) {
             let (left, right) = if a.y_m >= b.y_m { (a, b) } else { (b, a) };
             for l in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "R")) {
                 for r in NEIGHBOUR_SEGMENTS.map(|s| s.replace("{side}", "L")) {

@@ -375,6 +375,8 @@ struct OccupantSlot {
     first: usize,
     /// Lateral position of its mid-sagittal plane.
     y_m: f64,
+    /// Its segments meet each other and a neighbour's (the scene's `segment_contacts`).
+    segment_contacts: bool,
     /// Where its headrest is placed from (the head as positioned).
     headrest_anchor: build::HeadrestAnchor,
     /// Head position and head-to-thorax rotation at t = 0.
