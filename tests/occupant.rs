@@ -70,9 +70,13 @@ fn lower_neck_static_load_matches_hand_calculation() {
     scene.pulse.shape = PulseShape::None;
     scene.simulation.duration_ms = 50.0;
     scene.belts.clear();
-    // Settle until truly static, so the hand calculation needs no inertia terms.
+    // Settle until truly static, so the hand calculation needs no inertia terms. The crash step is
+    // the settling step: switching step size kicks the seated body to ~7e-4 J (rapier's constraint
+    // stabilisation scales with 1/dt), which takes ~130 ms to fall back under 1e-5 J, longer than
+    // the pre-roll, and settling would start over until its time limit.
     scene.simulation.settling.kinetic_energy_threshold_j = 1e-5;
     scene.simulation.settling.max_duration_ms = 20_000.0;
+    scene.simulation.dt_ms = scene.simulation.settling.dt_ms;
     let mut w = World::new(&scene, &path).unwrap_or_else(|e| panic!("{e}"));
     w.settle(|_| {}).unwrap_or_else(|e| panic!("{e}"));
     let names: Vec<String> = w.channels().iter().map(|c| c.name.clone()).collect();
