@@ -1,4 +1,4 @@
-//! `seatlab certify`: the 50M passes every verified corridor, the outputs are written, bad input exits 2 naming it; the guided impactor against a closed form; rig headforms match the occupant's head; fixture segments stay put.
+//! `seatlab certify`: the 50M passes every verified corridor and the 5F its head, neck and knee ones, the outputs are written, bad input exits 2 naming it; the guided impactor against a closed form; rig headforms match the occupants' heads; fixture segments stay put.
 
 mod common;
 

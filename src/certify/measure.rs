@@ -130,7 +130,7 @@ fn filtered(trace: &Trace, name: &str, cfc: Cfc) -> Result<Vec<f64>, String> {
     Ok(cfc_filter(&trace.column(name)?, trace.dt_s, cfc))
 }
 
-/// 572.32: the headform's accelerometer (specific force, CFC 1000) from the drop onto the plate.
+/// 572.32 / 572.132: the headform's accelerometer (specific force, CFC 1000) from the drop onto the plate.
 fn head_drop(scene: &Scene, path: &Path, corridors: Corridors<'_>) -> Result<Measured, String> {
     let body = scene.rigid_bodies.first().ok_or("the head drop rig needs its headform as rigid_bodies[0]")?;
     let trace = simulate(scene, path, &[])?;
