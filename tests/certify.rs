@@ -17,15 +17,27 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-#[test]
-fn the_50m_passes_every_verified_corridor_and_writes_report_and_pictures() {
-    let out = tmp("50m");
+/// Runs `seatlab certify --dummy DUMMY` into a fresh folder: its output and that folder.
+fn certify(dummy: &str) -> (std::process::Output, PathBuf) {
+    let out = tmp(&dummy.to_ascii_lowercase());
     let o = Command::new(env!("CARGO_BIN_EXE_seatlab"))
         .current_dir(root())
-        .args(["certify", "--dummy", "50M", "--out"])
+        .args(["certify", "--dummy", dummy, "--out"])
         .arg(&out)
         .output()
         .unwrap_or_else(|e| panic!("{e}"));
+    (o, out)
+}
+
+/// The report.json a certify run wrote into `out`.
+fn report(out: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap_or_else(|e| panic!("{e}")))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn the_50m_passes_every_verified_corridor_and_writes_report_and_pictures() {
+    let (o, out) = certify("50M");
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
     for q in [
@@ -38,9 +50,7 @@ fn the_50m_passes_every_verified_corridor_and_writes_report_and_pictures() {
     ] {
         assert!(stdout.contains(q), "table lists {q}:\n{stdout}");
     }
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap_or_else(|e| panic!("{e}")))
-            .unwrap_or_else(|e| panic!("{e}"));
+    let report = report(&out);
     let rigs = report["rigs"].as_array().unwrap_or_else(|| panic!("rigs"));
     assert_eq!(rigs.len(), 6, "six 50M rigs");
     let mut verified = 0;
@@ -116,18 +126,10 @@ fn an_unknown_dummy_or_an_invalid_rig_exits_2_naming_it() {
 /// 50M's chest law scaled, is a known failure: `docs/validation.md`); its neck rigs meet nothing.
 #[test]
 fn the_5f_head_neck_and_knee_rigs_pass_their_verified_corridors() {
-    let out = tmp("05f");
-    let o = Command::new(env!("CARGO_BIN_EXE_seatlab"))
-        .current_dir(root())
-        .args(["certify", "--dummy", "5F", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap_or_else(|e| panic!("{e}"));
+    let (o, out) = certify("5F");
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "the 5F thorax fails:\n{stdout}");
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap_or_else(|e| panic!("{e}")))
-            .unwrap_or_else(|e| panic!("{e}"));
+    let report = report(&out);
     let rigs = report["rigs"].as_array().unwrap_or_else(|| panic!("rigs"));
     let tests: Vec<&str> = rigs.iter().filter_map(|r| r["test"].as_str()).collect();
     assert_eq!(tests, ["head_drop", "neck_flexion", "neck_extension", "thorax", "knee"]);

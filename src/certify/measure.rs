@@ -269,7 +269,9 @@ fn neck(scene: &Scene, path: &Path, sign: f64, corridors: Corridors<'_>) -> Resu
     } else {
         m.note("moment_peak_in_rotation_corridor_nm", "the rotation never entered its corridor");
     }
-    let (name, c) = match (sign > 0.0, corridors.get("pendulum_dv_10ms_m_per_s").is_some()) {
+    // The 5F's pendulum is bounded by its velocity change (572.133), the 50M's by its deceleration.
+    let by_velocity = corridors.get("pendulum_dv_10ms_m_per_s").is_some();
+    let (name, c) = match (sign > 0.0, by_velocity) {
         (true, false) => ("flexion", "572.33(b)(1)"),
         (false, false) => ("extension", "572.33(b)(2)"),
         (true, true) => ("flexion", "572.133(b)(1)"),
@@ -342,23 +344,18 @@ fn neck(scene: &Scene, path: &Path, sign: f64, corridors: Corridors<'_>) -> Resu
             })
             .collect()
     };
-    if corr("pendulum_dv_10ms_m_per_s").is_some() {
-        m.curves.push(Curve {
-            title: format!("Neck {name} ({c}): pendulum velocity change"),
-            x_label: "time [ms]".into(),
-            y_label: "velocity change [m/s]".into(),
-            series: vec![("pendulum".into(), t, dv)],
-            boxes: marks("pendulum_dv_", "_m_per_s", "m/s"),
-        });
+    let (what, y_label, y, boxes) = if by_velocity {
+        ("velocity change", "velocity change [m/s]", dv, marks("pendulum_dv_", "_m_per_s", "m/s"))
     } else {
-        m.curves.push(Curve {
-            title: format!("Neck {name} ({c}): pendulum deceleration (CFC 180)"),
-            x_label: "time [ms]".into(),
-            y_label: "deceleration [g]".into(),
-            series: vec![("pendulum".into(), t, decel)],
-            boxes: marks("pendulum_decel_", "_g", "g"),
-        });
-    }
+        ("deceleration (CFC 180)", "deceleration [g]", decel, marks("pendulum_decel_", "_g", "g"))
+    };
+    m.curves.push(Curve {
+        title: format!("Neck {name} ({c}): pendulum {what}"),
+        x_label: "time [ms]".into(),
+        y_label: y_label.into(),
+        series: vec![("pendulum".into(), t, y)],
+        boxes,
+    });
     Ok(m)
 }
 
