@@ -18,9 +18,20 @@ fn settled_world(scene: &Scene, path: &Path) -> World {
     w
 }
 
-/// Time of `steps` steps of the settled world's bare rapier world (no force elements), with or
-/// without a zero force applied to every body through rapier's API each step.
-fn time_bare(scene: &Scene, path: &Path, steps: usize, iters: u64, force_calls: bool) -> Duration {
+/// How the bare world's bodies get a (zero) force each step.
+#[derive(Clone, Copy, PartialEq)]
+enum ForceCalls {
+    /// None: rapier alone.
+    None,
+    /// Through `RigidBodySet::get_mut`, which enters the body in rapier's modified set.
+    Tracked,
+    /// Through the vendored rapier's `set_user_force_and_torque_untracked`, as SeatLab does.
+    Untracked,
+}
+
+/// Time of `steps` steps of the settled world's bare rapier world (no force elements), with a
+/// zero force handed to every body each step as `calls` says.
+fn time_bare(scene: &Scene, path: &Path, steps: usize, iters: u64, calls: ForceCalls) -> Duration {
     let mut total = Duration::ZERO;
     for _ in 0..iters {
         let w = settled_world(scene, path);
@@ -31,11 +42,17 @@ fn time_bare(scene: &Scene, path: &Path, steps: usize, iters: u64, force_calls: 
         let handles: Vec<_> = physics.bodies.iter().map(|(h, _)| h).collect();
         let t0 = Instant::now();
         for k in 0..steps {
-            if force_calls {
-                for &h in &handles {
-                    if let Some(rb) = physics.bodies.get_mut(h) {
-                        rb.reset_forces(false);
-                        rb.add_force(glam::Vec3::ZERO, false);
+            for &h in &handles {
+                match calls {
+                    ForceCalls::None => {}
+                    ForceCalls::Tracked => {
+                        if let Some(rb) = physics.bodies.get_mut(h) {
+                            rb.reset_forces(false);
+                            rb.add_force(glam::Vec3::ZERO, false);
+                        }
+                    }
+                    ForceCalls::Untracked => {
+                        physics.bodies.set_user_force_and_torque_untracked(h, glam::Vec3::ZERO, glam::Vec3::ZERO);
                     }
                 }
             }
@@ -80,13 +97,17 @@ fn crash_phase(c: &mut Criterion) {
         b.iter_custom(|iters| time_world(&bag_scene, &bag_path, steps, iters));
     });
     g.bench_function("bare_rapier_same_bodies_joints", |b| {
-        b.iter_custom(|iters| time_bare(&scene, &path, steps, iters, false));
+        b.iter_custom(|iters| time_bare(&scene, &path, steps, iters, ForceCalls::None));
     });
-    // The same bare world, but every body receives a (zero) force through rapier's API each
-    // step, as SeatLab's force elements must: rapier treats any mutable body access as a
-    // modification and rebuilds its cached joint assembly (rapier3d 0.36 user_changes.rs).
+    // The same bare world, but every body receives a (zero) force through rapier's `get_mut`
+    // each step: rapier treats any mutable body access as a modification and rebuilds its
+    // cached joint assembly (rapier3d 0.36 user_changes.rs).
     g.bench_function("bare_rapier_with_user_force_calls", |b| {
-        b.iter_custom(|iters| time_bare(&scene, &path, steps, iters, true));
+        b.iter_custom(|iters| time_bare(&scene, &path, steps, iters, ForceCalls::Tracked));
+    });
+    // The same through the untracked setter SeatLab uses (vendor/README.md): no rebuild.
+    g.bench_function("bare_rapier_with_untracked_force_calls", |b| {
+        b.iter_custom(|iters| time_bare(&scene, &path, steps, iters, ForceCalls::Untracked));
     });
     g.finish();
 }

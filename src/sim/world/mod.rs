@@ -932,11 +932,12 @@ impl World {
             joint_torque[j.parent] -= j.torque_world;
         }
         for (i, b) in self.bodies.iter().enumerate() {
-            let rb = &mut self.physics.bodies[b.handle];
-            rb.reset_forces(false);
-            rb.reset_torques(false);
-            rb.add_force(to_f32(b.f_ext), false);
-            rb.add_torque(to_f32(b.m_ext + joint_torque[i]), false);
+            // Untracked: a tracked write would make rapier rebuild its joint assembly each step.
+            self.physics.bodies.set_user_force_and_torque_untracked(
+                b.handle,
+                to_f32(b.f_ext),
+                to_f32(b.m_ext + joint_torque[i]),
+            );
         }
         self.physics.gravity = to_f32(self.g_eff);
         self.physics.integration_parameters.dt = dt as f32;
