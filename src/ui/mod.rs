@@ -425,8 +425,38 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
             },
         );
     }
-    egui::CentralPanel::default().show(ui, |ui| viewport::viewport(ui, app, st));
+    // The central panel's background is painted only around the viewport's picture, which covers
+    // the rest: on a software rasteriser every layer of pixels costs (docs/performance.md).
+    egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
+        let full = ui.max_rect();
+        let background = ui.painter().add(egui::Shape::Noop);
+        st.viewport.image_rect = egui::Rect::NOTHING;
+        egui::Frame::central_panel(ui.style())
+            .fill(Color32::TRANSPARENT)
+            .show(ui, |ui| viewport::viewport(ui, app, st));
+        let fill = ui.visuals().panel_fill;
+        let shapes = rects_around(full, st.viewport.image_rect).map(|r| egui::Shape::rect_filled(r, 0.0, fill));
+        ui.painter().set(background, egui::Shape::Vec(shapes.collect()));
+    });
     sweep::sweep_window(&ctx, app);
+}
+
+/// `full` less `hole` as up to four rectangles, each reaching one point into `hole` (what is
+/// drawn in `hole` covers that seam); `full` itself if `hole` is not inside it.
+fn rects_around(full: egui::Rect, hole: egui::Rect) -> impl Iterator<Item = egui::Rect> {
+    let inside = hole.is_positive() && full.contains_rect(hole);
+    let parts = if inside {
+        let (h, o) = (hole, 1.0);
+        [
+            egui::Rect::from_min_max(full.min, egui::pos2(full.max.x, h.min.y + o)),
+            egui::Rect::from_min_max(egui::pos2(full.min.x, h.max.y - o), full.max),
+            egui::Rect::from_min_max(egui::pos2(full.min.x, h.min.y), egui::pos2(h.min.x + o, h.max.y)),
+            egui::Rect::from_min_max(egui::pos2(h.max.x - o, h.min.y), egui::pos2(full.max.x, h.max.y)),
+        ]
+    } else {
+        [full, egui::Rect::NOTHING, egui::Rect::NOTHING, egui::Rect::NOTHING]
+    };
+    parts.into_iter().filter(|r| r.is_positive())
 }
 
 fn shortcuts(ctx: &egui::Context, app: &mut AppState) {
@@ -1678,5 +1708,27 @@ mod tests {
         assert_eq!(hover_readout(&near).as_deref(), Some("belt.lap [kN]\nt = 43.2 ms: 8.721"));
         let off = egui_plot::HoverPosition::Elsewhere { position: egui_plot::PlotPoint::new(80.0, 1.0) };
         assert_eq!(hover_readout(&off).as_deref(), Some("t = 80.0 ms"));
+    }
+
+    #[test]
+    fn the_central_background_covers_everything_but_the_picture() {
+        let full = egui::Rect::from_min_max(egui::pos2(300.0, 30.0), egui::pos2(1100.0, 850.0));
+        let hole = egui::Rect::from_min_max(egui::pos2(310.0, 60.0), egui::pos2(1090.0, 840.0));
+        let parts: Vec<egui::Rect> = rects_around(full, hole).collect();
+        assert_eq!(parts.len(), 4);
+        // Every point of `full` is in a part or in the hole; a point well inside the hole in none.
+        for x in (300..1100).step_by(7) {
+            for y in (30..850).step_by(7) {
+                let p = egui::pos2(x as f32 + 0.5, y as f32 + 0.5);
+                let covered = parts.iter().any(|r| r.contains(p));
+                assert!(covered || hole.contains(p), "{p:?} uncovered");
+                assert!(!covered || !hole.shrink(1.0).contains(p), "{p:?} painted under the picture");
+            }
+        }
+        let area: f32 = parts.iter().map(|r| r.area()).sum();
+        // The parts overlap only in the four seam corners (11 x 1 points each here).
+        assert!(area <= full.area() - hole.shrink(1.0).area() + 44.0, "the parts overlap: {area}");
+        // No picture (still simulating): the whole panel.
+        assert_eq!(rects_around(full, egui::Rect::NOTHING).collect::<Vec<_>>(), vec![full]);
     }
 }
