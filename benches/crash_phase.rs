@@ -19,7 +19,7 @@ fn settled_world(scene: &Scene, path: &Path) -> World {
 }
 
 /// How the bare world's bodies get a (zero) force each step.
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Clone, Copy)]
 enum ForceCalls {
     /// None: rapier alone.
     None,
