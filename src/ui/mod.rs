@@ -430,12 +430,13 @@ pub fn draw(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
         let full = ui.max_rect();
         let background = ui.painter().add(egui::Shape::Noop);
-        st.viewport.image_rect = egui::Rect::NOTHING;
-        egui::Frame::central_panel(ui.style())
+        let picture = egui::Frame::central_panel(ui.style())
             .fill(Color32::TRANSPARENT)
-            .show(ui, |ui| viewport::viewport(ui, app, st));
+            .show(ui, |ui| viewport::viewport(ui, app, st))
+            .inner;
         let fill = ui.visuals().panel_fill;
-        let shapes = rects_around(full, st.viewport.image_rect).map(|r| egui::Shape::rect_filled(r, 0.0, fill));
+        let hole = picture.unwrap_or(egui::Rect::NOTHING);
+        let shapes = rects_around(full, hole).map(|r| egui::Shape::rect_filled(r, 0.0, fill));
         ui.painter().set(background, egui::Shape::Vec(shapes.collect()));
     });
     sweep::sweep_window(&ctx, app);

@@ -70,12 +70,12 @@ pub fn install_viewport(render_state: &eframe::egui_wgpu::RenderState, msaa: Msa
     viewport.gpu = Some(install_gpu(render_state, msaa));
 }
 
-/// Draws the viewport panel.
-pub(super) fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
+/// Draws the viewport panel; returns the picture's rectangle, if there is a frame to show.
+pub(super) fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) -> Option<egui::Rect> {
     view_presets(ui, &mut st.viewport);
     let Some(mut frame) = app.display_frame() else {
         ui.centered_and_justified(|ui| ui.label(if app.busy() { "simulating..." } else { "no frame" }));
-        return;
+        return None;
     };
     let margins = if st.viewport.colour_by_margin {
         tint_by_margin(app, st.limit_set.as_deref(), &mut frame)
@@ -151,6 +151,7 @@ pub(super) fn viewport(ui: &mut Ui, app: &mut AppState, st: &mut UiState) {
     }
     vp.shown_margins = margins;
     handles(&painter, vp);
+    Some(resp.rect)
 }
 
 /// Colours the shown occupant's segments by their worst criterion margin against the limit set
