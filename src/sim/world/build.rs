@@ -52,6 +52,7 @@ impl World {
         let n_plates = plates.len();
         let contact_state = plates.iter().map(|_| vec![ContactState::default(); bodies.len()]).collect();
         let contact_out = plates.iter().map(|_| vec![(0.0, 0.0); bodies.len()]).collect();
+        let plate_bodies = plate_bodies(&plates, &bodies);
         let n = bodies.len();
         let mut world = Self {
             physics,
@@ -62,6 +63,7 @@ impl World {
             plates,
             contact_state,
             contact_out,
+            plate_bodies,
             pairs,
             belts,
             belt_fixed,
@@ -135,6 +137,7 @@ impl World {
             plates: self.plates.clone(),
             contact_state: self.contact_state.clone(),
             contact_out: self.contact_out.clone(),
+            plate_bodies: self.plate_bodies.clone(),
             pairs: self.pairs.clone(),
             belts: self.belts.clone(),
             belt_fixed: self.belt_fixed.clone(),
@@ -210,6 +213,7 @@ impl World {
                     }
                     self.plates[pi] = plate;
                 }
+                self.plate_bodies = plate_bodies(&self.plates, &self.bodies);
             }
             if let (Some(sp), Some(d)) = (self.suspension.as_mut(), &seat.suspension) {
                 sp.stiffness_n_per_m = d.stiffness_n_per_m;

@@ -29,11 +29,9 @@ impl World {
         for (pi, plate) in self.plates.iter().enumerate() {
             let total = &mut self.plate_force_n[pi];
             *total = DVec3::ZERO;
-            for (bi, b) in self.bodies.iter_mut().enumerate() {
-                self.contact_out[pi][bi] = (0.0, 0.0);
-                if !b.touches(plate) {
-                    continue;
-                }
+            self.contact_out[pi].fill((0.0, 0.0));
+            for &bi in &self.plate_bodies[pi] {
+                let b = &mut self.bodies[bi];
                 let r = b.rot_m;
                 let height = plate.normal.dot(b.pos - plate.center_m);
                 if height > b.radius_m || height < -(b.radius_m + plate.thickness_m) {
@@ -385,10 +383,11 @@ impl World {
     pub(super) fn occupant_joint_loads(&mut self, first: usize) {
         let mut sum_f = [DVec3::ZERO; SEGMENT_NAMES.len()];
         let mut sum_m = [DVec3::ZERO; SEGMENT_NAMES.len()];
+        let a_frame = self.g_eff + self.pulse_acc_now();
         for local in (0..SEGMENT_NAMES.len()).rev() {
             let i = first + local;
             let b = &self.bodies[i];
-            let resid_f = b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext;
+            let resid_f = b.mass_kg * (b.acc - a_frame) - b.f_ext;
             let r = b.rot_m;
             let iw = r * DMat3::from_diagonal(b.inertia_local) * r.transpose();
             let resid_m = iw * b.angacc + b.angvel.cross(iw * b.angvel) - b.m_ext;

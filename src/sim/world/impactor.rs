@@ -110,11 +110,11 @@ impl World {
             // The plate's total is its force on the bodies; the bodies push back.
             let on_probe = -self.plate_force_n[im.plate];
             im.force_n = -on_probe.dot(im.axis);
-            im.depth_m = self
-                .bodies
+            let plate = &self.plates[im.plate];
+            im.depth_m = self.plate_bodies[im.plate]
                 .iter()
-                .filter(|b| b.touches(&self.plates[im.plate]))
-                .filter_map(|b| self.plates[im.plate].penetration(&b.shape, &b.rot_m, b.pos).map(|(d, _)| d))
+                .map(|&bi| &self.bodies[bi])
+                .filter_map(|b| plate.penetration(&b.shape, &b.rot_m, b.pos).map(|(d, _)| d))
                 .fold(0.0, f64::max);
             im.a_m_per_s2 = if im.held { 0.0 } else { on_probe.dot(im.axis) / im.mass_kg - a_vehicle.dot(im.axis) };
         }

@@ -149,6 +149,11 @@ struct Body {
     angacc: DVec3,
 }
 
+/// Per plate, the indices of the bodies it can contact, in body order.
+fn plate_bodies(plates: &[Plate], bodies: &[Body]) -> Vec<Vec<usize>> {
+    plates.iter().map(|p| bodies.iter().enumerate().filter(|(_, b)| b.touches(p)).map(|(i, _)| i).collect()).collect()
+}
+
 impl Body {
     /// Whether `plate` contacts this body (its list names the body or its segment, or is empty).
     fn touches(&self, plate: &Plate) -> bool {
@@ -351,6 +356,8 @@ pub struct World {
     plates: Vec<Plate>,
     contact_state: Vec<Vec<ContactState>>,
     contact_out: Vec<Vec<(f64, f64)>>,
+    /// Per plate, the bodies it can contact ([`Body::touches`]), in body order.
+    plate_bodies: Vec<Vec<usize>>,
     pairs: Vec<PairElem>,
     belts: Vec<Belt>,
     /// Fixed node positions per belt (None for body nodes).

@@ -102,6 +102,7 @@ impl World {
                 s.push(|| prefixed(p, Channel::JointAngle { joint, axis }), "rad", v);
             }
         }
+        let a_frame = self.g_eff + self.pulse_acc_now();
         for (bone, thigh, distal) in [
             ("L_femur", "L_thigh", "L_shank"),
             ("R_femur", "R_thigh", "R_shank"),
@@ -110,8 +111,7 @@ impl World {
         ] {
             let (i, k) = (first + seg(thigh), first + seg(distal));
             let b = &self.bodies[i];
-            let f_mid =
-                0.5 * b.mass_kg * (b.acc - (self.g_eff + self.pulse_acc_now())) - b.f_ext_distal + self.joint_force[k];
+            let f_mid = 0.5 * b.mass_kg * (b.acc - a_frame) - b.f_ext_distal + self.joint_force[k];
             let axis = b.rot * DVec3::Z;
             // Along the bone's axis, tension positive (J211: compression is Fz < 0).
             let cell = Channel::LoadCell { cell: bone, load: Load::Force, axis: Axis::Z };
@@ -194,24 +194,17 @@ impl World {
             }
         }
         for (pi, plate) in self.plates.iter().enumerate() {
-            for (bi, b) in self.bodies.iter().enumerate() {
-                if !b.touches(plate) {
-                    continue;
-                }
+            for &bi in &self.plate_bodies[pi] {
+                let b = &self.bodies[bi];
                 let (fn_, ft) = self.contact_out[pi][bi];
                 // An occupant's contacts carry its prefix in front: `rear_left.contact.cushion.pelvis.normal`.
-                let p = b.name.strip_suffix(b.segment.as_str()).unwrap_or("");
-                let (pn, bn) = (plate.name.strip_prefix(p).unwrap_or(&plate.name), &b.segment);
-                s.push(
-                    || prefixed(p, Channel::Contact { plate: pn, segment: bn, force: ContactForce::Normal }),
-                    "N",
-                    fn_,
-                );
-                s.push(
-                    || prefixed(p, Channel::Contact { plate: pn, segment: bn, force: ContactForce::Friction }),
-                    "N",
-                    ft,
-                );
+                let name = |force| {
+                    let p = b.name.strip_suffix(b.segment.as_str()).unwrap_or("");
+                    let pn = plate.name.strip_prefix(p).unwrap_or(&plate.name);
+                    prefixed(p, Channel::Contact { plate: pn, segment: &b.segment, force })
+                };
+                s.push(|| name(ContactForce::Normal), "N", fn_);
+                s.push(|| name(ContactForce::Friction), "N", ft);
             }
         }
         for pair in &self.pairs {
