@@ -99,6 +99,7 @@ impl World {
                         rate_m_per_s: 0.0,
                         cos,
                         at: c.point_m,
+                        surface_m: DVec3::ZERO,
                         normal: c.normal,
                         v_m_per_s: DVec3::ZERO,
                         geom: c.cap,

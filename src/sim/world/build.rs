@@ -51,7 +51,7 @@ impl World {
         let has_seat = scene.seat.is_some();
         let n_plates = plates.len();
         let contact_state = plates.iter().map(|_| vec![ContactState::default(); bodies.len()]).collect();
-        let contact_out = plates.iter().map(|_| vec![(0.0, 0.0); bodies.len()]).collect();
+        let contact_out = plates.iter().map(|_| vec![(0.0, 0.0, DVec3::ZERO); bodies.len()]).collect();
         let plate_bodies = plate_bodies(&plates, &bodies);
         let n = bodies.len();
         let mut world = Self {

@@ -29,7 +29,7 @@ impl World {
         for (pi, plate) in self.plates.iter().enumerate() {
             let total = &mut self.plate_force_n[pi];
             *total = DVec3::ZERO;
-            self.contact_out[pi].fill((0.0, 0.0));
+            self.contact_out[pi].fill((0.0, 0.0, DVec3::ZERO));
             for &bi in &self.plate_bodies[pi] {
                 let b = &mut self.bodies[bi];
                 let r = b.rot_m;
@@ -46,6 +46,8 @@ impl World {
                     self.headrest_touched_settling = true;
                 }
                 let at = deepest + 0.5 * depth * plate.normal;
+                // Where the body meets the plate's face, for the recording's contact markers.
+                let surface_m = deepest + depth * plate.normal;
                 let v = b.point_velocity(at) - plate.velocity_m_per_s;
                 let rate = -plate.normal.dot(v);
                 let geom = if matches!(plate.law, ContactLaw::Polytropic { .. }) {
@@ -77,6 +79,7 @@ impl World {
                         rate_m_per_s: rate,
                         cos,
                         at,
+                        surface_m,
                         normal: plate.normal,
                         v_m_per_s: v,
                         geom,
@@ -92,7 +95,7 @@ impl World {
                 if !crash && fn_ > 0.0 && plate.kind == PlateKind::Headrest {
                     self.headrest_loaded_settling = true;
                 }
-                self.contact_out[pi][bi] = (fn_, ft.length());
+                self.contact_out[pi][bi] = (fn_, ft.length(), surface_m);
             }
         }
     }
@@ -167,7 +170,7 @@ impl World {
             let ft = friction_force_n(&plate.friction, fn_, v_t);
             self.bodies[c.body].apply(fn_ * plate.normal + ft, c.at);
             self.plate_force_n[c.plate] += fn_ * plate.normal + ft;
-            self.contact_out[c.plate][c.body] = (fn_, ft.length());
+            self.contact_out[c.plate][c.body] = (fn_, ft.length(), c.surface_m);
         }
     }
 
@@ -216,6 +219,7 @@ impl World {
                     rate_m_per_s: rate,
                     cos,
                     at,
+                    surface_m: DVec3::ZERO,
                     normal: n,
                     v_m_per_s: v_rel,
                     geom: CapGeometry::default(),

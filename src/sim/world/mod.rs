@@ -355,7 +355,10 @@ pub struct World {
     joints: Vec<JointElem>,
     plates: Vec<Plate>,
     contact_state: Vec<Vec<ContactState>>,
-    contact_out: Vec<Vec<(f64, f64)>>,
+    /// Per plate and body, this step's contact: normal force (N), friction force (N), and the
+    /// point of the plate's face the body reaches (world, m; meaningful where the normal force is
+    /// positive).
+    contact_out: Vec<Vec<(f64, f64, DVec3)>>,
     /// Per plate, the bodies it can contact ([`Body::touches`]), in body order.
     plate_bodies: Vec<Vec<usize>>,
     pairs: Vec<PairElem>,
@@ -466,6 +469,9 @@ struct ChestContact {
     /// cosine between the push and the thorax's −x; the depth falls by it × the deflection.
     cos: f64,
     at: DVec3,
+    /// A plate's: the point of its face the body reaches (the recording's contact marker); zero
+    /// for pairs and airbags.
+    surface_m: DVec3,
     /// Direction of the force on the body (plate) or on the pair's `b`.
     normal: DVec3,
     /// Velocity of the body (plate: relative to the plate; pair: `b` relative to `a`) at `at`.
@@ -719,13 +725,10 @@ impl World {
         }
         snap.belt_points.truncate(parts);
         snap.contacts.clear();
-        for (pi, plate) in self.plates.iter().enumerate() {
-            for (bi, b) in self.bodies.iter().enumerate() {
-                let (fn_, _) = self.contact_out[pi][bi];
+        for (plate, out) in self.plates.iter().zip(&self.contact_out) {
+            for &(fn_, _, surface_m) in out {
                 if fn_ > 0.0 {
-                    if let Some((depth, p)) = plate.penetration(&b.shape, &b.rot_m, b.pos) {
-                        snap.contacts.push(((p + depth * plate.normal).to_array(), (fn_ * plate.normal).to_array()));
-                    }
+                    snap.contacts.push((surface_m.to_array(), (fn_ * plate.normal).to_array()));
                 }
             }
         }

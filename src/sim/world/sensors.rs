@@ -196,7 +196,7 @@ impl World {
         for (pi, plate) in self.plates.iter().enumerate() {
             for &bi in &self.plate_bodies[pi] {
                 let b = &self.bodies[bi];
-                let (fn_, ft) = self.contact_out[pi][bi];
+                let (fn_, ft, _) = self.contact_out[pi][bi];
                 // An occupant's contacts carry its prefix in front: `rear_left.contact.cushion.pelvis.normal`.
                 let name = |force| {
                     let p = b.name.strip_suffix(b.segment.as_str()).unwrap_or("");
