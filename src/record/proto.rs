@@ -137,14 +137,24 @@ fn put_double_max(number: u64) -> usize {
 #[inline]
 fn put_double(out: &mut [u8], mut at: usize, number: u64, v: f64) -> usize {
     let mut key = (number << 3) | 1;
-    while key >= 0x80 {
-        out[at] = (key as u8) | 0x80;
-        key >>= 7;
+    if key < 0x80 {
+        out[at] = key as u8;
+        at += 1;
+    } else if key < 0x4000 {
+        // Field numbers 16 to 2047, most of a run's channels: the key's two varint bytes at once.
+        out[at..at + 2].copy_from_slice(&[(key as u8) | 0x80, (key >> 7) as u8]);
+        at += 2;
+    } else {
+        while key >= 0x80 {
+            out[at] = (key as u8) | 0x80;
+            key >>= 7;
+            at += 1;
+        }
+        out[at] = key as u8;
         at += 1;
     }
-    out[at] = key as u8;
-    out[at + 1..at + 9].copy_from_slice(&v.to_le_bytes());
-    at + 9
+    out[at..at + 8].copy_from_slice(&v.to_le_bytes());
+    at + 8
 }
 
 fn varint(data: &[u8], at: &mut usize) -> Result<u64, String> {
