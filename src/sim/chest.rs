@@ -4,14 +4,15 @@
 //! relative to the spine, m. The sternum carries no mass, so at every step the load pressing on
 //! it (belt webbing on the chest, contacts on the chest's front) balances the rib cage's spring
 //! and damper: `P(δ′) = k(δ′) + c (δ′ − δ)/dt`, where the contact loads depend on δ′ through
-//! their depth (the chest's surface recedes by δ′). The equation is solved for δ′ by bisection
-//! (the residual is monotone), which is stable for any stiffness and step. The whole load passes
+//! their depth (the chest's surface recedes by δ′). The equation is solved for δ′ by bracketed
+//! false position (Illinois; the residual is monotone), which is stable for any stiffness and step. The whole load passes
 //! through the element to the thorax, so the thorax receives what it received without it; what
 //! changes is where the loaded surface is (belt path, contact depth).
 
 use crate::anthropometry::ChestLaw;
 
-/// Bisection steps of the implicit solve (the bracket shrinks to 2⁻⁶⁰ of its width).
+/// Bisection steps that shrink the solve's bracket to 2⁻⁶⁰ of its width (the Illinois steps
+/// stop at adjacent doubles well before four times as many).
 const SOLVE_STEPS: usize = 60;
 
 /// Width of the rib cage's edges, m (see [`Chest::share`]).
@@ -82,25 +83,13 @@ impl Chest {
         let belt = |d: f64| (belt_n - belt_stiffness_n_per_m * (d - d0)).max(0.0);
         // Residual: rib cage minus the load at δ′; non-decreasing in δ′.
         let residual = |d: f64| self.elastic_n(d) + c * rate(d) - belt(d) - contacts(d, rate(d));
-        let d = if residual(0.0) >= 0.0 {
+        let (r_lo, r_hi) = (residual(0.0), residual(MAX_DEFLECTION_M));
+        let d = if r_lo >= 0.0 {
             0.0
-        } else if residual(MAX_DEFLECTION_M) <= 0.0 {
+        } else if r_hi <= 0.0 {
             MAX_DEFLECTION_M
         } else {
-            let (mut lo, mut hi) = (0.0, MAX_DEFLECTION_M);
-            for _ in 0..SOLVE_STEPS {
-                let mid = 0.5 * (lo + hi);
-                if mid == lo || mid == hi {
-                    // Adjacent doubles: every further halving keeps lo and hi as they are.
-                    break;
-                }
-                if residual(mid) < 0.0 {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            hi
+            first_non_negative(residual, (0.0, r_lo), (MAX_DEFLECTION_M, r_hi))
         };
         self.rate_m_per_s = rate(d);
         self.force_n = self.elastic_n(d) + c * self.rate_m_per_s;
@@ -109,9 +98,151 @@ impl Chest {
     }
 }
 
+/// Where a non-decreasing `residual` turns non-negative: the upper end of the bracket
+/// `(lo, r(lo) < 0)`, `(hi, r(hi) ≥ 0)` once its ends are adjacent doubles, the bracket shrunk by
+/// the Illinois variant of false position. Each step keeps the root bracketed, and a step that
+/// would not land strictly inside the bracket bisects it instead. Where the residual, evaluated
+/// in floating point, is monotone, the answer is the one bisection gives, since that root is
+/// unique (`tests::illinois_*` compares the two and counts their evaluations).
+fn first_non_negative(residual: impl Fn(f64) -> f64, lo: (f64, f64), hi: (f64, f64)) -> f64 {
+    let ((mut lo, mut r_lo), (mut hi, mut r_hi)) = (lo, hi);
+    // Which end the last step moved: -1 the lower, 1 the upper.
+    let mut moved = 0;
+    for _ in 0..4 * SOLVE_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if mid == lo || mid == hi {
+            // Adjacent doubles: no step can shrink the bracket further.
+            break;
+        }
+        let x = lo + (hi - lo) * (r_lo / (r_lo - r_hi));
+        let x = if x > lo && x < hi { x } else { mid };
+        let r = residual(x);
+        // The double next to x towards the other end: where false position has come within an
+        // ulp of the root it closes the bracket at once; elsewhere it tightens it a little.
+        if r < 0.0 {
+            (lo, r_lo) = (x, r);
+            let y = next_up(x);
+            if y < hi {
+                let ry = residual(y);
+                if ry < 0.0 {
+                    (lo, r_lo) = (y, ry);
+                } else {
+                    (hi, r_hi) = (y, ry);
+                    moved = 0;
+                    continue;
+                }
+            }
+            if moved < 0 {
+                // The upper end stayed twice: halve its weight so that the next step reaches past the root.
+                r_hi *= 0.5;
+            }
+            moved = -1;
+        } else {
+            (hi, r_hi) = (x, r);
+            let y = -next_up(-x);
+            if y > lo {
+                let ry = residual(y);
+                if ry >= 0.0 {
+                    (hi, r_hi) = (y, ry);
+                } else {
+                    (lo, r_lo) = (y, ry);
+                    moved = 0;
+                    continue;
+                }
+            }
+            if moved > 0 {
+                r_lo *= 0.5;
+            }
+            moved = 1;
+        }
+    }
+    hi
+}
+
+/// The least double above `x` (`f64::next_up`, stable only since Rust 1.86, above this crate's
+/// MSRV); `x` itself for NaN and +∞.
+fn next_up(x: f64) -> f64 {
+    if x.is_nan() || x == f64::INFINITY {
+        x
+    } else if x == 0.0 {
+        f64::from_bits(1)
+    } else if x > 0.0 {
+        f64::from_bits(x.to_bits() + 1)
+    } else {
+        f64::from_bits(x.to_bits() - 1)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// What bisection of the same bracket gives (the solve before the Illinois steps).
+    fn bisect(residual: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> (f64, usize) {
+        let mut n = 0;
+        loop {
+            let mid = 0.5 * (lo + hi);
+            if mid == lo || mid == hi {
+                return (hi, n);
+            }
+            n += 1;
+            if residual(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+    }
+
+    #[test]
+    fn next_up_is_the_neighbouring_double() {
+        for x in [0.0, -0.0, 1e-300, 0.1, 1.0, -1.0, -f64::MIN_POSITIVE, f64::MAX] {
+            let up = next_up(x);
+            assert!(up > x && up.to_bits().abs_diff(x.to_bits()) <= 1 || x == 0.0 && up == f64::from_bits(1), "{x}");
+            assert!(-next_up(-x) < x, "{x}");
+        }
+        assert_eq!(next_up(f64::MAX), f64::INFINITY);
+    }
+
+    #[test]
+    fn illinois_steps_find_the_root_bisection_finds_in_a_fraction_of_its_evaluations() {
+        // Monotone residuals like the sternum's: tables with kinks, a stiff contact in series,
+        // a damper, flat stretches; roots anywhere in the bracket.
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut evals_illinois, mut evals_bisect) = (0, 0);
+        for case in 0..2000 {
+            let root = MAX_DEFLECTION_M * next();
+            let (k1, k2, kink) = (1e3 + 1e7 * next(), 1e3 + 1e9 * next(), MAX_DEFLECTION_M * next());
+            let stiff = case % 3 == 0;
+            let f = move |d: f64| {
+                let spring = |d: f64| if d < kink { k1 * d } else { k1 * kink + k2 * (d - kink) };
+                let contact = if stiff { 1e9 * (root - d).max(0.0) } else { spring(root) };
+                spring(d) + 150.0 * d / 1e-4 - contact - 150.0 * root / 1e-4 * f64::from(u8::from(!stiff))
+            };
+            let (r_lo, r_hi) = (f(0.0), f(MAX_DEFLECTION_M));
+            if r_lo >= 0.0 || r_hi <= 0.0 {
+                continue;
+            }
+            let count = std::cell::Cell::new(0);
+            let counted = |d: f64| {
+                count.set(count.get() + 1);
+                f(d)
+            };
+            let ours = first_non_negative(counted, (0.0, r_lo), (MAX_DEFLECTION_M, r_hi));
+            let (theirs, n) = bisect(f, 0.0, MAX_DEFLECTION_M);
+            assert_eq!(ours.to_bits(), theirs.to_bits(), "case {case}: {ours} vs {theirs}");
+            assert!(f(ours) >= 0.0 && f(ours.next_down()) < 0.0, "case {case}");
+            evals_illinois += count.get();
+            evals_bisect += n;
+        }
+        assert!(evals_illinois * 2 < evals_bisect, "{evals_illinois} evaluations against bisection's {evals_bisect}");
+    }
 
     fn law() -> ChestLaw {
         ChestLaw {
