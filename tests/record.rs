@@ -60,6 +60,35 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
+/// A frame taken between steps shows the bodies at its time, as it shows the seat and the probes
+/// (the bodies' pose at t_k is what the step from t_k starts from, and what `body_poses` gives
+/// after it); before, it showed them one step late.
+#[test]
+fn a_frame_between_steps_shows_the_bodies_at_its_time() {
+    let path = root().join("scenes/frontal_50m_3pt.ron");
+    let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut w = World::new(&scene, &path).unwrap_or_else(|e| panic!("{e}"));
+    w.settle(|_| {}).unwrap_or_else(|e| panic!("{e}"));
+    // Into the crash, where every body moves between steps.
+    for _ in 0..400 {
+        w.step().unwrap_or_else(|e| panic!("{e}"));
+    }
+    let started_from = w.body_poses();
+    let snap = w.snapshot();
+    assert!((snap.time_s - 400.0 * w.dt_s()).abs() < 1e-12, "{}", snap.time_s);
+    w.step().unwrap_or_else(|e| panic!("{e}"));
+    let at_its_time = w.body_poses();
+    for (((p, q), now), before) in snap.poses.iter().zip(&at_its_time).zip(&started_from) {
+        assert_eq!(*p, now.1.to_array(), "{}", now.0);
+        assert_eq!(*q, now.2.to_array(), "{}", now.0);
+        if now.0 == "head" {
+            // One step earlier the head was elsewhere: the test tells the two apart.
+            assert!((now.1 - before.1).length() > 1e-5, "{:?} {:?}", now.1, before.1);
+        }
+    }
+    assert_eq!(snap.poses.len(), at_its_time.len());
+}
+
 #[test]
 fn replay_gives_the_live_frames_and_channels() {
     let live = live();

@@ -361,14 +361,19 @@ impl World {
 
     /// World positions of a belt's nodes (those on a chest's front where the sternum has moved them).
     pub(super) fn belt_node_positions(&self, bi: usize) -> Vec<DVec3> {
+        self.belt_node_positions_with(bi, |b| (b.pos, b.rot))
+    }
+
+    /// [`World::belt_node_positions`] with each body's pose given by `pose` (centre, orientation).
+    pub(super) fn belt_node_positions_with(&self, bi: usize, pose: impl Fn(&Body) -> (DVec3, DQuat)) -> Vec<DVec3> {
         self.belts[bi]
             .nodes
             .iter()
             .zip(&self.belt_fixed[bi])
             .map(|(n, fixed)| match (n, fixed) {
                 (NodeKind::Body { body, local_m } | NodeKind::Ring(_, Some((body, local_m))), _) => {
-                    let b = &self.bodies[*body];
-                    b.pos + b.rot * (*local_m - self.sternum_shift_m(*body, *local_m))
+                    let (pos, rot) = pose(&self.bodies[*body]);
+                    pos + rot * (*local_m - self.sternum_shift_m(*body, *local_m))
                 }
                 (_, Some(p)) => *p,
                 (_, None) => DVec3::ZERO,

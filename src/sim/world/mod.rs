@@ -487,6 +487,15 @@ fn to_f32(v: DVec3) -> Vec3 {
     Vec3::new(v.x as f32, v.y as f32, v.z as f32)
 }
 
+/// A rapier body's centre and orientation as the world's bodies hold them.
+fn rapier_pose(rb: &rapier3d::dynamics::RigidBody) -> (DVec3, DQuat) {
+    let q = rb.rotation();
+    (
+        to_f64(rb.translation()),
+        DQuat::from_xyzw(f64::from(q.x), f64::from(q.y), f64::from(q.z), f64::from(q.w)).normalize(),
+    )
+}
+
 fn to_f64(v: Vec3) -> DVec3 {
     DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
 }
@@ -578,9 +587,19 @@ impl World {
             .collect()
     }
 
-    /// Centre of body `i` as the frames store it (f32, vehicle frame, m).
+    /// Centre of body `i` at [`World::time_s`] as the frames store it (f32, vehicle frame, m).
     pub fn body_center_f32(&self, i: usize) -> Option<[f32; 3]> {
-        self.bodies.get(i).map(|b| [b.pos.x as f32, b.pos.y as f32, b.pos.z as f32])
+        self.bodies.get(i).map(|b| {
+            let t = self.physics.bodies[b.handle].translation();
+            [t.x, t.y, t.z]
+        })
+    }
+
+    /// A body's pose at [`World::time_s`]: after a step the bodies' own fields still hold the
+    /// pose the step started from (the instant of its forces and of [`World::sample`]), rapier
+    /// the one it ended at.
+    fn pose_now(&self, b: &Body) -> (DVec3, DQuat) {
+        rapier_pose(&self.physics.bodies[b.handle])
     }
 
     /// Pose of each body: (name, centre m, orientation, semi-axes m, exponent).
@@ -703,13 +722,17 @@ impl World {
         snap.time_s = self.time_s;
         snap.seat_offset_m = self.seat_offset_m().to_array();
         snap.poses.clear();
-        snap.poses.extend(self.bodies.iter().map(|b| (b.pos.to_array(), b.rot.to_array())));
+        // At `time_s`, as the seat and the probes are (see `pose_now`).
+        snap.poses.extend(self.bodies.iter().map(|b| {
+            let (pos, rot) = self.pose_now(b);
+            (pos.to_array(), rot.to_array())
+        }));
         snap.probe_travel_m.clear();
         snap.probe_travel_m.extend(self.impactors.iter().map(|im| (im.axis * im.s_m).to_array()));
         snap.belt_tensions_n.clear();
         let mut parts = 0;
         for (bi, belt) in self.belts.iter().enumerate() {
-            let pos = self.belt_node_positions(bi);
+            let pos = self.belt_node_positions_with(bi, |b| self.pose_now(b));
             for part in &belt.parts {
                 let points = pos[part.first..=part.last].iter().map(|p| p.to_array());
                 match snap.belt_points.get_mut(parts) {
@@ -906,9 +929,7 @@ impl World {
     fn read_state(&mut self) {
         for b in &mut self.bodies {
             let rb = &self.physics.bodies[b.handle];
-            b.pos = to_f64(rb.translation());
-            let q = rb.rotation();
-            b.rot = DQuat::from_xyzw(f64::from(q.x), f64::from(q.y), f64::from(q.z), f64::from(q.w)).normalize();
+            (b.pos, b.rot) = rapier_pose(rb);
             b.rot_m = DMat3::from_quat(b.rot);
             b.vel = to_f64(rb.linvel());
             b.angvel = to_f64(rb.angvel());
