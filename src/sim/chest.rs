@@ -5,9 +5,9 @@
 //! it (belt webbing on the chest, contacts on the chest's front) balances the rib cage's spring
 //! and damper: `P(δ′) = k(δ′) + c (δ′ − δ)/dt`, where the contact loads depend on δ′ through
 //! their depth (the chest's surface recedes by δ′). The equation is solved for δ′ by bracketed
-//! false position (Illinois; the residual is monotone), which is stable for any stiffness and step. The whole load passes
-//! through the element to the thorax, so the thorax receives what it received without it; what
-//! changes is where the loaded surface is (belt path, contact depth).
+//! false position (Illinois; the residual is monotone), which is stable for any stiffness and
+//! step. The whole load passes through the element to the thorax, so the thorax receives what it
+//! received without it; what changes is where the loaded surface is (belt path, contact depth).
 
 use crate::anthropometry::ChestLaw;
 
@@ -133,7 +133,8 @@ fn first_non_negative(residual: impl Fn(f64) -> f64, lo: (f64, f64), hi: (f64, f
                 }
             }
             if moved < 0 {
-                // The upper end stayed twice: halve its weight so that the next step reaches past the root.
+                // The upper end stayed twice: halve its weight so that the next step reaches past
+                // the root.
                 r_hi *= 0.5;
             }
             moved = -1;
@@ -237,7 +238,7 @@ mod tests {
             let ours = first_non_negative(counted, (0.0, r_lo), (MAX_DEFLECTION_M, r_hi));
             let (theirs, n) = bisect(f, 0.0, MAX_DEFLECTION_M);
             assert_eq!(ours.to_bits(), theirs.to_bits(), "case {case}: {ours} vs {theirs}");
-            assert!(f(ours) >= 0.0 && f(ours.next_down()) < 0.0, "case {case}");
+            assert!(f(ours) >= 0.0 && f(-next_up(-ours)) < 0.0, "case {case}");
             evals_illinois += count.get();
             evals_bisect += n;
         }
