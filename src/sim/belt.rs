@@ -172,6 +172,30 @@ fn bisect(lo: f64, hi: f64, f: impl Fn(f64) -> f64) -> f64 {
     0.5 * (a + b)
 }
 
+/// The webbing `d` that moves through a ring from part b into part a until `T_a = e T_b`, both
+/// linear (`(a, b)` branches of [`Belt::linear_branch`], length, L0): the smaller root of the
+/// quadratic that `(T_a − e T_b)(L0_a + d)(L0_b − d)` is, taken in the form without
+/// cancellation. `None` where it lies outside `(0, hi)` or off either law's positive branch.
+fn slip_linear(part_a: ((f64, f64), f64, f64), part_b: ((f64, f64), f64, f64), e: f64, hi: f64) -> Option<f64> {
+    let (((aa, ba), la, l0a), ((ab, bb), lb, l0b)) = (part_a, part_b);
+    let t_lin = |(a, b): (f64, f64), len: f64, l0: f64| a * ((len - l0) / l0) - b;
+    // T = A/L0 − B on the positive branch.
+    let (big_a_a, big_b_a, big_a_b, big_b_b) = (aa * la, aa + ba, ab * lb, ab + bb);
+    let g = e * big_b_b - big_b_a;
+    let p0 = l0a * l0b * (t_lin((aa, ba), la, l0a) - e * t_lin((ab, bb), lb, l0b));
+    let p1 = g * (l0b - l0a) - big_a_a - e * big_a_b;
+    let p2 = -g;
+    let disc = p1 * p1 - 4.0 * p2 * p0;
+    if p0 <= 0.0 || p1 >= 0.0 || disc < 0.0 {
+        return None;
+    }
+    let d = 2.0 * p0 / (-p1 + disc.sqrt());
+    let (l0a_d, l0b_d) = (l0a + d, l0b - d);
+    let on_branch =
+        l0a_d < la && l0b_d < lb && l0b_d > 0.0 && t_lin((aa, ba), la, l0a_d) > 0.0 && t_lin((ab, bb), lb, l0b_d) > 0.0;
+    (d.is_finite() && d > 0.0 && d < hi && on_branch).then_some(d)
+}
+
 impl Belt {
     /// Builds a belt from its description and its resolved nodes (same order as `desc.path`,
     /// with any surface points the fitting inserted).
@@ -306,13 +330,59 @@ impl Belt {
         (self.scale * f).max(0.0)
     }
 
-    /// L0 of part `k` that gives tension `target` (tension decreases with L0).
+    /// For linear webbing, part `k`'s law this step as `T = max(a e − b, 0)` for strain e > 0
+    /// (zero for e ≤ 0): `(a, b)` = scale × (stiffness + damping/dt, damping × previous strain/dt),
+    /// with `a > 0`. `None` for the other laws, whose balances are solved by search.
+    fn linear_branch(&self, k: usize, dt: f64) -> Option<(f64, f64)> {
+        let WebbingLaw::Linear { stiffness_n_per_strain, damping_n_s_per_strain } = self.laws[k] else {
+            return None;
+        };
+        let a = self.scale * (stiffness_n_per_strain + damping_n_s_per_strain / dt);
+        let b = self.scale * (damping_n_s_per_strain * self.parts[k].strain_prev / dt);
+        (a > 0.0 && a.is_finite() && b.is_finite()).then_some((a, b))
+    }
+
+    /// L0 of part `k` that gives tension `target` (tension decreases with L0), within
+    /// [0.3 × length, length].
     fn l0_for(&self, k: usize, target: f64, dt: f64) -> f64 {
         let len = self.parts[k].length_m;
         if target <= 0.0 {
             return len;
         }
-        bisect(0.3 * len, len, |l0| self.tension_at(k, len, l0, dt) - target)
+        let lo = 0.3 * len;
+        if let Some((a, b)) = self.linear_branch(k, dt) {
+            // a e − b = target at e = len/L0 − 1. Where that strain is not positive, any
+            // stretch at all pulls harder than the target: the search's answer is the length.
+            let e = (target + b) / a;
+            return if e <= 0.0 { len } else { (len / (1.0 + e)).max(lo) };
+        }
+        bisect(lo, len, |l0| self.tension_at(k, len, l0, dt) - target)
+    }
+
+    /// For linear webbing in part `k` (length `len`, L0 `l0_at_zero` at the spool's zero, tension
+    /// `t_zero` there), the payout v beyond the zero at which the webbing's tension equals the
+    /// spool's `k_spool v`: the smaller root of `k v² + (k L + a + b) v − L T = 0` (from
+    /// `a len/(L + v) − (a + b) = k v`). `None` where that root leaves the law's positive branch
+    /// (the search then decides).
+    fn spool_balance_linear(
+        &self,
+        k: usize,
+        len: f64,
+        l0_at_zero: f64,
+        t_zero: f64,
+        k_spool: f64,
+        dt: f64,
+    ) -> Option<f64> {
+        let (a, b) = self.linear_branch(k, dt)?;
+        if t_zero <= 0.0 || l0_at_zero <= 0.0 || l0_at_zero >= len || k_spool <= 0.0 {
+            return None;
+        }
+        let half_b = 0.5 * (k_spool * l0_at_zero + a + b);
+        let c = l0_at_zero * t_zero;
+        // v = c / (b/2 + sqrt((b/2)² + k c)): no cancellation, the denominator positive.
+        let v = c / (half_b + (half_b * half_b + k_spool * c).sqrt());
+        let l0 = l0_at_zero + v;
+        (v.is_finite() && v >= 0.0 && l0 < len && a * ((len - l0) / l0) - b > 0.0).then_some(v)
     }
 
     /// Tension of part `k` now, committing its law state (strain history, peak strain).
@@ -454,7 +524,12 @@ impl Belt {
                 let zero = r.spool_zero_m;
                 // Film spool: tension = k (payout − zero).
                 let t_max = tension_at(self, zero).max(0.0);
-                let p = bisect(zero, zero + t_max / k_spool + 1e-9, |p| tension_at(self, p) - k_spool * (p - zero));
+                let p = self
+                    .spool_balance_linear(rk, len, l0 + zero - r.payout_m, t_max, k_spool, dt)
+                    .map(|v| zero + v)
+                    .unwrap_or_else(|| {
+                        bisect(zero, zero + t_max / k_spool + 1e-9, |p| tension_at(self, p) - k_spool * (p - zero))
+                    });
                 let stage_force = r.desc.load_limiter.get(r.stage).map(|s| s.force_n);
                 match stage_force {
                     Some(f) if k_spool * (p - zero) > f => {
@@ -502,14 +577,29 @@ impl Belt {
             let (l0a, l0b) = (self.parts[a].l0_m, self.parts[a + 1].l0_m);
             let ta = self.tension_at(a, la, l0a, dt);
             let tb = self.tension_at(a + 1, lb, l0b, dt);
+            let laws = (self.linear_branch(a, dt), self.linear_branch(a + 1, dt));
             let delta = if ta > e * tb * (1.0 + 1e-12) {
                 // Webbing pulled from b into a.
-                bisect(0.0, (l0b - 0.3 * lb).max(0.0), |d| {
-                    self.tension_at(a, la, l0a + d, dt) - e * self.tension_at(a + 1, lb, l0b - d, dt)
+                let hi = (l0b - 0.3 * lb).max(0.0);
+                match laws {
+                    (Some(law_a), Some(law_b)) => slip_linear((law_a, la, l0a), (law_b, lb, l0b), e, hi),
+                    _ => None,
+                }
+                .unwrap_or_else(|| {
+                    bisect(0.0, hi, |d| {
+                        self.tension_at(a, la, l0a + d, dt) - e * self.tension_at(a + 1, lb, l0b - d, dt)
+                    })
                 })
             } else if tb > e * ta * (1.0 + 1e-12) {
-                -bisect(0.0, (l0a - 0.3 * la).max(0.0), |d| {
-                    self.tension_at(a + 1, lb, l0b + d, dt) - e * self.tension_at(a, la, l0a - d, dt)
+                let hi = (l0a - 0.3 * la).max(0.0);
+                -match laws {
+                    (Some(law_a), Some(law_b)) => slip_linear((law_b, lb, l0b), (law_a, la, l0a), e, hi),
+                    _ => None,
+                }
+                .unwrap_or_else(|| {
+                    bisect(0.0, hi, |d| {
+                        self.tension_at(a + 1, lb, l0b + d, dt) - e * self.tension_at(a, la, l0a - d, dt)
+                    })
                 })
             } else {
                 0.0
@@ -636,5 +726,82 @@ mod tests {
             let l0 = b.parts[0].l0_m + b.parts[1].l0_m;
             assert!((l0 - 1.2).abs() < 1e-12, "webbing conserved: {l0}");
         }
+    }
+
+    /// A two-part linear belt (anchor, ring, anchor) with damping, its parts' state set by hand.
+    fn two_part_belt(stiffness: f64, damping: f64, scale: f64) -> Belt {
+        let anchor = |x: f64| BeltNodeDesc::Anchor(crate::scene::AnchorPoint::Vehicle((x, 0.0, 0.0)));
+        let desc = BeltDesc {
+            name: "b".into(),
+            occupant: 0,
+            path: vec![
+                anchor(0.0),
+                BeltNodeDesc::Ring { at: crate::scene::AnchorPoint::Vehicle((0.0, 0.0, 0.0)), friction: 0.3 },
+                anchor(1.0),
+            ],
+            part_names: Vec::new(),
+            webbing: WebbingLaw::Linear { stiffness_n_per_strain: stiffness, damping_n_s_per_strain: damping },
+            part_webbing: Vec::new(),
+            stiffness_scale: scale,
+            slack_mm: 0.0,
+            retractor: None,
+        };
+        Belt::new(&desc, vec![NodeKind::Fixed, NodeKind::Ring(0.3, None), NodeKind::Fixed])
+    }
+
+    /// The linear webbing's balances in closed form agree with the search they replace (to its
+    /// 1e-12 tolerance, and a little rounding), over random belts, states and loads.
+    #[test]
+    fn linear_balances_in_closed_form_agree_with_the_search() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let dt = 1e-4;
+        let (mut l0s, mut slips, mut spools) = (0, 0, 0);
+        for _ in 0..3000 {
+            let mut b = two_part_belt(2e4 + 3e5 * next(), 2000.0 * next(), 0.5 + next());
+            for p in &mut b.parts {
+                p.length_m = 0.2 + next();
+                p.l0_m = p.length_m * (0.9 + 0.1 * next());
+                p.strain_prev = (p.length_m - p.l0_m) / p.l0_m * (0.9 + 0.2 * next()) - 0.002 * next();
+            }
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-10 * (1.0 + x.abs());
+            // The L0 that gives a tension.
+            let target = 1e4 * next();
+            let len = b.parts[0].length_m;
+            let searched = bisect(0.3 * len, len, |l0| b.tension_at(0, len, l0, dt) - target);
+            let closed = b.l0_for(0, target, dt);
+            assert!(close(closed, searched), "L0 {closed} vs {searched}");
+            l0s += 1;
+            // The ring's slip from part b into part a.
+            let (la, lb, l0a, l0b) = (b.parts[0].length_m, b.parts[1].length_m, b.parts[0].l0_m, b.parts[1].l0_m);
+            let e = 1.0 + next();
+            let (ta, tb) = (b.tension_at(0, la, l0a, dt), b.tension_at(1, lb, l0b, dt));
+            if ta > e * tb * (1.0 + 1e-12) {
+                let hi = (l0b - 0.3 * lb).max(0.0);
+                let law = |k| b.linear_branch(k, dt).unwrap_or_else(|| panic!("linear"));
+                if let Some(d) = slip_linear((law(0), la, l0a), (law(1), lb, l0b), e, hi) {
+                    let searched =
+                        bisect(0.0, hi, |d| b.tension_at(0, la, l0a + d, dt) - e * b.tension_at(1, lb, l0b - d, dt));
+                    assert!((d - searched).abs() <= 1e-10 * (1.0 + l0a.max(l0b)), "slip {d} vs {searched}");
+                    slips += 1;
+                }
+            }
+            // The spool's balance against the webbing.
+            let (k_spool, l0_zero) = (1e5 + 1e6 * next(), l0a);
+            let t_zero = b.tension_at(0, la, l0_zero, dt);
+            if let Some(v) = b.spool_balance_linear(0, la, l0_zero, t_zero, k_spool, dt) {
+                let searched =
+                    bisect(0.0, t_zero / k_spool + 1e-9, |v| b.tension_at(0, la, l0_zero + v, dt) - k_spool * v);
+                assert!(close(v, searched), "spool {v} vs {searched}");
+                spools += 1;
+            }
+        }
+        // The closed forms are what most states get (the rest keep the search).
+        assert!(l0s == 3000 && slips > 900 && spools > 1000, "{l0s} {slips} {spools}");
     }
 }
