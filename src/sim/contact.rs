@@ -262,6 +262,25 @@ pub fn pair_penetration(
     a: (&Superellipsoid, &DMat3, DVec3),
     b: (&Superellipsoid, &DMat3, DVec3),
 ) -> (f64, DVec3, DVec3) {
+    pair_penetration_hinted(a, b, &mut SeparatingAxisHint::default())
+}
+
+/// Which of [`pair_penetration`]'s 14 trial directions (7 axes, each both ways) separated a pair
+/// at its last search; none after a search that found no separating direction. Speed only: a
+/// pair that stays apart is usually separated by the same direction the next step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SeparatingAxisHint(Option<u8>);
+
+/// [`pair_penetration`], trying the hinted direction first; the answer is the same whenever
+/// its sign decides anything. Where the hinted direction separates the pair, that direction's
+/// (negative) overlap is returned, which may not be the first separating one of the full search;
+/// otherwise the full search runs in its order, reusing the hinted direction's evaluation, and
+/// the hint is set to the direction that separated (or cleared).
+pub fn pair_penetration_hinted(
+    a: (&Superellipsoid, &DMat3, DVec3),
+    b: (&Superellipsoid, &DMat3, DVec3),
+    hint: &mut SeparatingAxisHint,
+) -> (f64, DVec3, DVec3) {
     let (sa, ra, ca) = a;
     let (sb, rb, cb) = b;
     let d = cb - ca;
@@ -271,41 +290,66 @@ pub fn pair_penetration(
         axes[1 + k] = ra.col(k);
         axes[4 + k] = rb.col(k);
     }
-    let mut best = (f64::INFINITY, DVec3::X, DVec3::ZERO);
     let rat = ra.transpose();
     let rbt = rb.transpose();
-    for axis in axes {
+    #[inline(always)]
+    fn along(
+        (sa, ra, rat, ca): (&Superellipsoid, &DMat3, &DMat3, DVec3),
+        (sb, rb, rbt, cb): (&Superellipsoid, &DMat3, &DMat3, DVec3),
+        u: DVec3,
+    ) -> (f64, DVec3, DVec3) {
+        let pa = ca + *ra * sa.support_point(*rat * u);
+        let pb = cb + *rb * sb.support_point(*rbt * -u);
+        (u.dot(pa - pb), u, 0.5 * (pa + pb))
+    }
+    let (pose_a, pose_b) = ((sa, ra, &rat, ca), (sb, rb, &rbt, cb));
+    // The hinted direction's evaluation, where it did not separate: reused in its place below.
+    let mut tried = (14, (f64::INFINITY, DVec3::X, DVec3::ZERO));
+    if let Some(k) = hint.0.map(usize::from) {
+        let axis = axes[k / 2];
+        if axis != DVec3::ZERO {
+            let found = along(pose_a, pose_b, if k % 2 == 0 { axis } else { -axis });
+            if found.0 < 0.0 {
+                return found;
+            }
+            tried = (k, found);
+        }
+    }
+    let mut best = (f64::INFINITY, DVec3::X, DVec3::ZERO);
+    for (i, axis) in axes.into_iter().enumerate() {
         if axis == DVec3::ZERO {
             continue;
         }
-        for u in [axis, -axis] {
-            let pa = ca + *ra * sa.support_point(rat * u);
-            let pb = cb + *rb * sb.support_point(rbt * -u);
-            let overlap = u.dot(pa - pb);
-            if overlap < 0.0 {
+        for (k, u) in [(2 * i, axis), (2 * i + 1, -axis)] {
+            let found = if k == tried.0 { tried.1 } else { along(pose_a, pose_b, u) };
+            if found.0 < 0.0 {
                 // A separating axis: no contact (early exit, the common case).
-                return (overlap, u, 0.5 * (pa + pb));
+                *hint = SeparatingAxisHint(Some(k as u8));
+                return found;
             }
-            if overlap < best.0 {
-                best = (overlap, u, 0.5 * (pa + pb));
+            if found.0 < best.0 {
+                best = found;
             }
         }
     }
+    *hint = SeparatingAxisHint(None);
     best
 }
 
 /// How far two solids overlap beyond `allowance_m` (≥ 0), with [`pair_penetration`]'s normal and
 /// point; `None` where they do not. Pairs whose bounding boxes already settle it skip the
-/// support-function search ([`pair_within_allowance_by_boxes`]): the same answer, cheaper.
+/// support-function search ([`pair_within_allowance_by_boxes`]): the same answer, cheaper. The
+/// hint only changes how fast a separated pair is found (any separating direction means `None`).
 pub fn pair_depth_beyond(
     a: (&Superellipsoid, &DMat3, DVec3),
     b: (&Superellipsoid, &DMat3, DVec3),
     allowance_m: f64,
+    hint: &mut SeparatingAxisHint,
 ) -> Option<(f64, DVec3, DVec3)> {
     if pair_within_allowance_by_boxes(a, b, allowance_m) {
         return None;
     }
-    let (overlap, n, at) = pair_penetration(a, b);
+    let (overlap, n, at) = pair_penetration_hinted(a, b, hint);
     let depth = overlap - allowance_m;
     (depth > 0.0).then_some((depth, n, at))
 }
@@ -404,6 +448,49 @@ mod tests {
             }
         }
         assert!(culled > 5_000 && contacts > 1_000, "culled {culled}, contacts {contacts}");
+    }
+
+    /// A hint carried along a moving pair's steps gives the bits of a search without one.
+    #[test]
+    fn hinted_search_gives_the_unhinted_answer() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let bits =
+            |r: Option<(f64, DVec3, DVec3)>| r.map(|(d, n, p)| [d, n.x, n.y, n.z, p.x, p.y, p.z].map(f64::to_bits));
+        let (mut hinted_steps, mut contacts, mut separated) = (0, 0, 0);
+        for _ in 0..400 {
+            let mut shape = || Superellipsoid {
+                semi_axes_m: DVec3::new(0.02 + 0.1 * rnd(), 0.02 + 0.1 * rnd(), 0.02 + 0.1 * rnd()),
+                exponent: if rnd() < 0.3 { 2.0 } else { 2.0 + 4.0 * rnd() },
+            };
+            let (sa, sb) = (shape(), shape());
+            let mut vec = || DVec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5);
+            let (c0, v, w_a, w_b) = (vec() * 0.4, vec() * 0.02, vec() * 0.2, vec() * 0.2);
+            let allowance = if rnd() < 0.5 { 0.0 } else { 0.005 * rnd() };
+            let mut hint = SeparatingAxisHint::default();
+            for step in 0..60 {
+                let t = step as f64;
+                let ra = DMat3::from_quat(glam::DQuat::from_scaled_axis(w_a * t));
+                let rb = DMat3::from_quat(glam::DQuat::from_scaled_axis(w_b * t));
+                let cb = c0 + v * t;
+                let (a, b) = ((&sa, &ra, DVec3::ZERO), (&sb, &rb, cb));
+                hinted_steps += usize::from(hint.0.is_some());
+                let with = pair_depth_beyond(a, b, allowance, &mut hint);
+                let without = pair_depth_beyond(a, b, allowance, &mut SeparatingAxisHint::default());
+                assert_eq!(bits(with), bits(without), "step {step}");
+                if with.is_some() {
+                    contacts += 1;
+                } else {
+                    separated += 1;
+                }
+            }
+        }
+        assert!(hinted_steps > 5_000 && contacts > 500 && separated > 5_000, "{hinted_steps} {contacts} {separated}");
     }
 
     #[test]

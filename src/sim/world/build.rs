@@ -706,6 +706,7 @@ fn segment_pairs(bodies: &[Body], occupants: &[OccupantSlot]) -> Vec<PairElem> {
                 law: segment_contact_law(),
                 friction: FrictionDesc { mu: 0.3, v0_m_per_s: 0.01 },
                 state: ContactState::default(),
+                hint: SeparatingAxisHint::default(),
                 normal_n: 0.0,
                 point_m: DVec3::ZERO,
                 normal: DVec3::ZERO,

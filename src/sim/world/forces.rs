@@ -189,7 +189,9 @@ impl World {
                 None => (&b.shape, b.pos),
             };
             let pose_b = (shape_b, &b.rot_m, centre_b);
-            let Some((depth, n, at)) = pair_depth_beyond((&a.shape, &a.rot_m, a.pos), pose_b, pair.allowance_m) else {
+            let Some((depth, n, at)) =
+                pair_depth_beyond((&a.shape, &a.rot_m, a.pos), pose_b, pair.allowance_m, &mut pair.hint)
+            else {
                 pair.state = ContactState::default();
                 continue;
             };

@@ -20,8 +20,8 @@ use rapier3d::prelude::*;
 use super::belt::{Belt, NodeKind};
 use super::chest::Chest;
 use super::contact::{
-    CapGeometry, ContactState, ENTRY_SLACK_M, Plate, PlateKind, cap_geometry, friction_force_n, normal_force_n,
-    pair_depth_beyond, pair_penetration,
+    CapGeometry, ContactState, ENTRY_SLACK_M, Plate, PlateKind, SeparatingAxisHint, cap_geometry, friction_force_n,
+    normal_force_n, pair_depth_beyond, pair_penetration,
 };
 use super::positioning;
 use super::pulse::Pulse;
@@ -298,6 +298,8 @@ struct PairElem {
     law: ContactLaw,
     friction: FrictionDesc,
     state: ContactState,
+    /// The direction that separated the pair at its last search (speed only).
+    hint: SeparatingAxisHint,
     normal_n: f64,
     /// Where the latest step's contact acted and its normal (towards `b`).
     point_m: DVec3,
