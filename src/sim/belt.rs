@@ -577,30 +577,29 @@ impl Belt {
             let (l0a, l0b) = (self.parts[a].l0_m, self.parts[a + 1].l0_m);
             let ta = self.tension_at(a, la, l0a, dt);
             let tb = self.tension_at(a + 1, lb, l0b, dt);
-            let laws = (self.linear_branch(a, dt), self.linear_branch(a + 1, dt));
+            // The webbing that moves from part `from` into part `into` until T_into = e T_from:
+            // in closed form where both laws are linear, by search otherwise.
+            let slip = |into: usize, from: usize| {
+                let (l_in, l_from) = (self.parts[into].length_m, self.parts[from].length_m);
+                let (l0_in, l0_from) = (self.parts[into].l0_m, self.parts[from].l0_m);
+                let hi = (l0_from - 0.3 * l_from).max(0.0);
+                match (self.linear_branch(into, dt), self.linear_branch(from, dt)) {
+                    (Some(law_in), Some(law_from)) => {
+                        slip_linear((law_in, l_in, l0_in), (law_from, l_from, l0_from), e, hi)
+                    }
+                    _ => None,
+                }
+                .unwrap_or_else(|| {
+                    bisect(0.0, hi, |d| {
+                        self.tension_at(into, l_in, l0_in + d, dt) - e * self.tension_at(from, l_from, l0_from - d, dt)
+                    })
+                })
+            };
             let delta = if ta > e * tb * (1.0 + 1e-12) {
                 // Webbing pulled from b into a.
-                let hi = (l0b - 0.3 * lb).max(0.0);
-                match laws {
-                    (Some(law_a), Some(law_b)) => slip_linear((law_a, la, l0a), (law_b, lb, l0b), e, hi),
-                    _ => None,
-                }
-                .unwrap_or_else(|| {
-                    bisect(0.0, hi, |d| {
-                        self.tension_at(a, la, l0a + d, dt) - e * self.tension_at(a + 1, lb, l0b - d, dt)
-                    })
-                })
+                slip(a, a + 1)
             } else if tb > e * ta * (1.0 + 1e-12) {
-                let hi = (l0a - 0.3 * la).max(0.0);
-                -match laws {
-                    (Some(law_a), Some(law_b)) => slip_linear((law_b, lb, l0b), (law_a, la, l0a), e, hi),
-                    _ => None,
-                }
-                .unwrap_or_else(|| {
-                    bisect(0.0, hi, |d| {
-                        self.tension_at(a + 1, lb, l0b + d, dt) - e * self.tension_at(a, la, l0a - d, dt)
-                    })
-                })
+                -slip(a + 1, a)
             } else {
                 0.0
             };
@@ -686,32 +685,11 @@ impl Belt {
 mod tests {
     use super::*;
 
-    fn linear(k: f64) -> WebbingLaw {
-        WebbingLaw::Linear { stiffness_n_per_strain: k, damping_n_s_per_strain: 0.0 }
-    }
-
     /// Anchor – ring – anchor with the ring moved to load the belt: frictionless ring → equal tensions.
     #[test]
     fn frictionless_ring_equalises_tension_and_capstan_ratio_with_friction() {
         for mu in [0.0, 0.3] {
-            let nodes = vec![NodeKind::Fixed, NodeKind::Ring(mu, None), NodeKind::Fixed];
-            let anchor = |x: f64| BeltNodeDesc::Anchor(crate::scene::AnchorPoint::Vehicle((x, 0.0, 0.0)));
-            let desc = BeltDesc {
-                name: "b".into(),
-                occupant: 0,
-                path: vec![
-                    anchor(0.0),
-                    BeltNodeDesc::Ring { at: crate::scene::AnchorPoint::Vehicle((0.0, 0.0, 0.0)), friction: mu },
-                    anchor(1.0),
-                ],
-                part_names: Vec::new(),
-                webbing: linear(1e5),
-                part_webbing: Vec::new(),
-                stiffness_scale: 1.0,
-                slack_mm: 0.0,
-                retractor: None,
-            };
-            let mut b = Belt::new(&desc, nodes);
+            let mut b = two_part_belt(1e5, 0.0, 1.0, mu);
             // 90° wrap at the ring: part a horizontal, part b vertical.
             let mut pos = vec![DVec3::new(-0.5, 0.0, 1.0), DVec3::new(0.0, 0.0, 1.0), DVec3::new(0.0, 0.0, 0.3)];
             b.fit(&pos);
@@ -728,15 +706,15 @@ mod tests {
         }
     }
 
-    /// A two-part linear belt (anchor, ring, anchor) with damping, its parts' state set by hand.
-    fn two_part_belt(stiffness: f64, damping: f64, scale: f64) -> Belt {
+    /// A two-part linear belt (anchor, ring of friction `mu`, anchor), not yet fitted.
+    fn two_part_belt(stiffness: f64, damping: f64, scale: f64, mu: f64) -> Belt {
         let anchor = |x: f64| BeltNodeDesc::Anchor(crate::scene::AnchorPoint::Vehicle((x, 0.0, 0.0)));
         let desc = BeltDesc {
             name: "b".into(),
             occupant: 0,
             path: vec![
                 anchor(0.0),
-                BeltNodeDesc::Ring { at: crate::scene::AnchorPoint::Vehicle((0.0, 0.0, 0.0)), friction: 0.3 },
+                BeltNodeDesc::Ring { at: crate::scene::AnchorPoint::Vehicle((0.0, 0.0, 0.0)), friction: mu },
                 anchor(1.0),
             ],
             part_names: Vec::new(),
@@ -746,24 +724,18 @@ mod tests {
             slack_mm: 0.0,
             retractor: None,
         };
-        Belt::new(&desc, vec![NodeKind::Fixed, NodeKind::Ring(0.3, None), NodeKind::Fixed])
+        Belt::new(&desc, vec![NodeKind::Fixed, NodeKind::Ring(mu, None), NodeKind::Fixed])
     }
 
     /// The linear webbing's balances in closed form agree with the search they replace (to its
     /// 1e-12 tolerance, and a little rounding), over random belts, states and loads.
     #[test]
     fn linear_balances_in_closed_form_agree_with_the_search() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::sim::test_uniform(0x9e37_79b9_7f4a_7c15);
         let dt = 1e-4;
         let (mut l0s, mut slips, mut spools) = (0, 0, 0);
         for _ in 0..3000 {
-            let mut b = two_part_belt(2e4 + 3e5 * next(), 2000.0 * next(), 0.5 + next());
+            let mut b = two_part_belt(2e4 + 3e5 * next(), 2000.0 * next(), 0.5 + next(), 0.3);
             for p in &mut b.parts {
                 p.length_m = 0.2 + next();
                 p.l0_m = p.length_m * (0.9 + 0.1 * next());

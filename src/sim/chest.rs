@@ -209,13 +209,7 @@ mod tests {
     fn illinois_steps_find_the_root_bisection_finds_in_a_fraction_of_its_evaluations() {
         // Monotone residuals like the sternum's: tables with kinks, a stiff contact in series,
         // a damper, flat stretches; roots anywhere in the bracket.
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::sim::test_uniform(0x2545_f491_4f6c_dd1d);
         let (mut evals_illinois, mut evals_bisect) = (0, 0);
         for case in 0..2000 {
             let root = MAX_DEFLECTION_M * next();

@@ -416,20 +416,10 @@ mod tests {
         assert!(area > 0.0 && dv > 0.0);
     }
 
-    /// Uniform numbers in [0, 1) from a xorshift generator (fixed seeds: the tests repeat).
-    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
-        move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
-
     /// The box cull never claims "within the allowance" where the exact search finds more.
     #[test]
     fn box_cull_agrees_with_the_exact_search() {
-        let mut rnd = uniform(0x2545_f491_4f6c_dd1d);
+        let mut rnd = crate::sim::test_uniform(0x2545_f491_4f6c_dd1d);
         let (mut culled, mut contacts) = (0, 0);
         for _ in 0..20_000 {
             let mut shape = || Superellipsoid {
@@ -457,7 +447,7 @@ mod tests {
     /// A hint carried along a moving pair's steps gives the bits of a search without one.
     #[test]
     fn hinted_search_gives_the_unhinted_answer() {
-        let mut rnd = uniform(0x9e37_79b9_7f4a_7c15);
+        let mut rnd = crate::sim::test_uniform(0x9e37_79b9_7f4a_7c15);
         let bits =
             |r: Option<(f64, DVec3, DVec3)>| r.map(|(d, n, p)| [d, n.x, n.y, n.z, p.x, p.y, p.z].map(f64::to_bits));
         let (mut hinted_steps, mut contacts, mut separated) = (0, 0, 0);

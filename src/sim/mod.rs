@@ -13,6 +13,18 @@ pub mod pulse;
 pub mod superellipsoid;
 mod world;
 
+/// Uniform numbers in [0, 1) from a xorshift generator, for the tests' random cases (fixed seeds:
+/// the tests repeat).
+#[cfg(test)]
+pub(crate) fn test_uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 pub use world::{
     ChannelDesc, ContactPair, JointAngleReading, Phase, SettleReport, SimError, World, settling_key,
     settling_key_with_headrest_place,
