@@ -235,6 +235,15 @@ impl Plate {
         inside.then_some((depth, p))
     }
 
+    /// Whether a solid held by the sphere of `radius_m` about `center` is certainly clear of the
+    /// plate's slab (above its face or below its back): then [`Plate::penetration`] is `None`.
+    /// `radius_m` must bound the solid ([`Superellipsoid::bounding_radius_m`]).
+    #[inline]
+    pub fn out_of_reach(&self, center: DVec3, radius_m: f64) -> bool {
+        let height = self.normal.dot(center - self.center_m);
+        height > radius_m || height < -(radius_m + self.thickness_m)
+    }
+
     /// Signed penetration (negative: gap) ignoring the face extent, for positioning.
     pub fn signed_depth(&self, shape: &Superellipsoid, world_from_body: &DMat3, center: DVec3) -> f64 {
         let n_local = world_from_body.transpose() * self.normal;
@@ -479,6 +488,54 @@ mod tests {
             }
         }
         assert!(hinted_steps > 5_000 && contacts > 500 && separated > 5_000, "{hinted_steps} {contacts} {separated}");
+    }
+
+    /// The culls of plate and pair contacts by bounding spheres never drop a contact: over
+    /// random poses of the neck link (degree 4.17) and the upper arm (3.22), every pose the exact
+    /// test finds touching is within reach of [`Superellipsoid::bounding_radius_m`]. The largest
+    /// semi-axis, the radius these culls used before, misses some of them.
+    #[test]
+    fn bounding_sphere_culls_keep_every_contact_of_superellipsoids() {
+        let neck = Superellipsoid { semi_axes_m: DVec3::new(0.0436368, 0.0480845, 0.035), exponent: 4.17 };
+        let arm = Superellipsoid { semi_axes_m: DVec3::new(0.0407666, 0.040614, 0.139424), exponent: 3.22 };
+        let plate = Plate::new(
+            "headrest".into(),
+            DVec3::ZERO,
+            DVec3::X,
+            1.0,
+            1.0,
+            0.05,
+            ContactLaw::Linear { stiffness_n_per_m: 1e4, damping_n_s_per_m: 0.0 },
+            FrictionDesc { mu: 0.0, v0_m_per_s: 0.01 },
+            vec![],
+        );
+        let mut rnd = crate::sim::test_uniform(0x5eed_0bad_cafe_f00d);
+        let (mut plate_hits, mut plate_missed_before, mut pair_hits, mut pair_missed_before) = (0, 0, 0, 0);
+        for _ in 0..20_000 {
+            let q = glam::DQuat::from_euler(glam::EulerRot::XYZ, 6.3 * rnd(), 6.3 * rnd(), 6.3 * rnd());
+            let r = DMat3::from_quat(q);
+            let centre = DVec3::new(0.04 + 0.02 * rnd(), 0.1 * rnd() - 0.05, 0.0);
+            if plate.penetration(&neck, &r, centre).is_some() {
+                plate_hits += 1;
+                assert!(!plate.out_of_reach(centre, neck.bounding_radius_m()), "a touching pose culled at {centre}");
+                plate_missed_before += usize::from(plate.out_of_reach(centre, neck.semi_axes_m.max_element()));
+            }
+            let qb = glam::DQuat::from_euler(glam::EulerRot::XYZ, 6.3 * rnd(), 6.3 * rnd(), 6.3 * rnd());
+            let rb = DMat3::from_quat(qb);
+            let d = DVec3::new(0.15 + 0.05 * rnd(), 0.03 * rnd(), 0.03 * rnd());
+            let (depth, _, _) = pair_penetration((&neck, &r, DVec3::ZERO), (&arm, &rb, d));
+            if depth > 0.0 {
+                pair_hits += 1;
+                assert!(
+                    d.length() <= neck.bounding_radius_m() + arm.bounding_radius_m(),
+                    "a touching pair culled at {d}"
+                );
+                let before = neck.semi_axes_m.max_element() + arm.semi_axes_m.max_element();
+                pair_missed_before += usize::from(d.length() > before);
+            }
+        }
+        assert!(plate_hits > 1_000 && pair_hits > 500, "{plate_hits} {pair_hits}");
+        assert!(plate_missed_before > 50 && pair_missed_before > 20, "{plate_missed_before} {pair_missed_before}");
     }
 
     #[test]

@@ -21,6 +21,30 @@ impl Superellipsoid {
         if self.exponent == 2.0 { (c0 * c0 + c1 * c1 + c2 * c2).sqrt() } else { c0.abs() + c1.abs() + c2.abs() }
     }
 
+    /// Radius of the smallest sphere about the centre that holds the solid: the largest |x| on
+    /// the surface. With u_i = |x_i|/a_i on the unit n-sphere (Σ u_i^n = 1), Hölder's inequality
+    /// with exponents n/2 and n/(n−2) gives |x|² = Σ a_i² u_i² ≤ (Σ a_i^(2n/(n−2)))^((n−2)/n),
+    /// with equality where u_i^n ∝ a_i^(2n/(n−2)): the closed form is exact. For an ellipsoid
+    /// (n = 2) it is the largest semi-axis; for n > 2 the corners reach beyond it (a neck link of
+    /// degree 4.17 by 9 mm).
+    pub fn bounding_radius_m(&self) -> f64 {
+        let a = self.semi_axes_m;
+        let n = self.exponent;
+        if n <= 2.0 {
+            return a.max_element();
+        }
+        // Scaled by the largest semi-axis so that the powers stay in range for any degree.
+        let m = a.max_element();
+        if m <= 0.0 {
+            return 0.0;
+        }
+        let q = 2.0 * n / (n - 2.0);
+        let s = a / m;
+        let sum = s.x.powf(q) + s.y.powf(q) + s.z.powf(q);
+        // Never below the largest semi-axis, which the surface reaches (guards rounding).
+        (m * sum.powf(0.5 * (n - 2.0) / n)).max(m)
+    }
+
     /// The surface point farthest along the unit direction `dir` (local frame).
     ///
     /// Lagrange condition of max d·x on the surface: x_i = sgn(d_i) a_i (a_i|d_i|)^(1/(n-1)) / N,
@@ -125,6 +149,42 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_bounding_radius_holds_every_surface_point_and_is_reached() {
+        let mut uniform = crate::sim::test_uniform(0x9e37_79b9_7f4a_7c15);
+        for exponent in [2.0, 2.5, 3.22, 4.17, 8.0, 30.0] {
+            for axes in [DVec3::new(0.0436, 0.0481, 0.035), DVec3::new(0.0408, 0.0406, 0.139), DVec3::splat(0.05)] {
+                let s = Superellipsoid { semi_axes_m: axes, exponent };
+                let r = s.bounding_radius_m();
+                let mut far: f64 = 0.0;
+                for _ in 0..20_000 {
+                    let u = DVec3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+                    if u == DVec3::ZERO {
+                        continue;
+                    }
+                    // The surface point along u from the centre.
+                    let p = u * s.implicit(u).powf(-1.0 / exponent);
+                    assert!(p.length() <= r * (1.0 + 1e-12), "degree {exponent}, {axes}: {} beyond {r}", p.length());
+                    far = far.max(p.length());
+                }
+                // Reached: the equality point of the bound lies on the surface.
+                let q = 2.0 * exponent / (exponent - 2.0);
+                let top = if exponent > 2.0 {
+                    let w = DVec3::new(axes.x.powf(q), axes.y.powf(q), axes.z.powf(q));
+                    let u = (w / w.element_sum()).powf(1.0 / exponent);
+                    (axes * u).length()
+                } else {
+                    axes.max_element()
+                };
+                assert!((top - r).abs() <= 1e-12 * r, "degree {exponent}: the bound {r} is not reached ({top})");
+                assert!(far > 0.98 * r, "degree {exponent}, {axes}: sampled {far} of {r}");
+            }
+        }
+        // The neck link's corners reach 9.4 mm beyond its largest semi-axis.
+        let neck = Superellipsoid { semi_axes_m: DVec3::new(0.0436368, 0.0480845, 0.035), exponent: 4.17 };
+        assert!((neck.bounding_radius_m() - 0.0575).abs() < 0.5e-3, "{}", neck.bounding_radius_m());
     }
 
     #[test]

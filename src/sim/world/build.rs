@@ -481,7 +481,7 @@ fn build_seat_and_occupants(
                 pos: pose.centers_m[i],
                 rot,
                 rot_m: DMat3::from_quat(rot),
-                radius_m: seg.semi_axes_m.max_element(),
+                radius_m: positioning::shape(&model, i).bounding_radius_m(),
                 vel: DVec3::ZERO,
                 angvel: DVec3::ZERO,
                 f_ext: DVec3::ZERO,
@@ -640,7 +640,7 @@ fn build_rigid_bodies(scene: &Scene, physics: &mut PhysicsWorld, bodies: &mut Ve
             pos,
             rot,
             rot_m: DMat3::from_quat(rot),
-            radius_m: shape.semi_axes_m.max_element(),
+            radius_m: shape.bounding_radius_m(),
             vel,
             angvel: DVec3::ZERO,
             f_ext: DVec3::ZERO,
@@ -698,10 +698,15 @@ fn segment_pairs(bodies: &[Body], occupants: &[OccupantSlot]) -> Vec<PairElem> {
                 None => (&bb.shape, bb.pos),
             };
             let (depth, _, _) = pair_penetration((&ba.shape, &ba.rot_m, ba.pos), (shape_b, &bb.rot_m, centre_b));
+            let reach_b_m = match &b_part {
+                Some((s, c)) => c.length() + s.bounding_radius_m(),
+                None => bb.radius_m,
+            };
             PairElem {
                 a,
                 b,
                 allowance_m: depth.max(0.0),
+                reach_m: ba.radius_m + reach_b_m,
                 b_part,
                 law: segment_contact_law(),
                 friction: FrictionDesc { mu: 0.3, v0_m_per_s: 0.01 },

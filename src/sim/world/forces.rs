@@ -33,8 +33,7 @@ impl World {
             for &bi in &self.plate_bodies[pi] {
                 let b = &mut self.bodies[bi];
                 let r = b.rot_m;
-                let height = plate.normal.dot(b.pos - plate.center_m);
-                if height > b.radius_m || height < -(b.radius_m + plate.thickness_m) {
+                if plate.out_of_reach(b.pos, b.radius_m) {
                     self.contact_state[pi][bi] = ContactState::default();
                     continue;
                 }
@@ -180,7 +179,7 @@ impl World {
         for (k, pair) in self.pairs.iter_mut().enumerate() {
             let (a, b) = (&self.bodies[pair.a], &self.bodies[pair.b]);
             pair.normal_n = 0.0;
-            if (b.pos - a.pos).length() > a.radius_m + b.radius_m {
+            if (b.pos - a.pos).length() > pair.reach_m {
                 pair.state = ContactState::default();
                 continue;
             }

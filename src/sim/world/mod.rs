@@ -138,7 +138,8 @@ struct Body {
     rot: DQuat,
     /// `rot` as a matrix (vehicle from body), refreshed with the state.
     rot_m: DMat3,
-    /// Bounding-sphere radius of the shape (largest semi-axis).
+    /// Bounding-sphere radius of the shape about its centre ([`Superellipsoid::bounding_radius_m`]:
+    /// beyond the largest semi-axis where the degree is above 2).
     radius_m: f64,
     vel: DVec3,
     angvel: DVec3,
@@ -295,6 +296,9 @@ struct PairElem {
     /// Where only part of `b` makes the contact (the chin of the head against the chest): that
     /// part's surface and its centre in `b`'s frame; None: all of `b`.
     b_part: Option<(Superellipsoid, DVec3)>,
+    /// Centre distance beyond which the two cannot touch: the sum of the bounding radii (of
+    /// `b`'s part, about `b`'s centre, where only a part makes the contact), m.
+    reach_m: f64,
     law: ContactLaw,
     friction: FrictionDesc,
     state: ContactState,
