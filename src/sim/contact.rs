@@ -271,7 +271,61 @@ pub fn pair_penetration(
     a: (&Superellipsoid, &DMat3, DVec3),
     b: (&Superellipsoid, &DMat3, DVec3),
 ) -> (f64, DVec3, DVec3) {
-    pair_penetration_hinted(a, b, &mut SeparatingAxisHint::default())
+    let axes = trial_axes(a, b);
+    let mut best = (f64::INFINITY, DVec3::X, DVec3::ZERO);
+    for (_, u) in trial_directions(&axes) {
+        let found = along(a, b, u);
+        if found.0 < 0.0 {
+            // A separating axis: no contact (early exit, the common case).
+            return found;
+        }
+        if found.0 < best.0 {
+            best = found;
+        }
+    }
+    best
+}
+
+/// The seven trial axes of [`pair_penetration`]: the centre line (zero where the centres meet),
+/// then A's and B's principal axes.
+fn trial_axes(a: (&Superellipsoid, &DMat3, DVec3), b: (&Superellipsoid, &DMat3, DVec3)) -> [DVec3; 7] {
+    let (ra, rb) = (a.1, b.1);
+    let mut axes = [DVec3::ZERO; 7];
+    axes[0] = (b.2 - a.2).normalize_or_zero();
+    for k in 0..3 {
+        axes[1 + k] = ra.col(k);
+        axes[4 + k] = rb.col(k);
+    }
+    axes
+}
+
+/// The 14 trial directions in the search's order, each with its number: axis i along +, then −.
+fn trial_directions(axes: &[DVec3; 7]) -> impl Iterator<Item = (usize, DVec3)> + '_ {
+    axes.iter()
+        .enumerate()
+        .filter(|(_, axis)| **axis != DVec3::ZERO)
+        .flat_map(|(i, &axis)| [(2 * i, axis), (2 * i + 1, -axis)])
+}
+
+/// Overlap of the two solids along the unit direction `u` (A's support along u, B's along −u,
+/// less the centres' separation along u), with `u` and the midpoint of the two support points.
+#[inline(always)]
+fn along(
+    (sa, ra, ca): (&Superellipsoid, &DMat3, DVec3),
+    (sb, rb, cb): (&Superellipsoid, &DMat3, DVec3),
+    u: DVec3,
+) -> (f64, DVec3, DVec3) {
+    let pa = ca + *ra * sa.support_point(ra.transpose() * u);
+    let pb = cb + *rb * sb.support_point(rb.transpose() * -u);
+    (u.dot(pa - pb), u, 0.5 * (pa + pb))
+}
+
+/// Support, along the world direction `u` (or −u: the same), of the ellipsoid with the solid's
+/// semi-axes and axes `r`: √(Σ a_k² (r_k·u)²). A superellipsoid of degree n ≥ 2 holds that
+/// ellipsoid, so this bounds its support from below; for an ellipsoid it is its support.
+#[inline(always)]
+fn ellipsoid_support(s: &Superellipsoid, r: &DMat3, u: DVec3) -> f64 {
+    (DVec3::new(r.x_axis.dot(u), r.y_axis.dot(u), r.z_axis.dot(u)) * s.semi_axes_m).length()
 }
 
 /// Which of [`pair_penetration`]'s 14 trial directions (7 axes, each both ways) separated a pair
@@ -280,75 +334,18 @@ pub fn pair_penetration(
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct SeparatingAxisHint(Option<u8>);
 
-/// [`pair_penetration`], trying the hinted direction first; the answer is the same whenever
-/// its sign decides anything. Where the hinted direction separates the pair, that direction's
-/// (negative) overlap is returned, which may not be the first separating one of the full search;
-/// otherwise the full search runs in its order, reusing the hinted direction's evaluation, and
-/// the hint is set to the direction that separated (or cleared).
-pub fn pair_penetration_hinted(
-    a: (&Superellipsoid, &DMat3, DVec3),
-    b: (&Superellipsoid, &DMat3, DVec3),
-    hint: &mut SeparatingAxisHint,
-) -> (f64, DVec3, DVec3) {
-    let (sa, ra, ca) = a;
-    let (sb, rb, cb) = b;
-    let d = cb - ca;
-    let mut axes = [DVec3::ZERO; 7];
-    axes[0] = d.normalize_or_zero();
-    for k in 0..3 {
-        axes[1 + k] = ra.col(k);
-        axes[4 + k] = rb.col(k);
-    }
-    let rat = ra.transpose();
-    let rbt = rb.transpose();
-    #[inline(always)]
-    fn along(
-        (sa, ra, rat, ca): (&Superellipsoid, &DMat3, &DMat3, DVec3),
-        (sb, rb, rbt, cb): (&Superellipsoid, &DMat3, &DMat3, DVec3),
-        u: DVec3,
-    ) -> (f64, DVec3, DVec3) {
-        let pa = ca + *ra * sa.support_point(*rat * u);
-        let pb = cb + *rb * sb.support_point(*rbt * -u);
-        (u.dot(pa - pb), u, 0.5 * (pa + pb))
-    }
-    let (pose_a, pose_b) = ((sa, ra, &rat, ca), (sb, rb, &rbt, cb));
-    // The hinted direction's evaluation, where it did not separate: reused in its place below.
-    let mut tried = (14, (f64::INFINITY, DVec3::X, DVec3::ZERO));
-    if let Some(k) = hint.0.map(usize::from) {
-        let axis = axes[k / 2];
-        if axis != DVec3::ZERO {
-            let found = along(pose_a, pose_b, if k % 2 == 0 { axis } else { -axis });
-            if found.0 < 0.0 {
-                return found;
-            }
-            tried = (k, found);
-        }
-    }
-    let mut best = (f64::INFINITY, DVec3::X, DVec3::ZERO);
-    for (i, axis) in axes.into_iter().enumerate() {
-        if axis == DVec3::ZERO {
-            continue;
-        }
-        for (k, u) in [(2 * i, axis), (2 * i + 1, -axis)] {
-            let found = if k == tried.0 { tried.1 } else { along(pose_a, pose_b, u) };
-            if found.0 < 0.0 {
-                // A separating axis: no contact (early exit, the common case).
-                *hint = SeparatingAxisHint(Some(k as u8));
-                return found;
-            }
-            if found.0 < best.0 {
-                best = found;
-            }
-        }
-    }
-    *hint = SeparatingAxisHint(None);
-    best
-}
-
 /// How far two solids overlap beyond `allowance_m` (≥ 0), with [`pair_penetration`]'s normal and
-/// point; `None` where they do not. Pairs whose bounding boxes already settle it skip the
-/// support-function search ([`pair_within_allowance_by_boxes`]): the same answer, cheaper. The
-/// hint only changes how fast a separated pair is found (any separating direction means `None`).
+/// point; `None` where they do not. The answer is [`pair_penetration`]'s to the bit, found with
+/// less work:
+///
+/// - pairs whose bounding boxes already settle it skip the search
+///   ([`pair_within_allowance_by_boxes`]);
+/// - the direction in `hint`, which separated the pair at its last search, is tried first (any
+///   separating direction means `None`);
+/// - a direction is evaluated only where a lower bound of its overlap (both solids replaced by
+///   their inscribed ellipsoids, [`ellipsoid_support`]) does not already exceed the smallest
+///   overlap found: such a direction can neither separate nor be the minimum. The minimum and its
+///   first-in-order tie are those of the full search.
 pub fn pair_depth_beyond(
     a: (&Superellipsoid, &DMat3, DVec3),
     b: (&Superellipsoid, &DMat3, DVec3),
@@ -358,7 +355,50 @@ pub fn pair_depth_beyond(
     if pair_within_allowance_by_boxes(a, b, allowance_m) {
         return None;
     }
-    let (overlap, n, at) = pair_penetration_hinted(a, b, hint);
+    let axes = trial_axes(a, b);
+    let mut best = (f64::INFINITY, DVec3::X, DVec3::ZERO);
+    // The number of the direction `best` was found along (none yet: past the last).
+    let mut best_k = 14;
+    if let Some(k) = hint.0.map(usize::from) {
+        let axis = axes[k / 2];
+        if axis != DVec3::ZERO {
+            let found = along(a, b, if k % 2 == 0 { axis } else { -axis });
+            if found.0 < 0.0 {
+                return None;
+            }
+            (best, best_k) = (found, k);
+        }
+    }
+    // Lower bounds of each direction's overlap; −∞ (no bound) for a degree below 2.
+    const MARGIN_M: f64 = 1e-9;
+    let bounded = a.0.exponent >= 2.0 && b.0.exponent >= 2.0;
+    let d = b.2 - a.2;
+    let mut lower = [f64::NEG_INFINITY; 14];
+    if bounded {
+        for (i, &u) in axes.iter().enumerate() {
+            let reach = ellipsoid_support(a.0, a.1, u) + ellipsoid_support(b.0, b.1, u);
+            let gap = u.dot(d);
+            (lower[2 * i], lower[2 * i + 1]) = (reach - gap - MARGIN_M, reach + gap - MARGIN_M);
+        }
+    }
+    // The direction with the smallest bound first, then the rest in order.
+    let tried = best_k;
+    let first = trial_directions(&axes).min_by(|x, y| lower[x.0].total_cmp(&lower[y.0]))?;
+    for (k, u) in std::iter::once(first).chain(trial_directions(&axes).filter(|x| x.0 != first.0)) {
+        if k == tried || lower[k] > best.0 {
+            continue;
+        }
+        let found = along(a, b, u);
+        if found.0 < 0.0 {
+            *hint = SeparatingAxisHint(Some(k as u8));
+            return None;
+        }
+        if found.0 < best.0 || (found.0 == best.0 && k < best_k) {
+            (best, best_k) = (found, k);
+        }
+    }
+    *hint = SeparatingAxisHint(None);
+    let (overlap, n, at) = best;
     let depth = overlap - allowance_m;
     (depth > 0.0).then_some((depth, n, at))
 }
@@ -453,9 +493,10 @@ mod tests {
         assert!(culled > 5_000 && contacts > 1_000, "culled {culled}, contacts {contacts}");
     }
 
-    /// A hint carried along a moving pair's steps gives the bits of a search without one.
+    /// [`pair_depth_beyond`], with a hint carried along a moving pair's steps and without one,
+    /// gives the bits of the definition: [`pair_penetration`]'s full search, less the allowance.
     #[test]
-    fn hinted_search_gives_the_unhinted_answer() {
+    fn hinted_pruned_search_gives_the_full_searchs_answer() {
         let mut rnd = crate::sim::test_uniform(0x9e37_79b9_7f4a_7c15);
         let bits =
             |r: Option<(f64, DVec3, DVec3)>| r.map(|(d, n, p)| [d, n.x, n.y, n.z, p.x, p.y, p.z].map(f64::to_bits));
@@ -479,7 +520,11 @@ mod tests {
                 hinted_steps += usize::from(hint.0.is_some());
                 let with = pair_depth_beyond(a, b, allowance, &mut hint);
                 let without = pair_depth_beyond(a, b, allowance, &mut SeparatingAxisHint::default());
-                assert_eq!(bits(with), bits(without), "step {step}");
+                // The definition: the full search in order, then the allowance.
+                let (overlap, n, at) = pair_penetration(a, b);
+                let plain = (overlap - allowance > 0.0).then_some((overlap - allowance, n, at));
+                assert_eq!(bits(with), bits(plain), "step {step}, hinted");
+                assert_eq!(bits(without), bits(plain), "step {step}");
                 if with.is_some() {
                     contacts += 1;
                 } else {
