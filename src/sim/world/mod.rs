@@ -9,7 +9,7 @@ mod suspension;
 
 pub use build::{settling_key, settling_key_with_headrest_place};
 use impactor::Impactor;
-use sensors::seg;
+use sensors::{HEAD, THORAX};
 use suspension::SeatSuspension;
 
 use std::path::Path;
@@ -454,7 +454,7 @@ struct OccupantSlot {
 impl OccupantSlot {
     /// Index of its thorax in `bodies`.
     fn thorax(&self) -> usize {
-        self.first + seg("thorax")
+        self.first + THORAX
     }
 }
 
@@ -910,7 +910,7 @@ impl World {
         self.launch_impactors();
         for k in 0..self.occupants.len() {
             let first = self.occupants[k].first;
-            let head_pos = self.bodies[first + seg("head")].pos;
+            let head_pos = self.bodies[first + HEAD].pos;
             let rel = self.head_rel_rot(first);
             let o = &mut self.occupants[k];
             o.head_pos0 = head_pos;
@@ -920,7 +920,7 @@ impl World {
 
     /// Head orientation relative to the thorax of the occupant whose segments start at `first`.
     fn head_rel_rot(&self, first: usize) -> DQuat {
-        self.bodies[first + seg("thorax")].rot.inverse() * self.bodies[first + seg("head")].rot
+        self.bodies[first + THORAX].rot.inverse() * self.bodies[first + HEAD].rot
     }
 
     /// One crash step of `dt`: forces at t, rapier step, sensors; the sample is stamped t.

@@ -33,54 +33,43 @@ impl World {
     /// An occupant's channels: accelerations, head kinematics, joint loads, bone axial forces.
     fn occupant_sensors(&self, o: &OccupantSlot, s: &mut Sink) {
         let (first, p) = (o.first, o.prefix.as_str());
-        for name in ["head", "thorax", "pelvis"] {
-            let b = &self.bodies[first + seg(name)];
+        for (name, local) in [("head", HEAD), ("thorax", THORAX), ("pelvis", PELVIS)] {
+            let b = &self.bodies[first + local];
             let a = b.acc;
-            for (axis, v) in Axis::ALL.into_iter().zip(a.to_array()) {
-                s.push(|| prefixed(p, Channel::Acc { body: name, frame: Frame::Vehicle, axis }), "m/s^2", v);
-            }
+            s.push3(
+                |axis| prefixed(p, Channel::Acc { body: name, frame: Frame::Vehicle, axis }),
+                "m/s^2",
+                a.to_array(),
+            );
             s.push(|| prefixed(p, Channel::AccRes { body: name }), "m/s^2", a.length());
             let al = iso_to_sae((b.rot.inverse() * a).to_array());
-            for (axis, v) in Axis::ALL.into_iter().zip(al) {
-                s.push(|| prefixed(p, Channel::Acc { body: name, frame: Frame::Sae, axis }), "m/s^2", v);
-            }
+            s.push3(|axis| prefixed(p, Channel::Acc { body: name, frame: Frame::Sae, axis }), "m/s^2", al);
         }
-        let head = first + seg("head");
+        let head = first + HEAD;
         let hb = &self.bodies[head];
         let w_sae = iso_to_sae((hb.rot.inverse() * hb.angvel).to_array());
-        for (axis, v) in Axis::ALL.into_iter().zip(w_sae) {
-            s.push(|| prefixed(p, Channel::AngVel { body: "head", axis }), "rad/s", v);
-        }
+        s.push3(|axis| prefixed(p, Channel::AngVel { body: "head", axis }), "rad/s", w_sae);
         // T1: the thorax point at the C7/T1 joint, a = a_cg + α × r + ω × (ω × r), thorax frame.
-        let ln = first + seg("lower_neck");
-        let th = &self.bodies[first + seg("thorax")];
+        let ln = first + LOWER_NECK;
+        let th = &self.bodies[first + THORAX];
         let r = self.bodies[ln].pos + self.bodies[ln].rot * self.bodies[ln].joint_in_child_m - th.pos;
         let a_t1 = th.acc + th.angacc.cross(r) + th.angvel.cross(th.angvel.cross(r));
-        for (axis, v) in Axis::ALL.into_iter().zip(iso_to_sae((th.rot.inverse() * a_t1).to_array())) {
-            s.push(|| prefixed(p, Channel::Acc { body: "t1", frame: Frame::Sae, axis }), "m/s^2", v);
-        }
+        let a_t1_sae = iso_to_sae((th.rot.inverse() * a_t1).to_array());
+        s.push3(|axis| prefixed(p, Channel::Acc { body: "t1", frame: Frame::Sae, axis }), "m/s^2", a_t1_sae);
         s.push(|| prefixed(p, Channel::ChestDeflection), "m", -o.chest.deflection_m);
         s.push(|| prefixed(p, Channel::SternumForce), "N", o.chest.force_n);
         let d = self.bodies[head].pos - o.head_pos0;
-        for (axis, v) in Axis::ALL.into_iter().zip(d.to_array()) {
-            s.push(|| prefixed(p, Channel::Disp { body: "head", axis }), "m", v);
-        }
+        s.push3(|axis| prefixed(p, Channel::Disp { body: "head", axis }), "m", d.to_array());
         let rel = self.head_rel_rot(first) * o.head_rel_rot0.inverse();
         let th = rel.to_scaled_axis();
-        for (axis, v) in Axis::ALL.into_iter().zip(th.to_array()) {
-            s.push(|| prefixed(p, Channel::HeadRotRelThorax(axis)), "rad", v);
-        }
+        s.push3(|axis| prefixed(p, Channel::HeadRotRelThorax(axis)), "rad", th.to_array());
         for (local, joint) in SEGMENT_JOINTS.iter().enumerate().skip(1) {
             let i = first + local;
             let b = &self.bodies[i];
             let fl = b.rot.inverse() * self.joint_force[i];
             let ml = b.rot.inverse() * self.joint_moment[i];
-            for (axis, v) in Axis::ALL.into_iter().zip(fl.to_array()) {
-                s.push(|| prefixed(p, Channel::JointForce { joint, axis }), "N", v);
-            }
-            for (axis, v) in Axis::ALL.into_iter().zip(ml.to_array()) {
-                s.push(|| prefixed(p, Channel::JointMoment { joint, axis }), "N*m", v);
-            }
+            s.push3(|axis| prefixed(p, Channel::JointForce { joint, axis }), "N", fl.to_array());
+            s.push3(|axis| prefixed(p, Channel::JointMoment { joint, axis }), "N*m", ml.to_array());
             // The neck load cells: the same loads (parent on child, child frame) in J211 axes.
             let cell = match *joint {
                 UPPER_NECK_JOINT => UPPER_NECK_CELL,
@@ -88,9 +77,7 @@ impl World {
                 _ => continue,
             };
             for (load, v3, unit) in [(Load::Force, fl, "N"), (Load::Moment, ml, "N*m")] {
-                for (axis, v) in Axis::ALL.into_iter().zip(iso_to_sae(v3.to_array())) {
-                    s.push(|| prefixed(p, Channel::LoadCell { cell, load, axis }), unit, v);
-                }
+                s.push3(|axis| prefixed(p, Channel::LoadCell { cell, load, axis }), unit, iso_to_sae(v3.to_array()));
             }
         }
         let n = SEGMENT_JOINTS.len();
@@ -98,18 +85,11 @@ impl World {
             let joint = SEGMENT_JOINTS[j.child - first];
             // The poses have not moved since the joint resistance read them this step.
             let angle = if s.layout { j.angle_rad(&self.bodies) } else { j.angle_now_rad };
-            for (axis, v) in Axis::ALL.into_iter().zip(angle.to_array()) {
-                s.push(|| prefixed(p, Channel::JointAngle { joint, axis }), "rad", v);
-            }
+            s.push3(|axis| prefixed(p, Channel::JointAngle { joint, axis }), "rad", angle.to_array());
         }
         let a_frame = self.g_eff + self.pulse_acc_now();
-        for (bone, thigh, distal) in [
-            ("L_femur", "L_thigh", "L_shank"),
-            ("R_femur", "R_thigh", "R_shank"),
-            ("L_tibia", "L_shank", "L_foot"),
-            ("R_tibia", "R_shank", "R_foot"),
-        ] {
-            let (i, k) = (first + seg(thigh), first + seg(distal));
+        for (bone, thigh, distal) in BONE_CELLS {
+            let (i, k) = (first + thigh, first + distal);
             let b = &self.bodies[i];
             let f_mid = 0.5 * b.mass_kg * (b.acc - a_frame) - b.f_ext_distal + self.joint_force[k];
             let axis = b.rot * DVec3::Z;
@@ -123,15 +103,13 @@ impl World {
     fn body_and_belt_sensors(&self, s: &mut Sink) {
         for b in self.bodies.iter().skip(self.occupant_segments) {
             let name = &b.name;
-            for (axis, v) in Axis::ALL.into_iter().zip(b.pos.to_array()) {
-                s.push(|| Channel::Pos { body: name, axis }.to_string(), "m", v);
-            }
-            for (axis, v) in Axis::ALL.into_iter().zip(b.vel.to_array()) {
-                s.push(|| Channel::Vel { body: name, axis }.to_string(), "m/s", v);
-            }
-            for (axis, v) in Axis::ALL.into_iter().zip(b.acc.to_array()) {
-                s.push(|| Channel::Acc { body: name, frame: Frame::Vehicle, axis }.to_string(), "m/s^2", v);
-            }
+            s.push3(|axis| Channel::Pos { body: name, axis }.to_string(), "m", b.pos.to_array());
+            s.push3(|axis| Channel::Vel { body: name, axis }.to_string(), "m/s", b.vel.to_array());
+            s.push3(
+                |axis| Channel::Acc { body: name, frame: Frame::Vehicle, axis }.to_string(),
+                "m/s^2",
+                b.acc.to_array(),
+            );
         }
         for (bi, belt) in self.belts.iter().enumerate() {
             let bn = &belt.name;
@@ -155,14 +133,14 @@ impl World {
     /// Seat load, seat plate totals and the suspension.
     fn seat_sensors(&self, s: &mut Sink) {
         if self.has_seat {
-            for (axis, v) in Axis::ALL.into_iter().zip(self.seat_load_n.to_array()) {
-                s.push(|| Channel::SeatLoad(axis).to_string(), "N", v);
-            }
+            s.push3(|axis| Channel::SeatLoad(axis).to_string(), "N", self.seat_load_n.to_array());
             for (pi, plate) in self.plates.iter().enumerate().filter(|(_, p)| p.on_seat) {
                 let pn = &plate.name;
-                for (axis, v) in Axis::ALL.into_iter().zip(self.plate_force_n[pi].to_array()) {
-                    s.push(|| Channel::PlateTotal { plate: pn, axis }.to_string(), "N", v);
-                }
+                s.push3(
+                    |axis| Channel::PlateTotal { plate: pn, axis }.to_string(),
+                    "N",
+                    self.plate_force_n[pi].to_array(),
+                );
             }
         }
         if let Some(sp) = &self.suspension {
@@ -170,12 +148,8 @@ impl World {
             s.push(|| Channel::SeatSuspension(Suspension::Vel).to_string(), "m/s", sp.v_m_per_s);
             s.push(|| Channel::SeatSuspension(Suspension::Force).to_string(), "N", sp.axial_n);
             let a = sp.axis * sp.a_rel_m_per_s2 + self.pulse_acc_now();
-            for (axis, v) in Axis::ALL.into_iter().zip(a.to_array()) {
-                s.push(|| Channel::SeatAcc(axis).to_string(), "m/s^2", v);
-            }
-            for (axis, v) in Axis::ALL.into_iter().zip(sp.guide_n.to_array()) {
-                s.push(|| Channel::SeatGuideForce(axis).to_string(), "N", v);
-            }
+            s.push3(|axis| Channel::SeatAcc(axis).to_string(), "m/s^2", a.to_array());
+            s.push3(|axis| Channel::SeatGuideForce(axis).to_string(), "N", sp.guide_n.to_array());
             s.push(|| Channel::SeatGuideForceRes.to_string(), "N", sp.guide_n.length());
         }
     }
@@ -194,30 +168,75 @@ impl World {
             }
         }
         for (pi, plate) in self.plates.iter().enumerate() {
-            for &bi in &self.plate_bodies[pi] {
-                let b = &self.bodies[bi];
-                let (fn_, ft, _) = self.contact_out[pi][bi];
-                // An occupant's contacts carry its prefix in front: `rear_left.contact.cushion.pelvis.normal`.
-                let name = |force| {
+            let out = &self.contact_out[pi];
+            if s.layout {
+                for &bi in &self.plate_bodies[pi] {
+                    let b = &self.bodies[bi];
+                    // An occupant's contacts carry its prefix in front: `rear_left.contact.cushion.pelvis.normal`.
                     let p = b.name.strip_suffix(b.segment.as_str()).unwrap_or("");
                     let pn = plate.name.strip_prefix(p).unwrap_or(&plate.name);
-                    prefixed(p, Channel::Contact { plate: pn, segment: &b.segment, force })
-                };
-                s.push(|| name(ContactForce::Normal), "N", fn_);
-                s.push(|| name(ContactForce::Friction), "N", ft);
+                    for force in [ContactForce::Normal, ContactForce::Friction] {
+                        s.names.push(ChannelDesc {
+                            name: prefixed(p, Channel::Contact { plate: pn, segment: &b.segment, force }),
+                            unit: "N",
+                        });
+                    }
+                }
+            }
+            s.values.extend(self.plate_bodies[pi].iter().flat_map(|&bi| [out[bi].0, out[bi].1]));
+        }
+        if s.layout {
+            for pair in &self.pairs {
+                let (a, b) = (&self.bodies[pair.a].name, &self.bodies[pair.b].name);
+                s.names.push(ChannelDesc { name: Channel::PairNormal { a, b }.to_string(), unit: "N" });
             }
         }
-        for pair in &self.pairs {
-            let (a, b) = (&self.bodies[pair.a].name, &self.bodies[pair.b].name);
-            s.push(|| Channel::PairNormal { a, b }.to_string(), "N", pair.normal_n);
-        }
+        s.values.extend(self.pairs.iter().map(|pair| pair.normal_n));
     }
 }
 
-/// Index of a segment within an occupant (the names are SeatLab's own constants).
-pub(super) fn seg(name: &str) -> usize {
-    segment_index(name).unwrap_or(0)
+/// Index of a segment within an occupant (the names are SeatLab's own constants; an unknown
+/// name is a compile error where the index is a constant, [`HEAD`] and the rest).
+const fn seg(name: &str) -> usize {
+    let mut i = 0;
+    while i < SEGMENT_NAMES.len() {
+        if str_eq(SEGMENT_NAMES[i], name) {
+            return i;
+        }
+        i += 1;
+    }
+    panic!("not a segment name")
 }
+
+/// `a == b`, in a constant.
+const fn str_eq(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+/// Segment indices within an occupant, found when compiling.
+pub(super) const HEAD: usize = seg("head");
+pub(super) const THORAX: usize = seg("thorax");
+const LOWER_NECK: usize = seg("lower_neck");
+const PELVIS: usize = seg("pelvis");
+
+/// The long bones' load cells: each cell's name, the segment it is in and the segment below.
+const BONE_CELLS: [(&str, usize, usize); 4] = [
+    ("L_femur", seg("L_thigh"), seg("L_shank")),
+    ("R_femur", seg("R_thigh"), seg("R_shank")),
+    ("L_tibia", seg("L_shank"), seg("L_foot")),
+    ("R_tibia", seg("R_shank"), seg("R_foot")),
+];
 
 pub(super) struct Sink {
     pub(super) layout: bool,
@@ -232,5 +251,14 @@ impl Sink {
             self.names.push(ChannelDesc { name: name(), unit });
         }
         self.values.push(value);
+    }
+
+    /// A channel per axis (x, y, z), `name` naming each.
+    #[inline]
+    pub(super) fn push3(&mut self, name: impl Fn(Axis) -> String, unit: &'static str, values: [f64; 3]) {
+        if self.layout {
+            self.names.extend(Axis::ALL.map(|axis| ChannelDesc { name: name(axis), unit }));
+        }
+        self.values.extend_from_slice(&values);
     }
 }
