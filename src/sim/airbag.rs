@@ -8,7 +8,7 @@
 
 use glam::{DMat3, DVec3};
 
-use super::contact::{CapGeometry, cap_geometry, pair_penetration};
+use super::contact::{CapGeometry, SeparatingAxisHint, cap_geometry, pair_depth_beyond};
 use super::superellipsoid::Superellipsoid;
 use crate::scene::{AirbagDesc, AirbagTrigger};
 
@@ -291,11 +291,13 @@ impl Airbag {
                 geo.push(None);
                 continue;
             };
-            let (depth, n, _) = pair_penetration((&bag, &rot, centre), (b.shape, b.rot, b.pos));
-            if depth <= 0.0 {
+            // The full search's depth and normal where the depth is positive, found with its culls.
+            let hint = &mut SeparatingAxisHint::default();
+            let Some((depth, n, _)) = pair_depth_beyond((&bag, &rot, centre), (b.shape, b.rot, b.pos), 0.0, hint)
+            else {
                 geo.push(None);
                 continue;
-            }
+            };
             // The pressure on the body's cap acts along the cap's axis, through its pole (the
             // body's point deepest in the bag): no moment on a round body.
             let point = b.pos + *b.rot * b.shape.support_point(b.rot.transpose() * -n);
