@@ -613,7 +613,7 @@ impl Belt {
     /// Forces on body nodes and body-mounted rings: (node index, force) — each adjacent part's
     /// tension along the webbing towards its neighbour node.
     pub fn node_forces(&self, pos: &[DVec3]) -> Vec<(usize, DVec3)> {
-        let mut out = Vec::new();
+        let mut out = Vec::with_capacity(self.nodes.len());
         for p in &self.parts {
             for i in p.first + 1..p.last {
                 if matches!(self.nodes[i], NodeKind::Body { .. }) {
@@ -636,7 +636,7 @@ impl Belt {
     /// Forces the webbing exerts on its fixed nodes (anchors, retractor, vehicle- or seat-fixed
     /// rings): for each, the tensions of the parts meeting there along their directions.
     pub fn fixed_node_forces(&self, pos: &[DVec3]) -> Vec<(usize, DVec3)> {
-        let mut out = Vec::new();
+        let mut out = Vec::with_capacity(self.nodes.len());
         for (i, n) in self.nodes.iter().enumerate() {
             if !matches!(n, NodeKind::Fixed | NodeKind::Ring(_, None)) {
                 continue;
