@@ -53,9 +53,32 @@ pub const SEGMENT_NAMES: [&str; 20] = [
     "R_foot",
 ];
 
-/// Index of a segment by name.
-pub fn segment_index(name: &str) -> Option<usize> {
-    SEGMENT_NAMES.iter().position(|s| *s == name)
+/// Index of a segment by name (a `const fn`: a constant index is found when compiling).
+pub const fn segment_index(name: &str) -> Option<usize> {
+    let mut i = 0;
+    while i < SEGMENT_NAMES.len() {
+        if str_eq(SEGMENT_NAMES[i], name) {
+            return Some(i);
+        }
+        i += 1;
+    }
+    None
+}
+
+/// `a == b`, usable in a constant.
+const fn str_eq(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
 }
 
 /// One rigid segment of the occupant.

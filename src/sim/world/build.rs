@@ -442,7 +442,7 @@ fn build_seat_and_occupants(
             floor,
         };
         let pose = positioning::position(&model, &occ.posture, &planes, occ.y_mm * 1e-3);
-        let head = segment_index("head").unwrap_or(5);
+        let head = HEAD;
         let headrest_anchor = HeadrestAnchor::new(&model, &pose, head, &prefix, multi, occ.y_mm * 1e-3);
         if let Some(h) = &seat.headrest {
             plates.push(headrest_plate(h, &headrest_anchor));

@@ -169,59 +169,37 @@ impl World {
         }
         for (pi, plate) in self.plates.iter().enumerate() {
             let out = &self.contact_out[pi];
-            if s.layout {
-                for &bi in &self.plate_bodies[pi] {
+            let names = || {
+                self.plate_bodies[pi].iter().flat_map(|&bi| {
                     let b = &self.bodies[bi];
                     // An occupant's contacts carry its prefix in front: `rear_left.contact.cushion.pelvis.normal`.
                     let p = b.name.strip_suffix(b.segment.as_str()).unwrap_or("");
                     let pn = plate.name.strip_prefix(p).unwrap_or(&plate.name);
-                    for force in [ContactForce::Normal, ContactForce::Friction] {
-                        s.names.push(ChannelDesc {
-                            name: prefixed(p, Channel::Contact { plate: pn, segment: &b.segment, force }),
-                            unit: "N",
-                        });
-                    }
-                }
-            }
-            s.values.extend(self.plate_bodies[pi].iter().flat_map(|&bi| [out[bi].0, out[bi].1]));
+                    [ContactForce::Normal, ContactForce::Friction].map(|force| ChannelDesc {
+                        name: prefixed(p, Channel::Contact { plate: pn, segment: &b.segment, force }),
+                        unit: "N",
+                    })
+                })
+            };
+            s.extend(names, self.plate_bodies[pi].iter().flat_map(|&bi| [out[bi].0, out[bi].1]));
         }
-        if s.layout {
-            for pair in &self.pairs {
+        let names = || {
+            self.pairs.iter().map(|pair| {
                 let (a, b) = (&self.bodies[pair.a].name, &self.bodies[pair.b].name);
-                s.names.push(ChannelDesc { name: Channel::PairNormal { a, b }.to_string(), unit: "N" });
-            }
-        }
-        s.values.extend(self.pairs.iter().map(|pair| pair.normal_n));
+                ChannelDesc { name: Channel::PairNormal { a, b }.to_string(), unit: "N" }
+            })
+        };
+        s.extend(names, self.pairs.iter().map(|pair| pair.normal_n));
     }
 }
 
-/// Index of a segment within an occupant (the names are SeatLab's own constants; an unknown
-/// name is a compile error where the index is a constant, [`HEAD`] and the rest).
+/// Index of a segment within an occupant, for the constants below: an unknown name is a
+/// compile error.
 const fn seg(name: &str) -> usize {
-    let mut i = 0;
-    while i < SEGMENT_NAMES.len() {
-        if str_eq(SEGMENT_NAMES[i], name) {
-            return i;
-        }
-        i += 1;
+    match segment_index(name) {
+        Some(i) => i,
+        None => panic!("not a segment name"),
     }
-    panic!("not a segment name")
-}
-
-/// `a == b`, in a constant.
-const fn str_eq(a: &str, b: &str) -> bool {
-    let (a, b) = (a.as_bytes(), b.as_bytes());
-    if a.len() != b.len() {
-        return false;
-    }
-    let mut i = 0;
-    while i < a.len() {
-        if a[i] != b[i] {
-            return false;
-        }
-        i += 1;
-    }
-    true
 }
 
 /// Segment indices within an occupant, found when compiling.
@@ -251,6 +229,20 @@ impl Sink {
             self.names.push(ChannelDesc { name: name(), unit });
         }
         self.values.push(value);
+    }
+
+    /// Channels in bulk: their descriptions (made only when the list is laid out) and values, in
+    /// the same order and number.
+    #[inline]
+    pub(super) fn extend<N: IntoIterator<Item = ChannelDesc>>(
+        &mut self,
+        names: impl FnOnce() -> N,
+        values: impl IntoIterator<Item = f64>,
+    ) {
+        if self.layout {
+            self.names.extend(names());
+        }
+        self.values.extend(values);
     }
 
     /// A channel per axis (x, y, z), `name` naming each.
