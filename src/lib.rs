@@ -27,6 +27,7 @@ pub mod criteria;
 pub mod csv_io;
 pub mod frame;
 pub mod fuzzing;
+pub mod numfmt;
 pub mod outputs;
 pub mod plot_svg;
 pub mod record;

@@ -311,7 +311,7 @@ pub fn run_settled(
     let steps = driver::crash_steps(&world);
     let mut table = driver::TableObserver::with_capacity(&world, steps);
     let mut peaks = PeaksObserver::new(&world);
-    let mut csv = csv.map(|(w, path)| CsvObserver { w, path, factors, line: String::new() });
+    let mut csv = csv.map(|(w, path)| CsvObserver { w, path, factors, line: Vec::new() });
     let mut recorder = recorder.map(|r| RecorderObserver { r, pending: None });
     let mut prog = driver::ProgressObserver::new(steps, |f| progress("crash", f));
     let driven = {
@@ -541,7 +541,7 @@ struct CsvObserver {
     w: BufWriter<File>,
     path: PathBuf,
     factors: Vec<f64>,
-    line: String,
+    line: Vec<u8>,
 }
 
 impl driver::Observer for CsvObserver {
@@ -549,12 +549,13 @@ impl driver::Observer for CsvObserver {
         // Numbers never need quoting: the record is joined here, the header and index go
         // through `csv_io`.
         self.line.clear();
-        self.line.push_str(&format!("{t:.6}"));
+        let _ = write!(self.line, "{t:.6}");
         for (v, f) in world.sample().iter().zip(&self.factors) {
-            self.line.push(',');
-            self.line.push_str(&format!("{:.6e}", v * f));
+            self.line.push(b',');
+            crate::numfmt::push_exp6(&mut self.line, v * f);
         }
-        writeln!(self.w, "{}", self.line).map_err(|source| RunError::Io { path: self.path.clone(), source })
+        self.line.push(b'\n');
+        self.w.write_all(&self.line).map_err(|source| RunError::Io { path: self.path.clone(), source })
     }
 }
 

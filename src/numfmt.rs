@@ -1,0 +1,168 @@
+//! The channel CSV's number text, byte for byte what `format!("{:.6e}")` writes, without an exact big-number conversion per value.
+
+/// 10^k for k = −300..=300, each the f64 nearest to it (Rust's parser rounds correctly).
+fn pow10(k: i32) -> f64 {
+    static TABLE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    let t = TABLE.get_or_init(|| (-300..=300).map(|k| format!("1e{k}").parse().unwrap_or(f64::NAN)).collect());
+    t[(k + 300) as usize]
+}
+
+/// Appends `v` as `format!("{:.6e}", v)` writes it: seven significant digits, the exact value
+/// rounded (`-1.234500e3`, `5.000000e-7`, `0.000000e0`).
+///
+/// The seven digits are `|v| · 10^(6 − e)` rounded to an integer, with the product taken in f64:
+/// its relative error is at most two roundings (2.3·10⁻¹⁶, 2.3·10⁻⁹ of a unit at 10⁷), so
+/// wherever the product is farther than 10⁻⁷ of a unit from a rounding midpoint the integer is
+/// the exact value's rounding. Closer to a midpoint (about one value in five million), and for
+/// subnormals, magnitudes beyond 10^±290, infinities and NaN, `format!` writes it.
+pub fn push_exp6(out: &mut Vec<u8>, v: f64) {
+    use std::io::Write as _;
+    if v == 0.0 {
+        out.extend_from_slice(if v.is_sign_negative() { b"-0.000000e0" } else { b"0.000000e0" });
+        return;
+    }
+    let a = v.abs();
+    if !(1e-290..1e290).contains(&a) {
+        let _ = write!(out, "{v:.6e}");
+        return;
+    }
+    // floor(log10 a) is floor(e2 · log10 2) or one more (e2 = floor(log2 a)).
+    let e2 = ((a.to_bits() >> 52) as i32) - 1023;
+    let mut e10 = (e2 * 78_913) >> 18;
+    let mut y = a * pow10(6 - e10);
+    if y >= 1e7 {
+        e10 += 1;
+        y = a * pow10(6 - e10);
+    }
+    if !(999_999.5..1e7).contains(&y) {
+        let _ = write!(out, "{v:.6e}");
+        return;
+    }
+    // y is positive, so truncation is its floor.
+    let whole = y as u32;
+    let frac = y - f64::from(whole);
+    if (frac - 0.5).abs() < 1e-7 {
+        let _ = write!(out, "{v:.6e}");
+        return;
+    }
+    let mut n = whole + u32::from(frac > 0.5);
+    if n == 10_000_000 {
+        // 9 999 999.5 and above round up into the next decade: 1.000000e(e + 1).
+        n = 1_000_000;
+        e10 += 1;
+    }
+    // `-d.dddddde-ddd`: at most 14 bytes.
+    let mut b = [0u8; 14];
+    let mut len = 0;
+    if v < 0.0 {
+        b[0] = b'-';
+        len = 1;
+    }
+    for k in (0..7).rev() {
+        // Digit k of the seven, after the sign and the point's slot.
+        b[len + k + usize::from(k > 0)] = b'0' + (n % 10) as u8;
+        n /= 10;
+    }
+    b[len + 1] = b'.';
+    len += 8;
+    b[len] = b'e';
+    len += 1;
+    if e10 < 0 {
+        b[len] = b'-';
+        len += 1;
+    }
+    let e = e10.unsigned_abs();
+    if e >= 100 {
+        b[len] = b'0' + (e / 100) as u8;
+        len += 1;
+    }
+    if e >= 10 {
+        b[len] = b'0' + (e / 10 % 10) as u8;
+        len += 1;
+    }
+    b[len] = b'0' + (e % 10) as u8;
+    out.extend_from_slice(&b[..=len]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic stream of test values (xorshift), no crate needed.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+    }
+
+    fn check(v: f64) {
+        let mut bytes = Vec::new();
+        push_exp6(&mut bytes, v);
+        assert_eq!(
+            std::str::from_utf8(&bytes),
+            Ok(format!("{v:.6e}").as_str()),
+            "{{:.6e}} of {v:?} ({:#018x})",
+            v.to_bits()
+        );
+    }
+
+    #[test]
+    fn the_texts_are_formats_to_the_byte() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        // Every bit pattern's kind: random bits over the whole range (NaNs, infinities and
+        // subnormals among them).
+        for _ in 0..300_000 {
+            check(f64::from_bits(rng.next()));
+        }
+        // Values of a run's size: physical magnitudes from 1e-12 to 1e7, either sign.
+        for _ in 0..300_000 {
+            let m = (rng.next() >> 11) as f64 / (1u64 << 53) as f64;
+            let e = (rng.next() % 20) as i32 - 12;
+            let sign = if rng.next() & 1 == 0 { 1.0 } else { -1.0 };
+            check(sign * m * 10f64.powi(e));
+        }
+        // Decimals with few digits (sensor values on a grid, 0.1 steps), and the eight-digit
+        // midpoints `…5` with their neighbours, where the fast path hands over to `format!`.
+        for k in 0..200_000u64 {
+            let v = (k as f64) * 0.1 - 7_000.0;
+            check(v);
+            let mid: f64 = format!("{}.{:07}5e{}", 1 + k % 9, rng.next() % 10_000_000, (k % 40) as i32 - 20)
+                .parse()
+                .unwrap_or(1.0);
+            for w in [mid, f64::from_bits(mid.to_bits() + 1), f64::from_bits(mid.to_bits() - 1)] {
+                check(w);
+            }
+        }
+        // Round-up carries across a decade, exact powers of ten and their neighbours, the ends
+        // of the normal range.
+        for e in -307..=308 {
+            let p: f64 = format!("1e{e}").parse().unwrap_or(1.0);
+            for w in
+                [p, f64::from_bits(p.to_bits() + 1), f64::from_bits(p.to_bits() - 1), p * 9.9999995, -p * 9.99999951]
+            {
+                check(w);
+            }
+        }
+        for v in [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            5e-324,
+            f64::INFINITY,
+            f64::NAN,
+            1.0,
+            -1.0,
+            0.5,
+            123.456,
+        ] {
+            check(v);
+        }
+    }
+}
