@@ -1,5 +1,5 @@
-//! Benchmarks: recording overhead on the default scene (crash phase and whole run), bytes per
-//! simulated second, and seek latency in a 60 s recording.
+//! Benchmarks: recording overhead on the default scene (crash phase and whole run), a whole run
+//! with `seatlab run`'s outputs, bytes per simulated second, and seek latency in a 60 s recording.
 
 // criterion_group! generates undocumented public functions.
 #![allow(missing_docs)]
@@ -147,6 +147,14 @@ fn benches(c: &mut Criterion) {
     });
     g.bench_function("run_default_scene_recorded", |b| {
         let opts = RunOptions { record: Some(&file), ..RunOptions::default() };
+        b.iter(|| run_scene(&s, &p, &opts, |_, _| {}).expect("run"))
+    });
+    // What `seatlab run` does: the run and its outputs, channels.csv (every channel at every
+    // sample), channels_index.csv and report.json.
+    let out_dir = dir.join("out");
+    std::fs::create_dir_all(&out_dir).expect("tmp");
+    g.bench_function("run_default_scene_with_outputs", |b| {
+        let opts = RunOptions { out_dir: Some(&out_dir), ..RunOptions::default() };
         b.iter(|| run_scene(&s, &p, &opts, |_, _| {}).expect("run"))
     });
     g.finish();

@@ -51,37 +51,32 @@ pub fn push_exp6(out: &mut Vec<u8>, v: f64) {
         n = 1_000_000;
         e10 += 1;
     }
-    // `-d.dddddde-ddd`: at most 14 bytes.
-    let mut b = [0u8; 14];
-    let mut len = 0;
-    if v < 0.0 {
-        b[0] = b'-';
-        len = 1;
-    }
-    for k in (0..7).rev() {
-        // Digit k of the seven, after the sign and the point's slot.
-        b[len + k + usize::from(k > 0)] = b'0' + (n % 10) as u8;
-        n /= 10;
-    }
-    b[len + 1] = b'.';
-    len += 8;
-    b[len] = b'e';
-    len += 1;
+    // `-d.dddddde-ddd` in b[0..15]: the sign's slot first, then the digits at fixed places.
+    let mut b = *b"-0.000000e-0000";
+    let pair = |b: &mut [u8; 15], at: usize, two: u32| {
+        b[at] = b'0' + (two / 10) as u8;
+        b[at + 1] = b'0' + (two % 10) as u8;
+    };
+    let rest = n % 1_000_000;
+    b[1] = b'0' + (n / 1_000_000) as u8;
+    pair(&mut b, 3, rest / 10_000);
+    pair(&mut b, 5, rest / 100 % 100);
+    pair(&mut b, 7, rest % 100);
+    let mut end = 10;
     if e10 < 0 {
-        b[len] = b'-';
-        len += 1;
+        end += 1;
     }
     let e = e10.unsigned_abs();
     if e >= 100 {
-        b[len] = b'0' + (e / 100) as u8;
-        len += 1;
+        b[end] = b'0' + (e / 100) as u8;
+        end += 1;
     }
     if e >= 10 {
-        b[len] = b'0' + (e / 10 % 10) as u8;
-        len += 1;
+        b[end] = b'0' + (e / 10 % 10) as u8;
+        end += 1;
     }
-    b[len] = b'0' + (e % 10) as u8;
-    out.extend_from_slice(&b[..=len]);
+    b[end] = b'0' + (e % 10) as u8;
+    out.extend_from_slice(&b[usize::from(v > 0.0)..=end]);
 }
 
 #[cfg(test)]
