@@ -77,36 +77,69 @@ pub struct TableObserver {
     width: usize,
     /// The samples, one row of `width` values per step.
     rows: Vec<f64>,
+    /// Each sample's time stamp, s.
+    times_s: Vec<f64>,
 }
+
+/// A channel's largest value and its time, then its smallest and its time (the first sample
+/// where each was reached; NaN samples never count).
+pub type ChannelPeaks = (f64, f64, f64, f64);
 
 impl TableObserver {
     /// An empty table with room for `steps` samples.
     pub fn with_capacity(world: &World, steps: usize) -> Self {
         let width = world.channels().len();
-        Self { width, rows: Vec::with_capacity(steps * width) }
+        Self { width, rows: Vec::with_capacity(steps * width), times_s: Vec::with_capacity(steps) }
     }
 
     /// The table of `world`'s channels.
     pub fn into_table(self, world: &World) -> ChannelTable {
+        self.into_table_and_peaks(world).0
+    }
+
+    /// The table of `world`'s channels and every channel's peaks, found while its column is
+    /// gathered (sample by sample in time order, as a running maximum and minimum would).
+    pub fn into_table_and_peaks(self, world: &World) -> (ChannelTable, Vec<ChannelPeaks>) {
         let n = self.rows.len().checked_div(self.width).unwrap_or(0);
-        let columns = (0..self.width).map(|c| (0..n).map(|k| self.rows[k * self.width + c]).collect()).collect();
-        ChannelTable {
+        let mut peaks = Vec::with_capacity(self.width);
+        let columns = (0..self.width)
+            .map(|c| {
+                let mut p = (f64::NEG_INFINITY, 0.0, f64::INFINITY, 0.0);
+                let column = (0..n)
+                    .map(|k| {
+                        let v = self.rows[k * self.width + c];
+                        if v > p.0 {
+                            (p.0, p.1) = (v, self.times_s[k]);
+                        }
+                        if v < p.2 {
+                            (p.2, p.3) = (v, self.times_s[k]);
+                        }
+                        v
+                    })
+                    .collect();
+                peaks.push(p);
+                column
+            })
+            .collect();
+        let table = ChannelTable {
             dt_s: world.dt_s(),
             t0_s: 0.0,
             names: world.channels().iter().map(|c| c.name.clone()).collect(),
             columns,
-        }
+        };
+        (table, peaks)
     }
 }
 
 impl Observer for TableObserver {
-    fn sample(&mut self, _k: usize, _t_s: f64, world: &World) -> Result<(), ObserverError> {
+    fn sample(&mut self, _k: usize, t_s: f64, world: &World) -> Result<(), ObserverError> {
         let sample = world.sample();
         if self.rows.is_empty() {
             self.width = sample.len();
         }
         debug_assert_eq!(sample.len(), self.width, "a world's channel count is fixed");
         self.rows.extend_from_slice(sample);
+        self.times_s.push(t_s);
         Ok(())
     }
 }

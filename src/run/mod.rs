@@ -110,37 +110,60 @@ pub fn iso_codes(scene: &Scene, names: &[&str]) -> Vec<Option<iso_mme::IsoChanne
         .collect()
 }
 
-/// Occupant `k`'s view of a run's channels, named as for a lone occupant: with several
-/// occupants its `name.` prefix is dropped, the other occupants' channels and belts left out.
-pub fn occupant_table<'a>(scene: &Scene, table: &'a ChannelTable, k: usize) -> std::borrow::Cow<'a, ChannelTable> {
-    if scene.occupants.len() < 2 {
-        return std::borrow::Cow::Borrowed(table);
-    }
+/// Occupant `k`'s channels among a run's, named as for a lone occupant: (column index, name).
+/// Its `name.` prefix is dropped; the other occupants' channels and belts are left out.
+fn occupant_columns(scene: &Scene, table: &ChannelTable, k: usize) -> Vec<(usize, String)> {
     let prefix = |o: &crate::scene::OccupantDesc| format!("{}.", o.name);
     let mine = scene.occupants.get(k).map(prefix).unwrap_or_default();
     let others: Vec<String> =
         scene.occupants.iter().enumerate().filter(|(i, _)| *i != k).map(|(_, o)| prefix(o)).collect();
     let other_belts: Vec<String> =
         scene.belts.iter().filter(|b| b.occupant != k).map(|b| format!("belt.{}.", b.name)).collect();
-    let mut view = ChannelTable { dt_s: table.dt_s, t0_s: table.t0_s, names: Vec::new(), columns: Vec::new() };
-    for (name, col) in table.names.iter().zip(&table.columns) {
-        let keep = match name.strip_prefix(&mine) {
-            Some(rest) => Some(rest.to_owned()),
+    table
+        .names
+        .iter()
+        .enumerate()
+        .filter_map(|(i, name)| match name.strip_prefix(&mine) {
+            Some(rest) => Some((i, rest.to_owned())),
             None if others.iter().chain(&other_belts).any(|p| name.starts_with(p.as_str())) => None,
-            None => Some(name.clone()),
-        };
-        if let Some(n) = keep {
-            view.names.push(n);
-            view.columns.push(col.clone());
-        }
-    }
-    std::borrow::Cow::Owned(view)
+            None => Some((i, name.clone())),
+        })
+        .collect()
 }
 
-/// Criteria of every occupant: (name, report), in scene order.
-pub fn criteria_per_occupant(scene: &Scene, table: &ChannelTable) -> Vec<(String, criteria::Report)> {
+/// Occupant `k`'s view of a run's channels, named as for a lone occupant: with several
+/// occupants its `name.` prefix is dropped, the other occupants' channels and belts left out.
+pub fn occupant_table<'a>(scene: &Scene, table: &'a ChannelTable, k: usize) -> std::borrow::Cow<'a, ChannelTable> {
+    if scene.occupants.len() < 2 {
+        return std::borrow::Cow::Borrowed(table);
+    }
+    let (names, columns) =
+        occupant_columns(scene, table, k).into_iter().map(|(i, name)| (name, table.columns[i].clone())).unzip();
+    std::borrow::Cow::Owned(ChannelTable { dt_s: table.dt_s, t0_s: table.t0_s, names, columns })
+}
+
+/// Criteria of every occupant: (name, report), in scene order. Each occupant's view
+/// ([`occupant_table`]) borrows the table's columns, moved out and back, not copied.
+pub fn criteria_per_occupant(scene: &Scene, table: &mut ChannelTable) -> Vec<(String, criteria::Report)> {
     (0..scene.occupants.len())
-        .filter_map(|k| Some((scene.occupants[k].name.clone(), occupant_criteria(scene, table, k)?)))
+        .filter_map(|k| {
+            let picked = occupant_columns(scene, table, k);
+            let mut view = ChannelTable {
+                dt_s: table.dt_s,
+                t0_s: table.t0_s,
+                names: Vec::with_capacity(picked.len()),
+                columns: Vec::with_capacity(picked.len()),
+            };
+            for (i, name) in &picked {
+                view.names.push(name.clone());
+                view.columns.push(std::mem::take(&mut table.columns[*i]));
+            }
+            let report = criteria_of_view(scene, &view, k);
+            for ((i, _), column) in picked.iter().zip(view.columns) {
+                table.columns[*i] = column;
+            }
+            Some((scene.occupants[k].name.clone(), report?))
+        })
         .collect()
 }
 
@@ -301,7 +324,8 @@ pub fn run_settled(
     };
     // Column names: the ISO-MME code where one exists (values converted to its signs), else ours.
     let names: Vec<&str> = world.channels().iter().map(|c| c.name.as_str()).collect();
-    let coded = iso_codes(scene, &names);
+    // Only the outputs need them (a sweep's runs have none).
+    let coded = if csv.is_some() || iso_stage.is_some() { iso_codes(scene, &names) } else { Vec::new() };
     let factors: Vec<f64> = coded.iter().map(|c| c.as_ref().map_or(1.0, |c| c.factor)).collect();
     if let (Some((w, p)), Some(ip)) = (&mut csv, &index_path) {
         write_header_and_index(&world, &coded, w, p, ip)?;
@@ -310,12 +334,11 @@ pub fn run_settled(
         opts.record.map(|path| start_recorder(&world, &settle, scene, path, opts.record_compression)).transpose()?;
     let steps = driver::crash_steps(&world);
     let mut table = driver::TableObserver::with_capacity(&world, steps);
-    let mut peaks = PeaksObserver::new(&world);
     let mut csv = csv.map(|(w, path)| CsvObserver { w, path, factors, line: Vec::new() });
     let mut recorder = recorder.map(|r| RecorderObserver { r, pending: None });
     let mut prog = driver::ProgressObserver::new(steps, |f| progress("crash", f));
     let driven = {
-        let mut obs: Vec<&mut dyn driver::Observer> = vec![&mut table, &mut peaks];
+        let mut obs: Vec<&mut dyn driver::Observer> = vec![&mut table];
         if let Some(c) = &mut csv {
             obs.push(c);
         }
@@ -330,11 +353,11 @@ pub fn run_settled(
     }
     let (done, error) = (driven.steps_done, driven.error);
     let recorder = recorder.map(|r| r.r);
-    let peaks = peaks.peaks;
     let (dv, peak_g) = world.pulse().delta_v_and_peak(world.duration_s());
+    let (mut table, peaks) = table.into_table_and_peaks(&world);
     let peaks = peak_rows(&world, &peaks);
-    let table = table.into_table(&world);
-    let occupant_criteria = if scene.occupants.len() > 1 { criteria_per_occupant(scene, &table) } else { Vec::new() };
+    let occupant_criteria =
+        if scene.occupants.len() > 1 { criteria_per_occupant(scene, &mut table) } else { Vec::new() };
     let criteria = match occupant_criteria.first() {
         Some((_, first)) => Some(first.clone()),
         None => criteria_for(scene, &table),
@@ -437,7 +460,7 @@ fn start_recorder(
 }
 
 /// Every channel's peaks as report rows.
-fn peak_rows(world: &World, peaks: &[(f64, f64, f64, f64)]) -> Vec<Peak> {
+fn peak_rows(world: &World, peaks: &[driver::ChannelPeaks]) -> Vec<Peak> {
     world
         .channels()
         .iter()
@@ -509,31 +532,6 @@ pub fn headline_table(report: &Report) -> String {
         s.push_str(&format!("{k:<52} {v:>10.2}\n"));
     }
     s
-}
-
-/// Running maximum and minimum of every channel with their times.
-struct PeaksObserver {
-    peaks: Vec<(f64, f64, f64, f64)>,
-}
-
-impl PeaksObserver {
-    fn new(world: &World) -> Self {
-        Self { peaks: vec![(f64::NEG_INFINITY, 0.0, f64::INFINITY, 0.0); world.channels().len()] }
-    }
-}
-
-impl driver::Observer for PeaksObserver {
-    fn sample(&mut self, _k: usize, t: f64, world: &World) -> Result<(), RunError> {
-        for (p, &v) in self.peaks.iter_mut().zip(world.sample()) {
-            if v > p.0 {
-                *p = (v, t, p.2, p.3);
-            }
-            if v < p.2 {
-                *p = (p.0, p.1, v, t);
-            }
-        }
-        Ok(())
-    }
 }
 
 /// `channels.csv`, one line per sample (ISO-MME signs on coded columns).
