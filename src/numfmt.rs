@@ -7,24 +7,12 @@ fn pow10(k: i32) -> f64 {
     t[(k + 300) as usize]
 }
 
-/// Appends `v` as `format!("{:.6e}", v)` writes it: seven significant digits, the exact value
-/// rounded (`-1.234500e3`, `5.000000e-7`, `0.000000e0`).
-///
-/// The seven digits are `|v| · 10^(6 − e)` rounded to an integer, with the product taken in f64:
-/// its relative error is at most two roundings (2.3·10⁻¹⁶, 2.3·10⁻⁹ of a unit at 10⁷), so
-/// wherever the product is farther than 10⁻⁷ of a unit from a rounding midpoint the integer is
-/// the exact value's rounding. Closer to a midpoint (about one value in five million), and for
-/// subnormals, magnitudes beyond 10^±290, infinities and NaN, `format!` writes it.
-pub fn push_exp6(out: &mut Vec<u8>, v: f64) {
-    use std::io::Write as _;
-    if v == 0.0 {
-        out.extend_from_slice(if v.is_sign_negative() { b"-0.000000e0" } else { b"0.000000e0" });
-        return;
-    }
-    let a = v.abs();
+/// A non-zero magnitude `a` as seven digits n (10⁶ ≤ n < 10⁷) and a decimal exponent e, with
+/// a = n · 10^(e − 6) rounded as the exact value rounds; None where the product below cannot
+/// decide it (see [`push_exp6`]).
+fn seven_digits(a: f64) -> Option<(u32, i32)> {
     if !(1e-290..1e290).contains(&a) {
-        let _ = write!(out, "{v:.6e}");
-        return;
+        return None;
     }
     // floor(log10 a) is floor(e2 · log10 2) or one more (e2 = floor(log2 a)).
     let e2 = ((a.to_bits() >> 52) as i32) - 1023;
@@ -35,22 +23,37 @@ pub fn push_exp6(out: &mut Vec<u8>, v: f64) {
         y = a * pow10(6 - e10);
     }
     if !(999_999.5..1e7).contains(&y) {
-        let _ = write!(out, "{v:.6e}");
-        return;
+        return None;
     }
     // y is positive, so truncation is its floor.
     let whole = y as u32;
     let frac = y - f64::from(whole);
     if (frac - 0.5).abs() < 1e-7 {
-        let _ = write!(out, "{v:.6e}");
+        return None;
+    }
+    let n = whole + u32::from(frac > 0.5);
+    // 9 999 999.5 and above round up into the next decade: 1.000000e(e + 1).
+    Some(if n == 10_000_000 { (1_000_000, e10 + 1) } else { (n, e10) })
+}
+
+/// Appends `v` as `format!("{:.6e}", v)` writes it: seven significant digits, the exact value
+/// rounded (`-1.234500e3`, `5.000000e-7`, `0.000000e0`).
+///
+/// The seven digits are `|v| · 10^(6 − e)` rounded to an integer, with the product taken in f64:
+/// its relative error is at most two roundings (2.3·10⁻¹⁶, 2.3·10⁻⁹ of a unit at 10⁷), so
+/// wherever the product is farther than 10⁻⁷ of a unit from a rounding midpoint the integer is
+/// the exact value's rounding. Closer to a midpoint (about one value in five million), and for
+/// subnormals, magnitudes beyond 10^±290, infinities and NaN, `format!` writes it.
+pub fn push_exp6(out: &mut Vec<u8>, v: f64) {
+    if v == 0.0 {
+        out.extend_from_slice(if v.is_sign_negative() { b"-0.000000e0" } else { b"0.000000e0" });
         return;
     }
-    let mut n = whole + u32::from(frac > 0.5);
-    if n == 10_000_000 {
-        // 9 999 999.5 and above round up into the next decade: 1.000000e(e + 1).
-        n = 1_000_000;
-        e10 += 1;
-    }
+    let Some((n, e10)) = seven_digits(v.abs()) else {
+        use std::io::Write as _;
+        let _ = write!(out, "{v:.6e}");
+        return;
+    };
     // `-d.dddddde-ddd` in b[0..15]: the sign's slot first, then the digits at fixed places.
     let mut b = *b"-0.000000e-0000";
     let pair = |b: &mut [u8; 15], at: usize, two: u32| {
