@@ -44,42 +44,65 @@ fn seven_digits(a: f64) -> Option<(u32, i32)> {
 /// wherever the product is farther than 10⁻⁷ of a unit from a rounding midpoint the integer is
 /// the exact value's rounding. Closer to a midpoint (about one value in five million), and for
 /// subnormals, magnitudes beyond 10^±290, infinities and NaN, `format!` writes it.
+#[inline]
 pub fn push_exp6(out: &mut Vec<u8>, v: f64) {
     if v == 0.0 {
-        out.extend_from_slice(if v.is_sign_negative() { b"-0.000000e0" } else { b"0.000000e0" });
+        // One fixed-size copy, the tail cut off (as below).
+        let (text, used) = if v.is_sign_negative() { (b"-0.000000e0     ", 11) } else { (b"0.000000e0      ", 10) };
+        let len = out.len();
+        out.extend_from_slice(text);
+        out.truncate(len + used);
         return;
     }
+    push_exp6_nonzero(out, v);
+}
+
+/// "00" to "99": the two digits of each number below 100.
+const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
+    2021222324252627282930313233343536373839\
+    4041424344454647484950515253545556575859\
+    6061626364656667686970717273747576777879\
+    8081828384858687888990919293949596979899";
+
+/// The two digits of `two` < 100 as a little-endian u16's bytes.
+fn pair(two: u32) -> u64 {
+    let k = 2 * two as usize;
+    u64::from(PAIRS[k]) | u64::from(PAIRS[k + 1]) << 8
+}
+
+/// [`push_exp6`] for a value that is not zero.
+fn push_exp6_nonzero(out: &mut Vec<u8>, v: f64) {
     let Some((n, e10)) = seven_digits(v.abs()) else {
         use std::io::Write as _;
         let _ = write!(out, "{v:.6e}");
         return;
     };
-    // `-d.dddddde-ddd` in b[0..15]: the sign's slot first, then the digits at fixed places.
-    let mut b = *b"-0.000000e-0000";
-    let pair = |b: &mut [u8; 15], at: usize, two: u32| {
-        b[at] = b'0' + (two / 10) as u8;
-        b[at + 1] = b'0' + (two % 10) as u8;
-    };
+    // `d.dddddd`, eight bytes, as a little-endian u64.
     let rest = n % 1_000_000;
-    b[1] = b'0' + (n / 1_000_000) as u8;
-    pair(&mut b, 3, rest / 10_000);
-    pair(&mut b, 5, rest / 100 % 100);
-    pair(&mut b, 7, rest % 100);
-    let mut end = 10;
-    if e10 < 0 {
-        end += 1;
-    }
+    let mantissa = u64::from(b'0' + (n / 1_000_000) as u8)
+        | u64::from(b'.') << 8
+        | pair(rest / 10_000) << 16
+        | pair(rest / 100 % 100) << 32
+        | pair(rest % 100) << 48;
+    // `e[-]d[d[d]]`, two to five bytes.
     let e = e10.unsigned_abs();
-    if e >= 100 {
-        b[end] = b'0' + (e / 100) as u8;
-        end += 1;
-    }
-    if e >= 10 {
-        b[end] = b'0' + (e / 10 % 10) as u8;
-        end += 1;
-    }
-    b[end] = b'0' + (e % 10) as u8;
-    out.extend_from_slice(&b[usize::from(v > 0.0)..=end]);
+    let (digits, digit_count) = if e < 10 {
+        (u64::from(b'0' + e as u8), 1)
+    } else if e < 100 {
+        (pair(e), 2)
+    } else {
+        (u64::from(b'0' + (e / 100) as u8) | pair(e % 100) << 8, 3)
+    };
+    let minus = u32::from(e10 < 0);
+    let exponent = u64::from(b'e') | (u64::from(b'-') * u64::from(minus)) << 8 | digits << (8 + 8 * minus);
+    // The sign's byte if any, then the two parts: one 16-byte copy, the tail cut off.
+    let sign = u32::from(v < 0.0);
+    let text = (u128::from(b'-') * u128::from(sign))
+        | u128::from(mantissa) << (8 * sign)
+        | u128::from(exponent) << (64 + 8 * sign);
+    let len = out.len();
+    out.extend_from_slice(&text.to_le_bytes());
+    out.truncate(len + (sign + 9 + minus + digit_count) as usize);
 }
 
 #[cfg(test)]
