@@ -423,15 +423,16 @@ fn write_header_and_index(
         move |source| RunError::Io { path: path.clone(), source }
     };
     let mut header = vec!["time [s]".to_owned()];
-    let mut index = crate::csv_io::record_line(["column", "seatlab_channel", "unit", "iso_factor"]);
+    let mut index =
+        vec![["column".to_owned(), "seatlab_channel".to_owned(), "unit".to_owned(), "iso_factor".to_owned()]];
     for (c, code) in world.channels().iter().zip(coded) {
         let col = code.as_ref().map_or(c.name.as_str(), |k| k.code.as_str());
         header.push(format!("{col} [{}]", c.unit));
         let factor = code.as_ref().map_or(1.0, |k| k.factor).to_string();
-        index.push_str(&crate::csv_io::record_line([col, &c.name, c.unit, &factor]));
+        index.push([col.to_owned(), c.name.clone(), c.unit.to_owned(), factor]);
     }
     w.write_all(crate::csv_io::record_line(&header).as_bytes()).map_err(io(csv_path))?;
-    std::fs::write(index_path, index).map_err(io(index_path))
+    std::fs::write(index_path, crate::csv_io::record_lines(&index)).map_err(io(index_path))
 }
 
 /// The MCAP recorder of a run, writing to the recording's `.partial` path until the run ends.
