@@ -135,6 +135,46 @@ fn forward(
     (rot, pos)
 }
 
+/// The centre of segment `i` in the pose `forward` gives at inward yaw `yaw_in`, from `rot` and
+/// `pos`, a pose of the same pitches and root at any yaw: only the segments that turn with the
+/// yaw and those below them move, so just the chain from `i` up to its topmost turning ancestor
+/// is recomputed, with `forward`'s arithmetic (so the same bits).
+fn centre_at_yaw(
+    model: &OccupantModel,
+    ix: &Indices,
+    pitch: &[f64],
+    yaw_in: f64,
+    rot: &[DQuat],
+    pos: &[DVec3],
+    i: usize,
+) -> DVec3 {
+    let mut chain = vec![i];
+    while let Some(p) = model.segments[chain[chain.len() - 1]].parent {
+        chain.push(p);
+    }
+    let Some(top) = chain.iter().rposition(|&k| !matches!(ix.yaw[k], Yaw::None)) else {
+        return pos[i];
+    };
+    let (mut parent_rot, mut parent_pos) = (DQuat::IDENTITY, DVec3::ZERO);
+    for (n, &k) in chain[..=top].iter().rev().enumerate() {
+        let seg = &model.segments[k];
+        let yaw = match ix.yaw[k] {
+            Yaw::Left => -yaw_in,
+            Yaw::Right => yaw_in,
+            Yaw::None => 0.0,
+        };
+        let q = DQuat::from_rotation_z(yaw) * DQuat::from_rotation_y(pitch[k]);
+        let mut c = pos[k];
+        if let Some(p) = seg.parent {
+            let (pr, pp) = if n == 0 { (rot[p], pos[p]) } else { (parent_rot, parent_pos) };
+            let joint = pp + pr * seg.joint_in_parent_m;
+            c = joint - q * seg.joint_in_child_m;
+        }
+        (parent_rot, parent_pos) = (q, c);
+    }
+    parent_pos
+}
+
 fn max_depth(model: &OccupantModel, plate: &Plate, rot: &[DQuat], pos: &[DVec3], names: &[&str]) -> f64 {
     names
         .iter()
@@ -217,10 +257,14 @@ pub fn position(model: &OccupantModel, posture: &PostureDesc, seat: &SeatPlanes<
     let (h, t) = (idx("L_hand"), idx("L_thigh"));
     // Yaw so the left hand centre is above the left thigh axis (mirrored on the right). The
     // seat's push t has no y component, so the pose before it gives the same lateral offsets.
+    // Only the forearms and hands turn with the yaw, so the trial yaws recompute just the left
+    // forearm and hand on one pose of the rest.
     let yaw_for = |forearm: f64| {
+        let (rot, pos) = unplaced(shank, forearm, 0.0);
+        let p = pitches(&ix, backrest_angle_deg, thigh, shank, posture, forearm);
         bisect(0.0, 1.2, |yaw| {
-            let (_, pos) = unplaced(shank, forearm, yaw);
-            (pos[h].y + 0.0) - (pos[t].y + 0.0)
+            let hand = centre_at_yaw(model, &ix, &p, yaw, &rot, &pos, h);
+            (hand.y + 0.0) - (pos[t].y + 0.0)
         })
         .unwrap_or(0.0)
     };
@@ -243,4 +287,36 @@ pub fn position(model: &OccupantModel, posture: &PostureDesc, seat: &SeatPlanes<
     });
     let (rotations, centers_m) = pose_at(shank, forearm, yaw_for(forearm));
     SeatedPose { rotations, centers_m, shank_angle_deg: shank, forearm_angle_deg: forearm }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::anthropometry::SizePreset;
+
+    /// The yaw search's partial recomputation gives `forward`'s centres to the bit.
+    #[test]
+    fn centre_at_yaw_is_forwards_centre() {
+        for size in [SizePreset::Male50, SizePreset::Female05, SizePreset::Male95] {
+            let model = OccupantModel::load(size, None, None).expect("shipped asset loads");
+            let ix = Indices::new(&model);
+            let posture = PostureDesc::default();
+            for (backrest, forearm) in [(25.0, 20.0), (10.0, -30.0), (35.0, 71.3)] {
+                let p = pitches(&ix, backrest, 12.0, 40.0, &posture, forearm);
+                let root = DVec3::new(0.1, -0.37, 0.2);
+                let (rot, pos) = forward(&model, &ix, &p, 0.0, root, &RotationMemo::default());
+                for yaw in [0.0, 0.3, 1.2, 0.123_456_789] {
+                    let (_, at_yaw) = forward(&model, &ix, &p, yaw, root, &RotationMemo::default());
+                    for (i, c) in at_yaw.iter().enumerate() {
+                        let partial = centre_at_yaw(&model, &ix, &p, yaw, &rot, &pos, i);
+                        assert_eq!(
+                            partial.to_array().map(f64::to_bits),
+                            c.to_array().map(f64::to_bits),
+                            "segment {i}, yaw {yaw}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }
