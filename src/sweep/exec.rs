@@ -47,6 +47,27 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     }
 }
 
+/// The order to take runs in: each run's place among the runs of its settling configuration
+/// ([`crate::sim::settling_key`]) first, then its place in the plan. A run whose scene failed
+/// comes first (its error stops the sweep).
+fn settlings_first(scenes: &[Result<crate::scene::Scene, SweepError>]) -> Vec<usize> {
+    let mut seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    let mut ranked: Vec<(usize, usize)> = scenes
+        .iter()
+        .enumerate()
+        .map(|(k, scene)| match scene {
+            Ok(scene) => {
+                let count = seen.entry(crate::sim::settling_key(scene)).or_insert(0);
+                *count += 1;
+                (*count, k)
+            }
+            Err(_) => (0, k),
+        })
+        .collect();
+    ranked.sort_unstable();
+    ranked.into_iter().map(|(_, k)| k).collect()
+}
+
 /// Runs the plan (or its shard); writes the results when `out_dir` is set.
 pub fn run_sweep(
     plan: &Plan,
@@ -77,6 +98,13 @@ pub fn run_sweep(
         n => n,
     }
     .clamp(1, runs.len().max(1));
+    // Each run's scene, and the order the runs are taken in: every settling configuration's
+    // first run before any run's second, so the threads settle different configurations side by
+    // side instead of one waiting on the other's settling. A run's result does not depend on
+    // when or where it runs (each starts from what it would settle to itself,
+    // `run::settle_cache`), and the rows stay in the plan's order.
+    let scenes: Vec<Result<crate::scene::Scene, SweepError>> = runs.iter().map(|r| plan.scene_for(r)).collect();
+    let order = settlings_first(&scenes);
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let rows: Mutex<Vec<Option<ResultRow>>> = Mutex::new(vec![None; runs.len()]);
@@ -85,17 +113,16 @@ pub fn run_sweep(
     std::thread::scope(|s| {
         for _ in 0..threads {
             s.spawn(|| {
-                loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(run) = runs.get(k) else { break };
-                    let row = match plan.scene_for(run) {
+                while let Some(&k) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    let run = runs[k];
+                    let row = match &scenes[k] {
                         Ok(scene) => {
                             let ro = RunOptions {
                                 record: record_paths[k].as_deref(),
                                 record_compression: opts.record_compression,
                                 ..RunOptions::default()
                             };
-                            let (status, criteria, fails) = match cache.run(&scene, &plan.base_path, &ro) {
+                            let (status, criteria, fails) = match cache.run(scene, &plan.base_path, &ro) {
                                 Ok(report) => {
                                     let (mut v, f) = if report.occupant_criteria.is_empty() {
                                         report.criteria.as_ref().map(criterion_columns).unwrap_or_default()
@@ -116,8 +143,9 @@ pub fn run_sweep(
                                 fails,
                             }
                         }
-                        Err(e) => {
-                            if let Ok(mut f) = first_error.lock() {
+                        Err(_) => {
+                            // The error again, owned (the scenes are shared by the threads).
+                            if let (Err(e), Ok(mut f)) = (plan.scene_for(run), first_error.lock()) {
                                 f.get_or_insert(e);
                             }
                             break;
@@ -154,4 +182,26 @@ pub fn run_sweep(
         st.commit().map_err(|e| SweepError::Io { path: d, message: e.to_string() })?;
     }
     Ok(table)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every settling's first run comes before any second run, each group in the plan's order.
+    #[test]
+    fn settlings_first_takes_each_configurations_first_run_first() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/frontal_50m_3pt.ron");
+        let a = crate::scene::Scene::load(&path).expect("shipped scene");
+        let mut b = a.clone();
+        b.simulation.gravity_m_per_s2 = 9.0;
+        let mut c = a.clone();
+        c.simulation.gravity_m_per_s2 = 8.0;
+        // A pulse is not part of the settling: a scene with another pulse settles as `a`.
+        let mut a2 = a.clone();
+        a2.pulse.shape = crate::scene::PulseShape::None;
+        let failed = Err(SweepError::Input { file: "s".into(), field: "f".into(), message: "m".into() });
+        let scenes = vec![Ok(a.clone()), Ok(a2), Ok(b.clone()), Ok(a), Ok(b), failed, Ok(c)];
+        assert_eq!(settlings_first(&scenes), [5, 0, 2, 6, 1, 4, 3]);
+    }
 }
