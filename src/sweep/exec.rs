@@ -48,24 +48,33 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 }
 
 /// The order to take runs in: each run's place among the runs of its settling configuration
-/// ([`crate::sim::settling_key`]) first, then its place in the plan. A run whose scene failed
-/// comes first (its error stops the sweep).
-fn settlings_first(scenes: &[Result<crate::scene::Scene, SweepError>]) -> Vec<usize> {
-    let mut seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
-    let mut ranked: Vec<(usize, usize)> = scenes
+/// first, then its place in the plan. `keys` holds each run's [`settling_hash`] (None for a run
+/// whose scene failed: it comes first, and its error stops the sweep).
+fn settlings_first(keys: &[Option<u64>]) -> Vec<usize> {
+    let mut seen: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();
+    let mut ranked: Vec<(usize, usize)> = keys
         .iter()
         .enumerate()
-        .map(|(k, scene)| match scene {
-            Ok(scene) => {
-                let count = seen.entry(crate::sim::settling_key(scene)).or_insert(0);
+        .map(|(k, key)| match key {
+            Some(key) => {
+                let count = seen.entry(*key).or_insert(0);
                 *count += 1;
                 (*count, k)
             }
-            Err(_) => (0, k),
+            None => (0, k),
         })
         .collect();
     ranked.sort_unstable();
     ranked.into_iter().map(|(_, k)| k).collect()
+}
+
+/// A hash of the scene's [`crate::sim::settling_key`]. Only the order the runs are taken in
+/// depends on it, never a result, so a collision would cost time, not bits.
+fn settling_hash(scene: &crate::scene::Scene) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    crate::sim::settling_key(scene).hash(&mut h);
+    h.finish()
 }
 
 /// Runs the plan (or its shard); writes the results when `out_dir` is set.
@@ -98,13 +107,13 @@ pub fn run_sweep(
         n => n,
     }
     .clamp(1, runs.len().max(1));
-    // Each run's scene, and the order the runs are taken in: every settling configuration's
-    // first run before any run's second, so the threads settle different configurations side by
-    // side instead of one waiting on the other's settling. A run's result does not depend on
-    // when or where it runs (each starts from what it would settle to itself,
-    // `run::settle_cache`), and the rows stay in the plan's order.
-    let scenes: Vec<Result<crate::scene::Scene, SweepError>> = runs.iter().map(|r| plan.scene_for(r)).collect();
-    let order = settlings_first(&scenes);
+    // The order the runs are taken in: every settling configuration's first run before any
+    // run's second, so the threads settle different configurations side by side instead of one
+    // waiting on the other's settling. A run's result does not depend on when or where it runs
+    // (each starts from what it would settle to itself, `run::settle_cache`), and the rows stay
+    // in the plan's order. Only the keys' hashes are kept (a sweep may have 100 000 runs).
+    let keys: Vec<Option<u64>> = runs.iter().map(|r| plan.scene_for(r).ok().map(|s| settling_hash(&s))).collect();
+    let order = settlings_first(&keys);
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let rows: Mutex<Vec<Option<ResultRow>>> = Mutex::new(vec![None; runs.len()]);
@@ -115,14 +124,14 @@ pub fn run_sweep(
             s.spawn(|| {
                 while let Some(&k) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
                     let run = runs[k];
-                    let row = match &scenes[k] {
+                    let row = match plan.scene_for(run) {
                         Ok(scene) => {
                             let ro = RunOptions {
                                 record: record_paths[k].as_deref(),
                                 record_compression: opts.record_compression,
                                 ..RunOptions::default()
                             };
-                            let (status, criteria, fails) = match cache.run(scene, &plan.base_path, &ro) {
+                            let (status, criteria, fails) = match cache.run(&scene, &plan.base_path, &ro) {
                                 Ok(report) => {
                                     let (mut v, f) = if report.occupant_criteria.is_empty() {
                                         report.criteria.as_ref().map(criterion_columns).unwrap_or_default()
@@ -143,9 +152,8 @@ pub fn run_sweep(
                                 fails,
                             }
                         }
-                        Err(_) => {
-                            // The error again, owned (the scenes are shared by the threads).
-                            if let (Err(e), Ok(mut f)) = (plan.scene_for(run), first_error.lock()) {
+                        Err(e) => {
+                            if let Ok(mut f) = first_error.lock() {
                                 f.get_or_insert(e);
                             }
                             break;
@@ -200,8 +208,8 @@ mod tests {
         // A pulse is not part of the settling: a scene with another pulse settles as `a`.
         let mut a2 = a.clone();
         a2.pulse.shape = crate::scene::PulseShape::None;
-        let failed = Err(SweepError::Input { file: "s".into(), field: "f".into(), message: "m".into() });
-        let scenes = vec![Ok(a.clone()), Ok(a2), Ok(b.clone()), Ok(a), Ok(b), failed, Ok(c)];
-        assert_eq!(settlings_first(&scenes), [5, 0, 2, 6, 1, 4, 3]);
+        let h = |s: &crate::scene::Scene| Some(settling_hash(s));
+        let keys = [h(&a), h(&a2), h(&b), h(&a), h(&b), None, h(&c)];
+        assert_eq!(settlings_first(&keys), [5, 0, 2, 6, 1, 4, 3]);
     }
 }
