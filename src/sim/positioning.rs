@@ -5,7 +5,7 @@ use glam::{DMat3, DQuat, DVec3};
 
 use super::contact::{Plate, pair_penetration};
 use super::superellipsoid::Superellipsoid;
-use crate::anthropometry::{OccupantModel, segment_index};
+use crate::anthropometry::{OccupantModel, SegmentDesc, segment_index};
 use crate::scene::PostureDesc;
 
 /// Segment poses of a positioned occupant (vehicle frame).
@@ -97,6 +97,42 @@ fn pitches(
 /// angle at a time, so most segments' rotations repeat from one trial pose to the next.
 type RotationMemo = std::cell::RefCell<Vec<Option<(f64, f64, DQuat)>>>;
 
+impl Indices {
+    /// Segment `i`'s turn about z when the forearms' inward yaw is `yaw_in`.
+    fn yaw_of(&self, i: usize, yaw_in: f64) -> f64 {
+        match self.yaw[i] {
+            Yaw::Left => -yaw_in,
+            Yaw::Right => yaw_in,
+            Yaw::None => 0.0,
+        }
+    }
+
+    /// Segment `i` and its ancestors up to the topmost one that turns with the yaw, top first:
+    /// what [`centre_at_yaw`] recomputes (empty where none turns).
+    fn turning_chain(&self, model: &OccupantModel, i: usize) -> Vec<usize> {
+        let mut chain = vec![i];
+        while let Some(p) = model.segments[chain[chain.len() - 1]].parent {
+            chain.push(p);
+        }
+        let top = chain.iter().rposition(|&k| !matches!(self.yaw[k], Yaw::None));
+        chain.truncate(top.map_or(0, |t| t + 1));
+        chain.reverse();
+        chain
+    }
+}
+
+/// A segment's rotation from its yaw and pitch.
+fn rotation(yaw: f64, pitch: f64) -> DQuat {
+    DQuat::from_rotation_z(yaw) * DQuat::from_rotation_y(pitch)
+}
+
+/// The centre of `seg` at rotation `rot`, hung from its parent (at `parent_rot`, `parent_pos`) by
+/// their joint.
+fn hung_centre(seg: &SegmentDesc, parent_rot: DQuat, parent_pos: DVec3, rot: DQuat) -> DVec3 {
+    let joint = parent_pos + parent_rot * seg.joint_in_parent_m;
+    joint - rot * seg.joint_in_child_m
+}
+
 /// Forward kinematics with the pelvis centre at `root`; `yaw_in` turns the forearms and hands
 /// inward (about z) so the hands reach the thighs. Rotations come from `memo` where a segment's
 /// angles are those of the last call.
@@ -114,61 +150,46 @@ fn forward(
     let mut memo = memo.borrow_mut();
     memo.resize(n, None);
     for (i, seg) in model.segments.iter().enumerate() {
-        let yaw = match ix.yaw[i] {
-            Yaw::Left => -yaw_in,
-            Yaw::Right => yaw_in,
-            Yaw::None => 0.0,
-        };
+        let yaw = ix.yaw_of(i, yaw_in);
         rot[i] = match memo[i] {
             Some((y, p, q)) if y.to_bits() == yaw.to_bits() && p.to_bits() == pitch[i].to_bits() => q,
             _ => {
-                let q = DQuat::from_rotation_z(yaw) * DQuat::from_rotation_y(pitch[i]);
+                let q = rotation(yaw, pitch[i]);
                 memo[i] = Some((yaw, pitch[i], q));
                 q
             }
         };
         if let Some(p) = seg.parent {
-            let joint = pos[p] + rot[p] * seg.joint_in_parent_m;
-            pos[i] = joint - rot[i] * seg.joint_in_child_m;
+            pos[i] = hung_centre(seg, rot[p], pos[p], rot[i]);
         }
     }
     (rot, pos)
 }
 
-/// The centre of segment `i` in the pose `forward` gives at inward yaw `yaw_in`, from `rot` and
-/// `pos`, a pose of the same pitches and root at any yaw: only the segments that turn with the
-/// yaw and those below them move, so just the chain from `i` up to its topmost turning ancestor
-/// is recomputed, with `forward`'s arithmetic (so the same bits).
+/// The centre of the last segment of `chain` (from [`Indices::turning_chain`]) in the pose
+/// `forward` gives at inward yaw `yaw_in`, from `rot` and `pos`, a pose of the same pitches and
+/// root at any yaw. Only the segments that turn with the yaw and those below them move, so only
+/// the chain is recomputed, with `forward`'s arithmetic (so the same bits); an empty chain means
+/// segment `i` does not move.
 fn centre_at_yaw(
     model: &OccupantModel,
     ix: &Indices,
     pitch: &[f64],
     yaw_in: f64,
-    rot: &[DQuat],
-    pos: &[DVec3],
-    i: usize,
+    (rot, pos): (&[DQuat], &[DVec3]),
+    (chain, i): (&[usize], usize),
 ) -> DVec3 {
-    let mut chain = vec![i];
-    while let Some(p) = model.segments[chain[chain.len() - 1]].parent {
-        chain.push(p);
-    }
-    let Some(top) = chain.iter().rposition(|&k| !matches!(ix.yaw[k], Yaw::None)) else {
+    if chain.is_empty() {
         return pos[i];
-    };
+    }
     let (mut parent_rot, mut parent_pos) = (DQuat::IDENTITY, DVec3::ZERO);
-    for (n, &k) in chain[..=top].iter().rev().enumerate() {
+    for (n, &k) in chain.iter().enumerate() {
         let seg = &model.segments[k];
-        let yaw = match ix.yaw[k] {
-            Yaw::Left => -yaw_in,
-            Yaw::Right => yaw_in,
-            Yaw::None => 0.0,
-        };
-        let q = DQuat::from_rotation_z(yaw) * DQuat::from_rotation_y(pitch[k]);
+        let q = rotation(ix.yaw_of(k, yaw_in), pitch[k]);
         let mut c = pos[k];
         if let Some(p) = seg.parent {
             let (pr, pp) = if n == 0 { (rot[p], pos[p]) } else { (parent_rot, parent_pos) };
-            let joint = pp + pr * seg.joint_in_parent_m;
-            c = joint - q * seg.joint_in_child_m;
+            c = hung_centre(seg, pr, pp, q);
         }
         (parent_rot, parent_pos) = (q, c);
     }
@@ -259,11 +280,12 @@ pub fn position(model: &OccupantModel, posture: &PostureDesc, seat: &SeatPlanes<
     // seat's push t has no y component, so the pose before it gives the same lateral offsets.
     // Only the forearms and hands turn with the yaw, so the trial yaws recompute just the left
     // forearm and hand on one pose of the rest.
+    let hand_chain = ix.turning_chain(model, h);
     let yaw_for = |forearm: f64| {
         let (rot, pos) = unplaced(shank, forearm, 0.0);
         let p = pitches(&ix, backrest_angle_deg, thigh, shank, posture, forearm);
         bisect(0.0, 1.2, |yaw| {
-            let hand = centre_at_yaw(model, &ix, &p, yaw, &rot, &pos, h);
+            let hand = centre_at_yaw(model, &ix, &p, yaw, (&rot, &pos), (&hand_chain, h));
             (hand.y + 0.0) - (pos[t].y + 0.0)
         })
         .unwrap_or(0.0)
@@ -308,7 +330,8 @@ mod tests {
                 for yaw in [0.0, 0.3, 1.2, 0.123_456_789] {
                     let (_, at_yaw) = forward(&model, &ix, &p, yaw, root, &RotationMemo::default());
                     for (i, c) in at_yaw.iter().enumerate() {
-                        let partial = centre_at_yaw(&model, &ix, &p, yaw, &rot, &pos, i);
+                        let chain = ix.turning_chain(&model, i);
+                        let partial = centre_at_yaw(&model, &ix, &p, yaw, (&rot, &pos), (&chain, i));
                         assert_eq!(
                             partial.to_array().map(f64::to_bits),
                             c.to_array().map(f64::to_bits),

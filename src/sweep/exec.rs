@@ -48,33 +48,20 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 }
 
 /// The order to take runs in: each run's place among the runs of its settling configuration
-/// first, then its place in the plan. `keys` holds each run's [`settling_hash`] (None for a run
-/// whose scene failed: it comes first, and its error stops the sweep).
-fn settlings_first(keys: &[Option<u64>]) -> Vec<usize> {
+/// (equal [`super::RunSpec::settling_hash`]) first, then its place in the plan.
+fn settlings_first(keys: &[u64]) -> Vec<usize> {
     let mut seen: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();
     let mut ranked: Vec<(usize, usize)> = keys
         .iter()
         .enumerate()
-        .map(|(k, key)| match key {
-            Some(key) => {
-                let count = seen.entry(*key).or_insert(0);
-                *count += 1;
-                (*count, k)
-            }
-            None => (0, k),
+        .map(|(k, key)| {
+            let count = seen.entry(*key).or_insert(0);
+            *count += 1;
+            (*count, k)
         })
         .collect();
     ranked.sort_unstable();
     ranked.into_iter().map(|(_, k)| k).collect()
-}
-
-/// A hash of the scene's [`crate::sim::settling_key`]. Only the order the runs are taken in
-/// depends on it, never a result, so a collision would cost time, not bits.
-fn settling_hash(scene: &crate::scene::Scene) -> u64 {
-    use std::hash::{Hash, Hasher};
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    crate::sim::settling_key(scene).hash(&mut h);
-    h.finish()
 }
 
 /// Runs the plan (or its shard); writes the results when `out_dir` is set.
@@ -111,9 +98,8 @@ pub fn run_sweep(
     // run's second, so the threads settle different configurations side by side instead of one
     // waiting on the other's settling. A run's result does not depend on when or where it runs
     // (each starts from what it would settle to itself, `run::settle_cache`), and the rows stay
-    // in the plan's order. Only the keys' hashes are kept (a sweep may have 100 000 runs).
-    let keys: Vec<Option<u64>> = runs.iter().map(|r| plan.scene_for(r).ok().map(|s| settling_hash(&s))).collect();
-    let order = settlings_first(&keys);
+    // in the plan's order.
+    let order = settlings_first(&runs.iter().map(|r| r.settling_hash).collect::<Vec<_>>());
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let rows: Mutex<Vec<Option<ResultRow>>> = Mutex::new(vec![None; runs.len()]);
@@ -208,8 +194,8 @@ mod tests {
         // A pulse is not part of the settling: a scene with another pulse settles as `a`.
         let mut a2 = a.clone();
         a2.pulse.shape = crate::scene::PulseShape::None;
-        let h = |s: &crate::scene::Scene| Some(settling_hash(s));
-        let keys = [h(&a), h(&a2), h(&b), h(&a), h(&b), None, h(&c)];
-        assert_eq!(settlings_first(&keys), [5, 0, 2, 6, 1, 4, 3]);
+        let h = super::super::settling_hash;
+        let keys = [h(&a), h(&a2), h(&b), h(&a), h(&b), h(&c)];
+        assert_eq!(settlings_first(&keys), [0, 2, 5, 1, 4, 3]);
     }
 }

@@ -170,6 +170,14 @@ impl SweepError {
     }
 }
 
+/// A hash of the scene's [`crate::sim::settling_key`] (see [`RunSpec::settling_hash`]).
+fn settling_hash(scene: &Scene) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    crate::sim::settling_key(scene).hash(&mut h);
+    h.finish()
+}
+
 /// One run of a sweep: its global index, block, and parameter values (in `columns` order).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunSpec {
@@ -179,6 +187,10 @@ pub struct RunSpec {
     pub block: usize,
     /// Value of every parameter column (the base scene's value where the block does not set it).
     pub values: Vec<f64>,
+    /// A hash of its scene's [`crate::sim::settling_key`], set when the plan is loaded: runs with
+    /// the same one share a settling. Only the order a sweep takes its runs in depends on it,
+    /// never a result, so a collision would cost time, not bits.
+    pub settling_hash: u64,
 }
 
 /// A sweep ready to run: the base scene, the parameter columns and every run.
@@ -289,16 +301,18 @@ impl Plan {
                         values[c] = v;
                     }
                 }
-                runs.push(RunSpec { index: runs.len(), block: bi, values });
+                runs.push(RunSpec { index: runs.len(), block: bi, values, settling_hash: 0 });
             }
         }
-        let plan = Self { file: file.to_owned(), desc, base_path, base, columns, runs, hash };
+        let mut plan = Self { file: file.to_owned(), desc, base_path, base, columns, runs, hash };
         // Every run's scene is validated, and built as a world wherever the parts that building
         // checks (occupants, seat, belts) differ from a run already built: a bad belt point is
-        // refused here, up front, not as a failed row.
+        // refused here, up front, not as a failed row. Each run's settling hash is taken from it.
         let mut built = std::collections::HashSet::new();
+        let mut settling_hashes = Vec::with_capacity(plan.runs.len());
         for r in &plan.runs {
             let scene = plan.scene_for(r)?;
+            settling_hashes.push(settling_hash(&scene));
             let key = serde_json::to_string(&(&scene.occupants, &scene.seat, &scene.belts, &scene.interior))
                 .unwrap_or_default();
             if built.insert(key) {
@@ -311,6 +325,9 @@ impl Plan {
                     },
                 })?;
             }
+        }
+        for (r, h) in plan.runs.iter_mut().zip(settling_hashes) {
+            r.settling_hash = h;
         }
         Ok(plan)
     }
